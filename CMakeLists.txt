@@ -1,0 +1,42 @@
+# graspd: capture server for hand-grasping motion-capture labs. One static library per folder; see README.
+cmake_minimum_required(VERSION 3.25)
+project(graspd VERSION 0.1.0 DESCRIPTION "Grasp capture and prediction daemon" LANGUAGES CXX C)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRASPD_WERROR "Treat warnings as errors (on in CI)" OFF)
+option(GRASPD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRASPD_TESTS "Build the test suite" ON)
+option(GRASPD_BENCH "Build the benchmarks in bench/" ON)
+option(GRASPD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+include(GNUInstallDirs)
+include(cmake/GraspdTargets.cmake)
+include(cmake/GraspdDependencies.cmake)
+
+# Dependency DAG (the data flow's direction):
+#   core <- protocol, drivers, fusion, matcher <- recorder <- daemon <- tools
+add_subdirectory(core)
+add_subdirectory(protocol)
+add_subdirectory(drivers)
+add_subdirectory(fusion)
+add_subdirectory(matcher)
+add_subdirectory(recorder)
+add_subdirectory(daemon)
+add_subdirectory(tools)
+add_subdirectory(udev)
+add_subdirectory(systemd)
+
+if(GRASPD_TESTS OR GRASPD_FUZZ)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GRASPD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,44 @@
+# Helpers that give every graspd target the same warnings, sanitizers and naming (graspd::<folder>).
+
+set(GRASPD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+if(GRASPD_WERROR)
+  list(APPEND GRASPD_WARNINGS -Werror)
+endif()
+
+if(GRASPD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# graspd_library(<name> SOURCES ... [DEPS ...]): a static library graspd_<name> with ALIAS graspd::<name>.
+function(graspd_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(graspd_${name} STATIC ${ARG_SOURCES})
+  add_library(graspd::${name} ALIAS graspd_${name})
+  target_include_directories(graspd_${name} PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  target_compile_options(graspd_${name} PRIVATE ${GRASPD_WARNINGS})
+  target_link_libraries(graspd_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  set_target_properties(graspd_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+# graspd_executable(<name> SOURCES ... [DEPS ...])
+function(graspd_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${GRASPD_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+endfunction()
+
+# graspd_test(<name> SOURCES ... [DEPS ...] [LABELS ...]): a GoogleTest binary registered with ctest.
+function(graspd_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${GRASPD_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE GRASPD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             GRASPD_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+endfunction()

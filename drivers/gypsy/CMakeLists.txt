@@ -1,0 +1,5 @@
+# drivers/gypsy
+file(GLOB GRASPD_GYPSY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(GRASPD_GYPSY_SOURCES)
+  graspd_library(gypsy SOURCES ${GRASPD_GYPSY_SOURCES} DEPS graspd::core graspd::transport)
+endif()

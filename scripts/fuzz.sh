@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang-14 (ASan + UBSan) and runs each for a bounded time on its seed corpus.
+# Usage: bash scripts/fuzz.sh [SECONDS_PER_TARGET]    Fails on any crash or sanitizer report.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DCMAKE_C_COMPILER=clang-14 -DGRASPD_FUZZ=ON -DGRASPD_TESTS=OFF -DGRASPD_BENCH=OFF >/dev/null
+cmake --build build/fuzz --target fuzz_targets -j "$(nproc)"
+found=0
+for corpus in tests/fuzz/*/corpus; do
+  name=$(basename "$(dirname "$corpus")")
+  bin=$(find build/fuzz/tests/fuzz -type f -name "fuzz_${name}" -perm -u+x | head -n 1)
+  [ -n "$bin" ] || { echo "fuzz: no binary for $name" >&2; exit 1; }
+  found=$((found + 1))
+  work=$(mktemp -d)
+  cp -r "$corpus"/. "$work"/
+  echo "fuzz: $name for ${seconds}s"
+  "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "$work" 2>&1 | tail -n 4
+  rm -rf "$work"
+done
+echo "fuzz: $found targets ran without a crash"

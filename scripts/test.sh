@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# The test command of the README: set-up, a -Werror build, the whole ctest suite, then a bounded fuzz run.
+# Usage: bash scripts/test.sh      (as root on a fresh Debian 12; ~10 minutes on 2 cores)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+jobs=$(nproc)
+cmake -S . -B build/test -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASPD_WERROR=ON -DGRASPD_BENCH=ON
+cmake --build build/test -j "$jobs"
+bash scripts/fuzz.sh "${GRASPD_FUZZ_SECONDS:-20}"
+ctest --test-dir build/test --output-on-failure -j "$jobs" --timeout 300

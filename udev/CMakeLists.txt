@@ -1,0 +1,1 @@
+# udev rules; see udev/README section in the top README.
