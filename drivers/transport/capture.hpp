@@ -26,6 +26,7 @@ struct CaptureChunk {
   core::Nanos t_ns = 0;  // since the capture's start, host monotonic, microsecond precision in the file
   Direction dir = Direction::from_device;
   std::vector<std::uint8_t> bytes;
+  int line = 0;  // 1-based line in the text it was parsed from (for messages); 0 when not parsed
 };
 
 // The `# key: value` lines, in file order; unknown keys are kept.
@@ -49,7 +50,17 @@ struct Capture {
 // True when the bytes start with "# graspd-capture".
 bool looks_like_capture(std::span<const std::uint8_t> head);
 
-// Parses a whole capture. Errors name the line number and what is wrong with it.
+// Reads a file that is either a capture (by its first line) or raw device bytes. Raw bytes become one
+// from_device chunk at t = 0 with an empty header (device_bytes() then gives the file back). Errors name the path
+// (and the line, for a malformed capture).
+core::Result<Capture> load_capture_or_raw(const std::string& path);
+
+// Lower-case hex, bytes separated by one space ("03 00 1a"), as in the capture lines and in messages.
+std::string to_hex(std::span<const std::uint8_t> bytes);
+
+// Parses a whole capture. Errors name the line number and what is wrong with it. The first line must be
+// "# graspd-capture 1"; then `# key: value` lines (anywhere; kept in order, unknown keys too), blank lines, and
+// `SECONDS.MICROS DIR HEX...` lines (times non-decreasing, at least one byte, hex pairs separated by spaces).
 core::Result<Capture> parse_capture(std::string_view text);
 
 // Formatting, exactly as parse_capture reads it.

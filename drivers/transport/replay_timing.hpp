@@ -1,0 +1,23 @@
+// How replays pace recorded traffic: at the recorded times (optionally scaled) or as fast as possible, and the
+// sleep they use (injectable, so tests with a FakeClock advance the clock instead of sleeping).
+#pragma once
+
+#include <functional>
+
+#include "core/time.hpp"
+
+namespace graspd::drivers::transport {
+
+enum class ReplayPacing { fast, timed };
+
+// Sleeps for ns nanoseconds (ns > 0). The default sleeps the thread; tests pass one that advances a FakeClock.
+using Sleeper = std::function<void(core::Nanos ns)>;
+Sleeper thread_sleeper();
+
+struct ReplayOptions {
+  ReplayPacing pacing = ReplayPacing::fast;
+  double speed = 1.0;            // timed: 2.0 plays twice as fast; must be > 0
+  core::Nanos host_base_ns = 0;  // added to the recorded times to make IoResult/CanFrame host_ns
+};
+
+}  // namespace graspd::drivers::transport
