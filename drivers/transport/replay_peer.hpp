@@ -25,7 +25,7 @@ struct ReplayPeerOptions {
   core::Nanos expect_timeout_ns = 5 * core::kNsPerSec;
   // After the script, how long to collect writes the capture does not have (reported as extra_bytes).
   core::Nanos drain_ns = 0;
-  bool close_at_end = true;  // call PtyPair::close()-style hang-up via the on_end hook / transport
+  bool close_at_end = true;  // at the end call the close hook (set_close_hook), e.g. PtyPair::close()
 };
 
 struct ReplayMismatch {
