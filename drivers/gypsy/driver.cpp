@@ -1,0 +1,166 @@
+// Gypsy driver life cycle: open, stream, silence, loss, reopen with backoff; frames → core::ExoSample.
+#include "drivers/gypsy/driver.hpp"
+
+#include <algorithm>
+#include <utility>
+
+#include <spdlog/spdlog.h>
+
+namespace graspd::drivers::gypsy {
+
+const char* to_string(LinkState s) {
+  switch (s) {
+    case LinkState::closed: return "closed";
+    case LinkState::opened: return "opened";
+    case LinkState::streaming: return "streaming";
+    case LinkState::silent: return "silent";
+  }
+  return "?";
+}
+
+Driver::Driver(std::string device, std::unique_ptr<Link> link, DriverConfig config, const core::Clock& clock,
+               transport::Sleeper sleeper)
+    : link_(std::move(link)), config_(config), clock_(clock), sleeper_(std::move(sleeper)) {
+  health_.device = std::move(device);
+  config_.nominal_rate_hz = std::max(1, config_.nominal_rate_hz);
+}
+
+Driver::~Driver() = default;
+
+std::unique_ptr<Driver> Driver::serial(std::string device, ByteOpener opener, DriverConfig config,
+                                       const core::Clock& clock, transport::Sleeper sleeper) {
+  return std::make_unique<Driver>(std::move(device), make_serial_link(std::move(opener)), config, clock,
+                                  std::move(sleeper));
+}
+
+std::unique_ptr<Driver> Driver::can(std::string device, CanOpener opener, DriverConfig config,
+                                    const core::Clock& clock, transport::Sleeper sleeper) {
+  return std::make_unique<Driver>(std::move(device), make_can_link(std::move(opener), config.can), config, clock,
+                                  std::move(sleeper));
+}
+
+const Health& Driver::health() const {
+  link_->fill(health_);
+  return health_;
+}
+
+void Driver::schedule_reopen(core::Nanos now_ns) {
+  backoff_ns_ = backoff_ns_ == 0 ? config_.backoff_initial_ns : std::min(2 * backoff_ns_, config_.backoff_max_ns);
+  next_open_ns_ = now_ns + backoff_ns_;
+}
+
+void Driver::try_open() {
+  const core::Nanos now = clock_.now_ns();
+  const core::Status st = link_->open();
+  if (!st) {
+    ++health_.open_failures;
+    health_.last_error = "gypsy " + health_.device + ": open: " + st.error().message;
+    schedule_reopen(now);
+    spdlog::warn("{}; next attempt in {} ms", health_.last_error, backoff_ns_ / core::kNsPerMs);
+    return;
+  }
+  if (lost_since_open_) {
+    ++health_.reconnects;
+    lost_since_open_ = false;
+    spdlog::info("gypsy {}: reconnected", health_.device);
+  } else {
+    spdlog::info("gypsy {}: open", health_.device);
+  }
+  health_.state = LinkState::opened;
+  last_activity_ns_ = now;
+}
+
+void Driver::on_loss(const std::string& why) {
+  link_->close();
+  health_.state = LinkState::closed;
+  health_.last_error = "gypsy " + health_.device + ": " + why;
+  lost_since_open_ = true;
+  schedule_reopen(clock_.now_ns());
+  spdlog::warn("{}; reopening in {} ms", health_.last_error, backoff_ns_ / core::kNsPerMs);
+}
+
+void Driver::close() {
+  if (link_->is_open()) link_->close();
+  health_.state = LinkState::closed;
+}
+
+void Driver::update_rate(core::Nanos host_ns) {
+  if (rate_window_start_ns_ < 0 || host_ns < rate_window_start_ns_) {
+    rate_window_start_ns_ = host_ns;
+    rate_window_frames_ = 0;
+    return;
+  }
+  ++rate_window_frames_;
+  const core::Nanos span = host_ns - rate_window_start_ns_;
+  if (span >= core::kNsPerSec) {
+    health_.rate_hz = static_cast<double>(rate_window_frames_) * 1e9 / static_cast<double>(span);
+    rate_window_start_ns_ = host_ns;
+    rate_window_frames_ = 0;
+  }
+}
+
+void Driver::deliver(const Frame& f, std::uint32_t /*lost_before*/, core::Nanos host_ns, const SampleSink& sink) {
+  core::ExoSample s;
+  s.host_ns = host_ns;
+  s.counter = f.counter;
+  s.device_ns = unwrap_.unwrap(f.counter) * core::kNsPerSec / config_.nominal_rate_hz;
+  s.flags = f.flags;
+  if (f.gyro_present) s.gyro = f.gyro_centi_dps;
+  s.channels = f.channel_count;
+  std::copy_n(f.channels.begin(), f.channel_count, s.raw.begin());
+  ++health_.frames;
+  health_.last_frame_ns = host_ns;
+  if (health_.state != LinkState::streaming) {
+    if (health_.state == LinkState::silent) spdlog::info("gypsy {}: frames again", health_.device);
+    health_.state = LinkState::streaming;
+  }
+  last_activity_ns_ = clock_.now_ns();
+  backoff_ns_ = 0;
+  update_rate(host_ns);
+  if (sink) sink(s);
+}
+
+void Driver::check_silence(core::Nanos now_ns) {
+  const core::Nanos quiet = now_ns - last_activity_ns_;
+  if (health_.state != LinkState::silent && quiet >= config_.silence_ns) {
+    health_.state = LinkState::silent;
+    ++health_.silences;
+    health_.rate_hz = 0.0;
+    rate_window_start_ns_ = -1;
+    spdlog::warn("gypsy {}: no frame for {} ms (suit off or unplugged?)", health_.device, quiet / core::kNsPerMs);
+  }
+  if (health_.state == LinkState::silent && quiet >= config_.reopen_after_silence_ns) {
+    on_loss("silent for " + std::to_string(quiet / core::kNsPerMs) + " ms");
+  }
+}
+
+void Driver::poll_once(const SampleSink& sink) {
+  if (!link_->is_open()) {
+    const core::Nanos now = clock_.now_ns();
+    if (now < next_open_ns_) {
+      sleeper_(std::min(next_open_ns_ - now, config_.read_timeout_ns));
+      return;
+    }
+    try_open();
+    return;
+  }
+  const transport::IoResult r = link_->read(
+      config_.read_timeout_ns,
+      [&](const Frame& f, std::uint32_t lost, core::Nanos host_ns) { deliver(f, lost, host_ns, sink); });
+  if (r.status == transport::IoStatus::gone) {
+    on_loss("gone: " + r.message);
+    return;
+  }
+  if (r.status == transport::IoStatus::error) {
+    on_loss("read failed: " + r.message);
+    return;
+  }
+  check_silence(clock_.now_ns());
+}
+
+void Driver::run_for(core::Nanos budget_ns, const SampleSink& sink) {
+  const core::Nanos end = clock_.now_ns() + budget_ns;
+  while (clock_.now_ns() < end) poll_once(sink);
+}
+
+}  // namespace graspd::drivers::gypsy
