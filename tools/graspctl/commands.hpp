@@ -33,6 +33,7 @@ void add_gypsy_commands(CLI::App& app, CLI::App& emulate);       // emulate gyps
 void add_matcher_commands(CLI::App& app);                        // tree build|info, match, eval
 void add_fusion_commands(CLI::App& app);                         // fuse, calibrate
 void add_recorder_commands(CLI::App& app);                       // session, clip
+void add_sim_commands(CLI::App& app, CLI::App& emulate);         // emulate subject, sim
 
 // True when stdout is a terminal (progress is shown only then).
 bool stdout_is_terminal();

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   add_matcher_commands(app);
   add_fusion_commands(app);
   add_recorder_commands(app);
+  add_sim_commands(app, *emulate);
 
   try {
     app.parse(argc, argv);
