@@ -1,0 +1,2 @@
+# Unit tests for fusion/: device clocks, stream history, fused frames.
+graspd_test(test_fusion_clock SOURCES clock_test.cpp DEPS graspd::fusion)
