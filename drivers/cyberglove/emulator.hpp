@@ -52,6 +52,7 @@ class GloveEmulator {
   int reported_sensors() const;        // first N enabled sensors
   core::Nanos min_period_ns() const;   // scan + wire time of one record
   std::uint64_t records_sent() const { return records_sent_; }
+  void set_plugged(bool plugged) { config_.plugged = plugged; }  // unplug / replug the glove from the box
 
  private:
   enum class Mode { idle, streaming, hires_streaming, restarting };
