@@ -1,5 +1,11 @@
-# recorder: see README "Layout".
+# recorder: see README "Layout". Links only the libraries that exist yet (fusion and drivers land in parallel).
 file(GLOB GRASPD_RECORDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(GRASPD_RECORDER_SOURCES)
-  graspd_library(recorder SOURCES ${GRASPD_RECORDER_SOURCES} DEPS graspd::core graspd::transport graspd::fusion graspd::protocol)
+  set(GRASPD_RECORDER_DEPS graspd::core fmt::fmt nlohmann_json::nlohmann_json)
+  foreach(lib transport fusion protocol)
+    if(TARGET graspd_${lib})
+      list(APPEND GRASPD_RECORDER_DEPS graspd::${lib})
+    endif()
+  endforeach()
+  graspd_library(recorder SOURCES ${GRASPD_RECORDER_SOURCES} DEPS ${GRASPD_RECORDER_DEPS})
 endif()

@@ -1,0 +1,201 @@
+// scan_clip: the container walk plus record-level checks, rebuilding the index the footer should hold.
+#include "recorder/clip_reader.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+namespace graspd::recorder {
+namespace {
+
+class Scanner {
+ public:
+  Scanner(std::span<const std::uint8_t> file, const ScanVisitors& visitors) : reader_(file), visitors_(visitors) {
+    scan_.file_size = file.size();
+    scan_.good_end = reader_.good_end();
+    scan_.index.mutable_raw_count_by_device()->Resize(3, 0);
+  }
+
+  ClipScan run() {
+    while (auto chunk = reader_.next()) {
+      if (!accept(*chunk)) return finish();
+    }
+    if (reader_.bad()) scan_.first_bad = reader_.bad();
+    return finish();
+  }
+
+ private:
+  bool reject(std::uint64_t offset, std::string reason) {
+    scan_.first_bad = BadChunk{offset, std::move(reason)};
+    return false;
+  }
+
+  template <class Message>
+  bool parse(const ChunkView& c, Message& m, const char* type_name) {
+    if (m.ParseFromArray(c.payload.data(), static_cast<int>(c.payload.size()))) return true;
+    return reject(c.offset, fmt::format("{} chunk payload ({} bytes) does not parse as graspd.v1.{}",
+                                        chunk_type_name(c.type), c.payload.size(), type_name));
+  }
+
+  void note_time(std::int64_t t_ns) {
+    auto& ix = scan_.index;
+    if (!have_time_) {
+      ix.set_first_ns(t_ns);
+      ix.set_last_ns(t_ns);
+      have_time_ = true;
+    }
+    ix.set_first_ns(std::min(ix.first_ns(), t_ns));
+    ix.set_last_ns(std::max(ix.last_ns(), t_ns));
+  }
+
+  bool accept(const ChunkView& c) {
+    if (!scan_.header && c.type != ChunkType::header) {
+      return reject(c.offset, fmt::format("first chunk is a {} chunk; a clip starts with its header",
+                                          chunk_type_name(c.type)));
+    }
+    if (c.type == ChunkType::footer) return accept_footer(c);
+    if (!accept_record(c)) return false;
+    auto& ix = scan_.index;
+    ix.set_chunk_count(ix.chunk_count() + 1);
+    ix.set_payload_bytes(ix.payload_bytes() + c.payload.size());
+    scan_.good_end = c.end();
+    return true;
+  }
+
+  bool accept_record(const ChunkView& c) {
+    auto& ix = scan_.index;
+    switch (c.type) {
+      case ChunkType::header: {
+        if (scan_.header) return reject(c.offset, "a second header chunk");
+        v1::ClipHeader h;
+        if (!parse(c, h, "ClipHeader")) return false;
+        ix.set_header_offset(c.offset);
+        note_time(h.start_host_ns());
+        scan_.header = std::move(h);
+        return true;
+      }
+      case ChunkType::raw: {
+        v1::RawChunk r;
+        if (!parse(c, r, "RawChunk")) return false;
+        ix.set_raw_count(ix.raw_count() + 1);
+        const int d = static_cast<int>(r.device());
+        if (d >= 0 && d < ix.raw_count_by_device_size()) ix.set_raw_count_by_device(d, ix.raw_count_by_device(d) + 1);
+        note_time(r.host_ns());
+        if (visitors_.on_raw) visitors_.on_raw(r, c.offset);
+        return true;
+      }
+      case ChunkType::frame: return accept_frame(c);
+      case ChunkType::event: {
+        v1::TrialEvent e;
+        if (!parse(c, e, "TrialEvent")) return false;
+        ix.set_event_count(ix.event_count() + 1);
+        ix.add_event_offsets(c.offset);
+        note_time(e.host_ns());
+        scan_.events.push_back(std::move(e));
+        return true;
+      }
+      case ChunkType::footer: break;
+    }
+    return false;
+  }
+
+  bool accept_frame(const ChunkView& c) {
+    auto& ix = scan_.index;
+    v1::ClipFrame f;
+    if (!parse(c, f, "ClipFrame")) return false;
+    if (ix.frame_count() % kFrameIndexStride == 0) {
+      auto* e = ix.add_frame_index();
+      e->set_t_ns(f.t_ns());
+      e->set_offset(c.offset);
+    }
+    if (ix.frame_count() == 0) scan_.first_frame_ns = f.t_ns();
+    scan_.last_frame_ns = f.t_ns();
+    ix.set_frame_count(ix.frame_count() + 1);
+    note_time(f.t_ns());
+    if (visitors_.on_frame) visitors_.on_frame(f, c.offset);
+    return true;
+  }
+
+  bool accept_footer(const ChunkView& c) {
+    v1::ClipFooter f;
+    if (!parse(c, f, "ClipFooter")) return false;
+    const auto& ix = scan_.index;
+    const auto mismatch = [&](const char* what, std::uint64_t said, std::uint64_t found) {
+      return reject(c.offset, fmt::format("footer says {} {}, the file holds {}", said, what, found));
+    };
+    if (f.chunk_count() != ix.chunk_count()) return mismatch("chunks", f.chunk_count(), ix.chunk_count());
+    if (f.raw_count() != ix.raw_count()) return mismatch("raw chunks", f.raw_count(), ix.raw_count());
+    if (f.frame_count() != ix.frame_count()) return mismatch("frames", f.frame_count(), ix.frame_count());
+    if (f.event_count() != ix.event_count()) return mismatch("events", f.event_count(), ix.event_count());
+    // Only now is the footer accepted: the trailer after it must still check out.
+    auto rest = reader_.next();
+    if (rest || reader_.end() != ScanEnd::footer) {
+      if (reader_.bad()) scan_.first_bad = reader_.bad();
+      return false;
+    }
+    scan_.footer = std::move(f);
+    return false;  // the walk is over
+  }
+
+  ClipScan finish() {
+    scan_.container_version = reader_.version();
+    if (!scan_.header && !scan_.first_bad) {
+      scan_.first_bad = BadChunk{scan_.good_end, "no header chunk: the clip ends after its preamble"};
+    }
+    scan_.end = scan_.first_bad ? ScanEnd::bad : reader_.end();
+    if (scan_.end == ScanEnd::running) scan_.end = scan_.footer ? ScanEnd::footer : ScanEnd::end_of_data;
+    return std::move(scan_);
+  }
+
+  ChunkReader reader_;
+  const ScanVisitors& visitors_;
+  ClipScan scan_;
+  bool have_time_ = false;
+};
+
+}  // namespace
+
+ClipScan scan_clip(std::span<const std::uint8_t> file, const ScanVisitors& visitors) {
+  return Scanner(file, visitors).run();
+}
+
+std::string_view status_name(v1::ClipStatus status) {
+  switch (status) {
+    case v1::CLIP_STATUS_COMPLETE: return "complete";
+    case v1::CLIP_STATUS_INCOMPLETE: return "incomplete";
+    case v1::CLIP_STATUS_FAILED: return "failed";
+    default: return "unspecified";
+  }
+}
+
+std::string_view device_name(v1::ClipDevice device) {
+  switch (device) {
+    case v1::CLIP_DEVICE_CYBERGLOVE: return "cyberglove";
+    case v1::CLIP_DEVICE_GYPSY: return "gypsy";
+    default: return "unspecified";
+  }
+}
+
+std::string_view event_kind_name(v1::TrialEventKind kind) {
+  switch (kind) {
+    case v1::TRIAL_EVENT_START: return "start";
+    case v1::TRIAL_EVENT_STOP: return "stop";
+    case v1::TRIAL_EVENT_NOTE: return "note";
+    case v1::TRIAL_EVENT_DEVICE_LOST: return "device_lost";
+    case v1::TRIAL_EVENT_DEVICE_BACK: return "device_back";
+    case v1::TRIAL_EVENT_GAP: return "gap";
+    case v1::TRIAL_EVENT_FAILED: return "failed";
+    case v1::TRIAL_EVENT_INCOMPLETE: return "incomplete";
+    case v1::TRIAL_EVENT_RECOVERED: return "recovered";
+    default: return "unspecified";
+  }
+}
+
+std::string clip_state(const ClipScan& scan) {
+  if (!scan.header) return scan.first_bad && scan.first_bad->offset == 0 ? "not-a-clip" : "damaged";
+  if (scan.first_bad) return "damaged";
+  if (scan.footer) return std::string(status_name(scan.footer->status()));
+  return "unfinished";
+}
+
+}  // namespace graspd::recorder

@@ -1,0 +1,49 @@
+// Reading a clip: every chunk checked (container CRCs, then each payload decoded as its graspd.v1 record, the
+// header first, the footer's counts against what the file holds). Never throws, never reads out of bounds.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "graspd/v1/clip.pb.h"
+#include "recorder/clip_format.hpp"
+
+namespace graspd::recorder {
+
+inline constexpr std::uint64_t kFrameIndexStride = 256;  // the writer's default; the reader rebuilds with it
+
+struct ClipScan {
+  std::uint64_t file_size = 0;
+  std::uint32_t container_version = 0;
+  std::optional<v1::ClipHeader> header;
+  std::optional<v1::ClipFooter> footer;  // set when a valid footer + trailer closed the file
+  v1::ClipFooter index;                  // rebuilt from the good chunks before the footer (status unset)
+  std::vector<v1::TrialEvent> events;
+  std::int64_t first_frame_ns = 0, last_frame_ns = 0;
+  std::uint64_t good_end = 0;            // just past the last good chunk before the footer
+  ScanEnd end = ScanEnd::running;
+  std::optional<BadChunk> first_bad;
+
+  bool complete() const { return footer.has_value() && !first_bad; }
+};
+
+struct ScanVisitors {
+  std::function<void(const v1::ClipFrame&, std::uint64_t offset)> on_frame;
+  std::function<void(const v1::RawChunk&, std::uint64_t offset)> on_raw;
+};
+
+ClipScan scan_clip(std::span<const std::uint8_t> file, const ScanVisitors& visitors = {});
+
+std::string_view status_name(v1::ClipStatus status);  // complete | incomplete | failed | unspecified
+std::string_view device_name(v1::ClipDevice device);  // cyberglove | gypsy | unspecified
+std::string_view event_kind_name(v1::TrialEventKind kind);
+
+// One word for `clip list`: complete | incomplete | failed (from the footer), unfinished (no footer, every
+// chunk good: recover it), damaged (a bad chunk: verify names it), not-a-clip.
+std::string clip_state(const ClipScan& scan);
+
+}  // namespace graspd::recorder

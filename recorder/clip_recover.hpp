@@ -1,0 +1,41 @@
+// Recovery: turns a clip without a footer (a crash, a kill -9, a pulled disk) or with a bad chunk into a final
+// clip holding every chunk up to its last good one, closed by a RECOVERED event and an INCOMPLETE footer.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/result.hpp"
+#include "recorder/clip_reader.hpp"
+#include "recorder/file_sink.hpp"
+
+namespace graspd::recorder {
+
+struct Recovery {
+  std::vector<std::uint8_t> bytes;     // the final clip
+  std::uint64_t kept_bytes = 0;        // of the input (the good prefix)
+  std::uint64_t dropped_bytes = 0;
+  std::uint64_t frames = 0;
+  std::optional<BadChunk> cut_at;      // the first bad chunk, when the prefix ended at one
+};
+
+// Pure. Fails when the input has no good header (nothing to keep) or is already a complete, valid clip.
+core::Result<Recovery> recover_clip_bytes(std::span<const std::uint8_t> file);
+
+// `<name>.clip.partial` → `<name>.clip`; anything else → `<stem>.recovered.clip`.
+std::string default_recovered_path(const std::string& input);
+
+struct RecoverFileResult {
+  Recovery recovery;
+  std::string output_path;
+};
+
+// Reads input, writes the recovered clip atomically to output (refusing to overwrite an existing file),
+// and removes the input when remove_input is set and the output is durable.
+core::Result<RecoverFileResult> recover_clip_file(FileSystem& fs, const std::string& input,
+                                                  const std::string& output, bool remove_input);
+
+}  // namespace graspd::recorder

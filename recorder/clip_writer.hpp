@@ -1,0 +1,84 @@
+// ClipWriter: one trial's clip, crash-safe. Writes <dir>/<name>.clip.partial, hands bytes to the kernel and
+// fsyncs at least every sync_interval_ns of recording time (time is an argument), and on finish() writes the
+// footer, fsyncs, renames to <name>.clip and fsyncs the directory. A write error (ENOSPC, EIO) is sticky: the
+// trial is failed, every later call returns the same error, and the partial file is cut back to its last whole
+// chunk so it still reads (and recovers) cleanly.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/result.hpp"
+#include "core/time.hpp"
+#include "graspd/v1/clip.pb.h"
+#include "recorder/clip_format.hpp"
+#include "recorder/file_sink.hpp"
+
+namespace graspd::recorder {
+
+struct ClipWriterOptions {
+  core::Nanos sync_interval_ns = 100 * core::kNsPerMs;  // fsync at least this often (the crash-loss bound)
+  std::size_t buffer_bytes = 256 * 1024;                // handed to the kernel early when the buffer fills
+  std::uint64_t frame_index_stride = 256;               // every Nth frame goes into the footer's seek index
+};
+
+class ClipWriter {
+ public:
+  // Creates <dir>/<name>.clip.partial and makes the preamble and header durable (file and directory entry).
+  static core::Result<std::unique_ptr<ClipWriter>> open(FileSystem& fs, const std::string& dir,
+                                                        const std::string& name, const v1::ClipHeader& header,
+                                                        core::Nanos now_ns, ClipWriterOptions options = {});
+  ~ClipWriter();  // without finish(): hands buffered bytes to the kernel, leaves the .partial (as a crash would)
+  ClipWriter(const ClipWriter&) = delete;
+  ClipWriter& operator=(const ClipWriter&) = delete;
+
+  core::Status append_raw(const v1::RawChunk& raw, core::Nanos now_ns);
+  core::Status append_frame(const v1::ClipFrame& frame, core::Nanos now_ns);
+  core::Status append_event(const v1::TrialEvent& event, core::Nanos now_ns);
+  // Syncs when the interval has passed; call it when no data arrives so the bound holds while idle.
+  core::Status tick(core::Nanos now_ns);
+
+  // Writes the footer with this status, syncs, renames to <name>.clip, syncs the directory. Returns the path.
+  // After a write error it returns that error; the .partial stays, cut back to its last whole chunk.
+  core::Result<std::string> finish(v1::ClipStatus status, const std::string& status_text, core::Nanos now_ns);
+
+  const std::string& partial_path() const { return partial_path_; }
+  const std::string& final_path() const { return final_path_; }
+  bool failed() const { return error_.has_value(); }
+  const std::optional<core::Error>& error() const { return error_; }
+  std::uint64_t bytes_written() const { return file_bytes_ + buffer_.size(); }
+  std::uint64_t frames() const { return footer_.frame_count(); }
+  std::uint64_t syncs() const { return syncs_; }
+
+ private:
+  ClipWriter(FileSystem& fs, std::unique_ptr<FileSink> sink, std::string dir, std::string name,
+             ClipWriterOptions options);
+  core::Status append(ChunkType type, const google::protobuf::MessageLite& message, core::Nanos t_ns,
+                      core::Nanos now_ns);
+  core::Status after_append(ChunkType type, std::uint64_t offset, core::Nanos t_ns, core::Nanos now_ns);
+  core::Status flush(bool sync, core::Nanos now_ns);
+  core::Status write_footer(const v1::ClipFooter& footer, core::Nanos now_ns);
+  core::Status fail(const core::Error& cause);
+  void note_time(core::Nanos t_ns);
+
+  FileSystem& fs_;
+  std::unique_ptr<FileSink> sink_;
+  std::string dir_, name_, partial_path_, final_path_;
+  ClipWriterOptions options_;
+  std::vector<std::uint8_t> buffer_;
+  std::string scratch_;
+  std::uint64_t file_bytes_ = 0;       // bytes handed to the kernel, all whole chunks
+  std::uint64_t synced_bytes_ = 0;
+  core::Nanos last_sync_ns_ = 0;
+  std::uint64_t syncs_ = 0;
+  bool have_time_ = false;
+  bool finished_ = false;
+  v1::ClipFooter footer_;
+  v1::ClipFooter committed_;           // footer_ as of the bytes handed to the kernel (for a failed seal)
+  std::optional<core::Error> error_;
+};
+
+}  // namespace graspd::recorder

@@ -1,0 +1,116 @@
+// Session manifest JSON encoding and its atomic rewrite.
+#include "recorder/session_manifest.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+namespace graspd::recorder {
+namespace {
+
+using nlohmann::json;
+
+template <class T>
+bool get_key(const json& j, const char* key, T& out, std::string& error, const std::string& where) {
+  const auto it = j.find(key);
+  if (it == j.end()) {
+    error = fmt::format("{}: missing key \"{}\"", where, key);
+    return false;
+  }
+  try {
+    out = it->get<T>();
+  } catch (const json::exception&) {
+    error = fmt::format("{}: key \"{}\" has the wrong type", where, key);
+    return false;
+  }
+  return true;
+}
+
+bool parse_trial(const json& j, ManifestTrial& t, std::string& err, const std::string& where) {
+  if (!j.is_object()) {
+    err = where + ": not an object";
+    return false;
+  }
+  return get_key(j, "trial_id", t.trial_id, err, where) && get_key(j, "clip", t.clip, err, where) &&
+         get_key(j, "angle_deg", t.angle_deg, err, where) && get_key(j, "attempt", t.attempt, err, where) &&
+         get_key(j, "status", t.status, err, where) && get_key(j, "frames", t.frames, err, where) &&
+         get_key(j, "duration_ns", t.duration_ns, err, where) && get_key(j, "message", t.message, err, where);
+}
+
+}  // namespace
+
+ManifestTrial* SessionManifest::find(std::string_view trial_id) {
+  for (auto& t : trials) {
+    if (t.trial_id == trial_id) return &t;
+  }
+  return nullptr;
+}
+
+const ManifestTrial* SessionManifest::find(std::string_view trial_id) const {
+  return const_cast<SessionManifest*>(this)->find(trial_id);
+}
+
+void SessionManifest::upsert(const ManifestTrial& trial) {
+  if (auto* t = find(trial.trial_id)) {
+    *t = trial;
+    return;
+  }
+  trials.push_back(trial);
+}
+
+std::string format_manifest(const SessionManifest& m) {
+  json trials = json::array();
+  for (const auto& t : m.trials) {
+    trials.push_back({{"trial_id", t.trial_id}, {"clip", t.clip}, {"angle_deg", t.angle_deg},
+                      {"attempt", t.attempt}, {"status", t.status}, {"frames", t.frames},
+                      {"duration_ns", t.duration_ns}, {"message", t.message}});
+  }
+  const json doc = {{"format", kManifestFormat}, {"session_id", m.session_id}, {"subject_id", m.subject_id},
+                    {"object_name", m.object_name}, {"trials", trials}};
+  return doc.dump(2) + "\n";
+}
+
+core::Result<SessionManifest> parse_manifest(std::string_view text) {
+  const json doc = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded() || !doc.is_object()) return core::make_error("session manifest: not a JSON object");
+  SessionManifest m;
+  std::string err, format;
+  if (!get_key(doc, "format", format, err, "session manifest")) return core::make_error(err);
+  if (format != kManifestFormat) {
+    return core::make_error(fmt::format("session manifest: key \"format\" is \"{}\", expected \"{}\"", format,
+                                        kManifestFormat));
+  }
+  json trials;
+  if (!get_key(doc, "session_id", m.session_id, err, "session manifest") ||
+      !get_key(doc, "subject_id", m.subject_id, err, "session manifest") ||
+      !get_key(doc, "object_name", m.object_name, err, "session manifest") ||
+      !get_key(doc, "trials", trials, err, "session manifest")) {
+    return core::make_error(err);
+  }
+  if (!trials.is_array()) return core::make_error("session manifest: key \"trials\" is not an array");
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    ManifestTrial t;
+    if (!parse_trial(trials[i], t, err, fmt::format("session manifest: trials[{}]", i))) return core::make_error(err);
+    m.trials.push_back(std::move(t));
+  }
+  return m;
+}
+
+core::Result<SessionManifest> load_manifest(const std::string& session_dir) {
+  const std::string path = session_dir + "/" + std::string(kManifestFile);
+  auto data = read_whole_file(path);
+  if (!data) return data.error();
+  auto m = parse_manifest(std::string_view(reinterpret_cast<const char*>(data->data()), data->size()));
+  if (!m) return core::make_error(path + ": " + m.error().message);
+  return m;
+}
+
+core::Status save_manifest(FileSystem& fs, const std::string& session_dir, const SessionManifest& manifest) {
+  const std::string text = format_manifest(manifest);
+  const std::string path = session_dir + "/" + std::string(kManifestFile);
+  const core::Status st = write_file_atomically(
+      fs, path, std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  if (!st) return core::make_error("session manifest " + path + ": " + st.error().message, st.error().code);
+  return st;
+}
+
+}  // namespace graspd::recorder
