@@ -2,6 +2,7 @@
 #include "drivers/transport/pty.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <stdlib.h>
 #include <termios.h>
 #include <unistd.h>
@@ -9,6 +10,7 @@
 #include <cerrno>
 #include <climits>
 #include <cstring>
+#include <thread>
 
 #include "drivers/transport/fd_io.hpp"
 #include "drivers/transport/serial.hpp"
@@ -68,6 +70,35 @@ void PtyPair::discard_input() {
 void PtyPair::release_slave() {
   if (slave_fd_ >= 0) ::close(slave_fd_);
   slave_fd_ = -1;
+}
+
+bool PtyPair::wait_drained(core::Nanos timeout_ns) {
+  if (master_fd_ < 0) return false;
+  const bool temporary = slave_fd_ < 0;
+  const int fd = temporary ? ::open(slave_path_.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC) : slave_fd_;
+  if (fd < 0) return false;
+  // poll() on the slave flushes the kernel's pending flip buffer into the line discipline before it answers
+  // (n_tty_poll), so "no POLLIN" means every byte written on the master has been read by the driver.
+  const core::Nanos deadline = core::monotonic_now_ns() + timeout_ns;
+  bool drained = false;
+  for (;;) {
+    pollfd p{fd, POLLIN, 0};
+    const int n = ::poll(&p, 1, 0);
+    if (n < 0 && errno != EINTR) break;
+    if (n == 0) {
+      drained = true;
+      break;
+    }
+    if (core::monotonic_now_ns() >= deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  if (temporary) ::close(fd);
+  return drained;
+}
+
+void PtyPair::close_when_drained(core::Nanos timeout_ns) {
+  (void)wait_drained(timeout_ns);
+  close();
 }
 
 void PtyPair::close() {

@@ -40,7 +40,12 @@ class PtyPair final : public ByteTransport {
   int native_handle() const override { return master_fd_; }
 
   void release_slave();  // see the contract above
-  void close();          // closes the master: the slave side sees gone
+  void close();          // closes the master now: the slave side sees gone
+  // Linux discards what the slave has not read yet when the master closes. This waits (bounded) until the
+  // slave's input queue is empty — the driver has read every byte written — and reports whether it got there.
+  bool wait_drained(core::Nanos timeout_ns);
+  // wait_drained(timeout_ns), then close(): the end of a replay, where the driver must see every byte first.
+  void close_when_drained(core::Nanos timeout_ns = core::kNsPerSec);
   bool is_open() const { return master_fd_ >= 0; }
   void set_write_timeout_ns(core::Nanos ns) { write_timeout_ns_ = ns; }
 

@@ -56,13 +56,14 @@ struct ReplayReport {
 };
 
 // Runs a script over `link`. Typical use: a thread runs peer.run() on a PtyPair while the test runs the driver
-// on the slave path; when run() returns the pty is closed (close hook) and the driver sees gone.
+// on the slave path; at the end the close hook hangs up and the driver sees gone.
 class ReplayPeer {
  public:
   using CloseHook = std::function<void()>;
   ReplayPeer(ByteTransport& link, Capture script, ReplayPeerOptions options = {},
              const core::Clock& clock = core::MonotonicClock::instance(), Sleeper sleeper = thread_sleeper());
-  // What "hang up" means for this link (e.g. [&]{ pty.close(); }); called at the end when close_at_end.
+  // What "hang up" means for this link; called at the end when close_at_end. For a pty use
+  // [&]{ pty.close_when_drained(); } so the driver reads the last chunks before it sees gone.
   void set_close_hook(CloseHook hook) { close_hook_ = std::move(hook); }
   // Blocking. Plays the script in order and returns the report.
   ReplayReport run();

@@ -89,6 +89,29 @@ TEST(SerialPty, ClosingTheMasterMakesTheDriverSeeGone) {
   EXPECT_EQ(port->write_all(b).status, IoStatus::gone);
 }
 
+TEST(SerialPty, CloseWhenDrainedLetsTheDriverReadTheLastBytesFirst) {
+  auto [pty, port] = open_pair();
+  const std::vector<std::uint8_t> tail = {0x47, 0x11, 0x13, 0x00};
+  ASSERT_EQ(pty->write_all(tail).status, IoStatus::ok);
+  std::thread closer([&pty] { pty->close_when_drained(2 * core::kNsPerSec); });
+  IoStatus last = IoStatus::ok;
+  EXPECT_EQ(read_exactly(*port, tail.size(), 2 * core::kNsPerSec, &last), tail);
+  read_exactly(*port, 1, 2 * core::kNsPerSec, &last);
+  closer.join();
+  EXPECT_EQ(last, IoStatus::gone);
+}
+
+TEST(SerialPty, WaitDrainedIsBoundedWhenNobodyReads) {
+  auto [pty, port] = open_pair();
+  const std::uint8_t b[] = {1, 2, 3};
+  ASSERT_EQ(pty->write_all(b).status, IoStatus::ok);
+  const core::Nanos t0 = core::monotonic_now_ns();
+  EXPECT_FALSE(pty->wait_drained(50 * core::kNsPerMs));
+  EXPECT_LT(core::monotonic_now_ns() - t0, core::kNsPerSec);
+  EXPECT_EQ(read_exactly(*port, 3).size(), 3u);
+  EXPECT_TRUE(pty->wait_drained(core::kNsPerSec));
+}
+
 TEST(SerialPty, MasterCloseWhileTheDriverWaitsWakesItWithGone) {
   auto [pty, port] = open_pair();
   std::thread closer([&pty] {
