@@ -30,9 +30,16 @@ struct StateAt {
   std::optional<T> value;  // empty when stale
 };
 
-// T must provide `T lerp_state(const T& a, const T& b, double f)` (found by ADL): a + (b − a)·f, f may lie
-// outside [0, 1] for extrapolation.
-template <class T>
+// Interpolation of a state: a + (b − a)·f, where f may lie outside [0, 1] for extrapolation. By default
+// `lerp_state(a, b, f)` found by argument-dependent lookup; pass another functor as History's Lerp otherwise.
+struct AdlLerp {
+  template <class T>
+  T operator()(const T& a, const T& b, double f) const {
+    return lerp_state(a, b, f);
+  }
+};
+
+template <class T, class Lerp = AdlLerp>
 class History {
  public:
   explicit History(HistoryOptions options = {})
@@ -73,7 +80,7 @@ class History {
     if (t_ns == ta) return {Reach::interpolated, values_[index(lo)]};
     if (tb - ta <= options_.max_gap_ns) {
       const double f = static_cast<double>(t_ns - ta) / static_cast<double>(tb - ta);
-      return {Reach::interpolated, lerp_state(values_[index(lo)], values_[index(hi)], f)};
+      return {Reach::interpolated, Lerp{}(values_[index(lo)], values_[index(hi)], f)};
     }
     // Inside a gap: reach out from the nearer edge, holding its value, if it is close enough.
     const bool near_a = t_ns - ta <= tb - t_ns;
@@ -104,7 +111,7 @@ class History {
     if (other == end || span == 0 || span > options_.max_gap_ns) return {Reach::extrapolated, values_[index(end)]};
     // Linear through the two end samples.
     const double f = static_cast<double>(t_ns - to) / static_cast<double>(te - to);
-    return {Reach::extrapolated, lerp_state(values_[index(other)], values_[index(end)], f)};
+    return {Reach::extrapolated, Lerp{}(values_[index(other)], values_[index(end)], f)};
   }
 
   HistoryOptions options_;
