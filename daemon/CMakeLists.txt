@@ -1,5 +1,13 @@
-# daemon: see README "Layout".
+# daemon: graspd's library (config, server, sd_notify / socket activation) and the `graspd` executable.
 file(GLOB GRASPD_DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(GRASPD_DAEMON_SOURCES)
-  graspd_library(daemon SOURCES ${GRASPD_DAEMON_SOURCES} DEPS graspd::core graspd::protocol graspd::transport graspd::fusion graspd::matcher graspd::recorder graspd::asio spdlog::spdlog)
-endif()
+list(FILTER GRASPD_DAEMON_SOURCES EXCLUDE REGEX "/main\\.cpp$")
+# Only what the server needs today; the pipeline's libraries (transport, drivers, fusion, matcher, recorder) join
+# this list when the pipeline is wired in.
+set(GRASPD_DAEMON_DEPS graspd::core graspd::protocol graspd::asio spdlog::spdlog fmt::fmt)
+graspd_library(daemon SOURCES ${GRASPD_DAEMON_SOURCES} DEPS ${GRASPD_DAEMON_DEPS}
+  PRIVATE_DEPS tomlplusplus::tomlplusplus)
+
+graspd_executable(graspd SOURCES main.cpp DEPS graspd::daemon CLI11::CLI11)
+install(TARGETS graspd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+install(FILES graspd.toml.example DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
+install(FILES graspd.toml.example DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/graspd RENAME graspd.toml.example)

@@ -1,8 +1,6 @@
 // Varint-delimited framing: encoder and the incremental, size-capped FrameDecoder.
 #include "protocol/framing.hpp"
 
-#include <limits>
-
 #include <fmt/format.h>
 
 namespace graspd::protocol {
@@ -127,9 +125,8 @@ DecodeResult FrameDecoder::next(google::protobuf::MessageLite& out) {
   const auto avail = std::span(buffer_).subspan(read_);
   const auto v = read_varint(avail);
   if (v.status == VarintStatus::incomplete) return r;
-  if (v.status == VarintStatus::bad || v.value > std::numeric_limits<std::uint32_t>::max()) {
-    r.status = v.status == VarintStatus::bad ? DecodeStatus::bad_varint : DecodeStatus::oversize;
-    r.frame_bytes = v.status == VarintStatus::bad ? 0 : std::numeric_limits<std::size_t>::max();
+  if (v.status == VarintStatus::bad) {
+    r.status = DecodeStatus::bad_varint;
   } else if (v.value > max_bytes_) {
     r.status = DecodeStatus::oversize;
     r.frame_bytes = static_cast<std::size_t>(v.value);

@@ -1,0 +1,314 @@
+// ClientSession: framing errors become Error-and-close, requests become replies, events obey the policy.
+#include "daemon/client_session.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+namespace graspd::daemon {
+
+namespace v1 = graspd::v1;
+
+namespace {
+
+constexpr std::size_t kMaxFramesPerWrite = 64;
+constexpr std::size_t kMaxBytesPerWrite = 256 * 1024;
+
+v1::ErrorCode error_code_for(protocol::DecodeStatus status) {
+  switch (status) {
+    case protocol::DecodeStatus::oversize: return v1::ERROR_MESSAGE_TOO_LARGE;
+    case protocol::DecodeStatus::bad_varint: return v1::ERROR_MALFORMED_FRAME;
+    case protocol::DecodeStatus::parse_error: return v1::ERROR_BAD_MESSAGE;
+    default: return v1::ERROR_INTERNAL;
+  }
+}
+
+bool tokens_equal(const std::string& a, const std::string& b) {
+  // Constant time in the length of the longer token: no early exit on the first differing byte.
+  const std::size_t n = std::max(a.size(), b.size());
+  unsigned diff = a.size() == b.size() ? 0u : 1u;
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned ca = i < a.size() ? static_cast<unsigned char>(a[i]) : 0u;
+    const unsigned cb = i < b.size() ? static_cast<unsigned char>(b[i]) : 0u;
+    diff |= ca ^ cb;
+  }
+  return diff == 0;
+}
+
+v1::DeliveryPolicy to_wire(QueuePolicy p) {
+  switch (p) {
+    case QueuePolicy::latest_only: return v1::LATEST_ONLY;
+    case QueuePolicy::queue_drop_oldest: return v1::QUEUE_DROP_OLDEST;
+    case QueuePolicy::disconnect_when_slow: return v1::DISCONNECT_WHEN_SLOW;
+  }
+  return v1::QUEUE_DROP_OLDEST;
+}
+
+}  // namespace
+
+ClientSession::ClientSession(SessionHost& host, Socket socket, std::uint64_t id, Transport transport, std::string peer)
+    : host_(host),
+      socket_(std::move(socket)),
+      id_(id),
+      transport_(transport),
+      peer_(std::move(peer)),
+      control_allowed_(transport == Transport::unix_socket),
+      decoder_(host.config().max_message_bytes),
+      queue_(to_wire(host.config().queue.policy), host.config().queue.size, host.config().max_message_bytes),
+      linger_timer_(socket_.get_executor()) {}
+
+void ClientSession::start(const v1::ServerMessage& hello) {
+  auto m = hello;
+  m.mutable_hello()->set_control_allowed(control_allowed_);
+  m.mutable_hello()->set_token_required(transport_ == Transport::tcp);
+  send_control(std::move(m));
+  read_more();
+}
+
+void ClientSession::reject(v1::ErrorCode code, std::string message) { fail(code, std::move(message)); }
+
+void ClientSession::read_more() {
+  if (closing_ || reading_) return;
+  start_read();
+}
+
+void ClientSession::start_read() {
+  reading_ = true;
+  socket_.async_read_some(asio::buffer(read_buffer_),
+                          [self = shared_from_this()](const asio::error_code& ec, std::size_t n) { self->on_read(ec, n); });
+}
+
+void ClientSession::on_read(const asio::error_code& ec, std::size_t n) {
+  reading_ = false;
+  if (released_) return;
+  if (finished_) {  // draining after our side is shut: discard until the peer closes
+    if (ec) return release();
+    return start_read();
+  }
+  if (closing_) return;  // an Error is on its way out; finish() resumes reading to drain
+  if (ec) {
+    if (ec == asio::error::eof) return on_eof();
+    spdlog::debug("client {} ({}): read: {}", id_, peer_, ec.message());
+    return release();
+  }
+  decoder_.feed(read_buffer_.data(), n);
+  v1::ClientMessage request;
+  for (;;) {
+    const auto r = decoder_.next(request);
+    if (r.status == protocol::DecodeStatus::need_more) break;
+    if (r.status != protocol::DecodeStatus::frame) {
+      spdlog::info("client {} ({}): {}; closing", id_, peer_, r.message());
+      return fail(error_code_for(r.status), r.message());
+    }
+    handle(request);
+    if (closing_) return;
+  }
+  read_more();
+}
+
+void ClientSession::on_eof() {
+  if (decoder_.mid_frame()) {
+    const auto pending = decoder_.pending_frame_bytes();
+    return fail(v1::ERROR_MALFORMED_FRAME,
+                pending > 0 ? fmt::format("frame at byte {}: stream ended after {} of its {} bytes (with prefix)",
+                                          decoder_.consumed(), decoder_.buffered(), pending)
+                            : fmt::format("frame at byte {}: stream ended inside the length prefix", decoder_.consumed()));
+  }
+  closing_ = true;  // the client is done sending; flush what it is owed, then close
+  queue_.clear_events();
+  write_more();
+}
+
+void ClientSession::handle(const v1::ClientMessage& request) {
+  using C = v1::ClientMessage;
+  switch (request.body_case()) {
+    case C::kSubscribe: return handle_subscribe(request);
+    case C::kAuthenticate: return handle_authenticate(request);
+    case C::kGetStatus: {
+      v1::ServerMessage m;
+      auto* reply = m.mutable_reply();
+      reply->set_request_id(request.request_id());
+      host_.fill_status(*reply->mutable_status());
+      reply->set_ok(true);
+      return send_control(std::move(m));
+    }
+    case C::BODY_NOT_SET:
+      return fail(v1::ERROR_UNKNOWN_MESSAGE,
+                  fmt::format("frame at byte {}: a ClientMessage with no request this server knows (protocol {})",
+                              decoder_.consumed(), protocol::kProtocolVersion));
+    default: break;
+  }
+  if (!control_allowed_) {
+    return reply_error(request.request_id(), v1::ERROR_UNAUTHORIZED,
+                       host_.config().token.empty()
+                           ? "control over TCP is off on this server (no token configured); use the Unix socket"
+                           : "control over TCP needs Authenticate with the server's token first");
+  }
+  v1::ServerMessage m;
+  auto* reply = m.mutable_reply();
+  reply->set_request_id(request.request_id());
+  host_.control().handle(request, *reply);
+  if (reply->result_case() == v1::Reply::RESULT_NOT_SET) reply->set_ok(true);
+  send_control(std::move(m));
+}
+
+void ClientSession::handle_subscribe(const v1::ClientMessage& request) {
+  const auto& s = request.subscribe();
+  std::uint32_t mask = 0;
+  for (int i = 0; i < s.streams_size(); ++i) {
+    const int stream = s.streams(i);
+    if (stream < v1::STREAM_PREDICTIONS || stream > v1::STREAM_SESSION_EVENTS) {
+      return reply_error(request.request_id(), v1::ERROR_INVALID_ARGUMENT,
+                         fmt::format("subscribe.streams[{}]: {} is not a stream this server has", i, stream));
+    }
+    mask |= 1u << stream;
+  }
+  const auto& qc = host_.config().queue;
+  auto policy = s.policy() == v1::DELIVERY_POLICY_UNSPECIFIED ? to_wire(qc.policy) : s.policy();
+  if (!v1::DeliveryPolicy_IsValid(policy)) {
+    return reply_error(request.request_id(), v1::ERROR_INVALID_ARGUMENT,
+                       fmt::format("subscribe.policy: {} is not a delivery policy", static_cast<int>(policy)));
+  }
+  const std::size_t size = std::min<std::size_t>(s.queue_size() == 0 ? qc.size : s.queue_size(), qc.max_size);
+  queue_.reconfigure(policy, size);
+  stream_mask_ = mask;
+  v1::ServerMessage m;
+  auto* r = m.mutable_subscribe_reply();
+  for (int stream = v1::STREAM_PREDICTIONS; stream <= v1::STREAM_SESSION_EVENTS; ++stream) {
+    if (mask & (1u << stream)) r->add_streams(static_cast<v1::Stream>(stream));
+  }
+  r->set_policy(queue_.policy());
+  r->set_queue_size(static_cast<std::uint32_t>(queue_.capacity()));
+  r->set_request_id(request.request_id());
+  send_control(std::move(m));
+  host_.subscriptions_changed();
+}
+
+void ClientSession::handle_authenticate(const v1::ClientMessage& request) {
+  if (transport_ == Transport::unix_socket) {
+    v1::ServerMessage m;
+    m.mutable_reply()->set_request_id(request.request_id());
+    m.mutable_reply()->set_ok(true);
+    return send_control(std::move(m));
+  }
+  const auto& token = host_.config().token;
+  if (token.empty()) {
+    return reply_error(request.request_id(), v1::ERROR_UNAUTHORIZED,
+                       "control over TCP is off on this server (no token configured)");
+  }
+  if (!tokens_equal(request.authenticate().token(), token)) {
+    spdlog::warn("client {} ({}): wrong token; closing", id_, peer_);
+    return fail(v1::ERROR_UNAUTHORIZED, "authenticate.token: wrong token");
+  }
+  control_allowed_ = true;
+  v1::ServerMessage m;
+  m.mutable_reply()->set_request_id(request.request_id());
+  m.mutable_reply()->set_ok(true);
+  send_control(std::move(m));
+}
+
+void ClientSession::reply_error(std::uint64_t request_id, v1::ErrorCode code, std::string message) {
+  v1::ServerMessage m;
+  m.mutable_reply()->set_request_id(request_id);
+  m.mutable_reply()->mutable_error()->set_code(code);
+  m.mutable_reply()->mutable_error()->set_message(std::move(message));
+  send_control(std::move(m));
+}
+
+void ClientSession::send_control(v1::ServerMessage message) {
+  if (released_) return;
+  queue_.push_control(make_outgoing(std::make_shared<const v1::ServerMessage>(std::move(message)), false,
+                                    host_.config().max_message_bytes));
+  write_more();
+}
+
+void ClientSession::deliver(const Outgoing& event, v1::Stream stream) {
+  if (closing_ || (stream_mask_ & (1u << stream)) == 0) return;
+  if (queue_.push_event(event) == DeliveryQueue::Push::overflow) {
+    spdlog::info("client {} ({}): more than {} events waiting; disconnecting (DISCONNECT_WHEN_SLOW)", id_, peer_,
+                 queue_.capacity());
+    return fail(v1::ERROR_SLOW_CONSUMER,
+                fmt::format("more than {} events waited for this client (DISCONNECT_WHEN_SLOW)", queue_.capacity()));
+  }
+  write_more();
+}
+
+void ClientSession::fail(v1::ErrorCode code, std::string message) {
+  if (closing_ || released_) return;
+  closing_ = true;
+  queue_.clear_events();
+  v1::ServerMessage m;
+  m.mutable_error()->set_code(code);
+  m.mutable_error()->set_message(std::move(message));
+  queue_.push_control(make_outgoing(std::make_shared<const v1::ServerMessage>(std::move(m)), false,
+                                    host_.config().max_message_bytes));
+  arm_linger();
+  write_more();
+}
+
+void ClientSession::arm_linger() {
+  if (linger_armed_) return;
+  linger_armed_ = true;
+  linger_timer_.expires_after(std::chrono::nanoseconds(host_.close_linger_ns()));
+  linger_timer_.async_wait([self = shared_from_this()](const asio::error_code& ec) {
+    if (!ec) self->release();
+  });
+}
+
+void ClientSession::write_more() {
+  if (writing_ || released_ || finished_) return;
+  if (queue_.empty()) {
+    if (closing_) finish();
+    return;
+  }
+  in_flight_.clear();
+  buffers_.clear();
+  std::size_t bytes = 0;
+  while (!queue_.empty() && in_flight_.size() < kMaxFramesPerWrite && bytes < kMaxBytesPerWrite) {
+    auto o = queue_.pop();
+    if (!o.frame || o.frame->empty()) continue;  // over the cap: never sent
+    bytes += o.frame->size();
+    in_flight_.push_back(std::move(o));
+  }
+  if (in_flight_.empty()) return write_more();
+  for (const auto& o : in_flight_) buffers_.emplace_back(asio::buffer(*o.frame));
+  writing_ = true;
+  asio::async_write(socket_, buffers_,
+                    [self = shared_from_this()](const asio::error_code& ec, std::size_t) { self->on_written(ec); });
+}
+
+void ClientSession::on_written(const asio::error_code& ec) {
+  writing_ = false;
+  in_flight_.clear();
+  if (released_) return;
+  if (ec) {
+    spdlog::debug("client {} ({}): write: {}", id_, peer_, ec.message());
+    return release();
+  }
+  write_more();
+}
+
+void ClientSession::finish() {
+  // Everything owed is written: shut our side, then read until the peer closes, so unread input does not turn
+  // the close into a reset that could destroy the Error before the client reads it.
+  finished_ = true;
+  asio::error_code ignored;
+  socket_.shutdown(asio::socket_base::shutdown_send, ignored);
+  arm_linger();
+  if (!reading_) start_read();
+}
+
+void ClientSession::close_now() { release(); }
+
+void ClientSession::release() {
+  if (released_) return;
+  released_ = true;
+  closing_ = true;
+  asio::error_code ignored;
+  linger_timer_.cancel();
+  socket_.close(ignored);
+  host_.session_closed(id_);
+}
+
+}  // namespace graspd::daemon

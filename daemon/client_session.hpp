@@ -1,0 +1,91 @@
+// One client connection: reads framed ClientMessages, answers requests, and writes queued frames under the
+// client's delivery policy. Lives on the server's thread only.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <asio.hpp>
+
+#include "core/time.hpp"
+#include "daemon/config.hpp"
+#include "daemon/delivery_queue.hpp"
+#include "daemon/interfaces.hpp"
+#include "graspd/v1/graspd.pb.h"
+#include "protocol/framing.hpp"
+
+namespace graspd::daemon {
+
+enum class Transport { unix_socket, tcp };
+
+// What a session needs from the server that owns it.
+class SessionHost {
+ public:
+  virtual ~SessionHost() = default;
+  virtual const Config& config() const = 0;
+  virtual ControlHandler& control() = 0;
+  virtual void fill_status(graspd::v1::ServerStatus& status) = 0;
+  virtual void session_closed(std::uint64_t id) = 0;      // called once, after the socket is closed
+  virtual void subscriptions_changed() = 0;
+  virtual core::Nanos close_linger_ns() const = 0;       // how long a closing client may take to read its Error
+};
+
+class ClientSession : public std::enable_shared_from_this<ClientSession> {
+ public:
+  using Socket = asio::generic::stream_protocol::socket;
+
+  ClientSession(SessionHost& host, Socket socket, std::uint64_t id, Transport transport, std::string peer);
+
+  void start(const graspd::v1::ServerMessage& hello);      // sends Hello, starts reading
+  void reject(graspd::v1::ErrorCode code, std::string message);  // sends Error, closes (e.g. client cap)
+  void deliver(const Outgoing& event, graspd::v1::Stream stream);  // if subscribed, under the policy
+  void close_now();                                        // server shutdown
+
+  std::uint64_t id() const { return id_; }
+  bool has_subscriptions() const { return stream_mask_ != 0; }
+  bool closing() const { return closing_; }
+  std::uint64_t dropped_total() const { return queue_.dropped_total(); }
+  const std::string& peer() const { return peer_; }
+
+ private:
+  void read_more();
+  void on_read(const asio::error_code& ec, std::size_t n);
+  void on_eof();
+  void handle(const graspd::v1::ClientMessage& request);
+  void handle_subscribe(const graspd::v1::ClientMessage& request);
+  void handle_authenticate(const graspd::v1::ClientMessage& request);
+  void send_control(graspd::v1::ServerMessage message);
+  void reply_error(std::uint64_t request_id, graspd::v1::ErrorCode code, std::string message);
+  void fail(graspd::v1::ErrorCode code, std::string message);
+  void write_more();
+  void on_written(const asio::error_code& ec);
+  void finish();
+  void start_read();
+  void arm_linger();
+  void release();
+
+  SessionHost& host_;
+  Socket socket_;
+  std::uint64_t id_;
+  Transport transport_;
+  std::string peer_;
+  bool control_allowed_;
+  protocol::FrameDecoder decoder_;
+  DeliveryQueue queue_;
+  std::array<std::uint8_t, 16 * 1024> read_buffer_{};
+  std::vector<Outgoing> in_flight_;
+  std::vector<asio::const_buffer> buffers_;
+  asio::steady_timer linger_timer_;
+  std::uint32_t stream_mask_ = 0;
+  bool writing_ = false;
+  bool reading_ = false;
+  bool linger_armed_ = false;
+  bool closing_ = false;    // no more requests or events; the queue drains, then finish()
+  bool finished_ = false;   // write side shut; draining input until EOF or the linger timer
+  bool released_ = false;
+};
+
+}  // namespace graspd::daemon

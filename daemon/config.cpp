@@ -1,0 +1,270 @@
+// graspd.toml parsing: every key typed and range-checked, unknown keys refused, errors name the key.
+#include "daemon/config.hpp"
+
+#include <arpa/inet.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+namespace graspd::daemon {
+namespace {
+
+[[noreturn]] void fail(const std::string& origin, const std::string& key, const std::string& what,
+                       const toml::source_region* where = nullptr) {
+  if (where && where->begin.line > 0) throw ConfigError(fmt::format("{}:{}: {}: {}", origin, where->begin.line, key, what));
+  throw ConfigError(fmt::format("{}: {}: {}", origin, key, what));
+}
+
+// A table being read: typed getters that name the full key, and a check that nothing unknown was left.
+class Section {
+ public:
+  Section(const toml::table& table, std::string prefix, const std::string& origin)
+      : table_(table), prefix_(std::move(prefix)), origin_(origin) {}
+
+  std::string key(const std::string& name) const { return prefix_.empty() ? name : prefix_ + "." + name; }
+
+  const toml::node* node(const std::string& name) {
+    seen_.insert(name);
+    return table_.get(name);
+  }
+  std::optional<std::string> str(const std::string& name) {
+    const auto* n = node(name);
+    if (!n) return std::nullopt;
+    if (!n->is_string()) fail(origin_, key(name), "must be a string", &n->source());
+    return n->as_string()->get();
+  }
+  std::optional<bool> boolean(const std::string& name) {
+    const auto* n = node(name);
+    if (!n) return std::nullopt;
+    if (!n->is_boolean()) fail(origin_, key(name), "must be true or false", &n->source());
+    return n->as_boolean()->get();
+  }
+  std::optional<std::int64_t> integer(const std::string& name, std::int64_t lo, std::int64_t hi) {
+    const auto* n = node(name);
+    if (!n) return std::nullopt;
+    if (!n->is_integer()) fail(origin_, key(name), "must be an integer", &n->source());
+    const auto v = n->as_integer()->get();
+    if (v < lo || v > hi) fail(origin_, key(name), fmt::format("{} is outside {}..{}", v, lo, hi), &n->source());
+    return v;
+  }
+  const toml::table* table(const std::string& name) {
+    const auto* n = node(name);
+    if (!n) return nullptr;
+    if (!n->is_table()) fail(origin_, key(name), "must be a table", &n->source());
+    return n->as_table();
+  }
+  void refuse_unknown() const {
+    for (const auto& [k, v] : table_) {
+      const std::string name(k.str());
+      if (!seen_.contains(name)) fail(origin_, key(name), "unknown key", &v.source());
+    }
+  }
+  const std::string& origin() const { return origin_; }
+
+ private:
+  const toml::table& table_;
+  std::string prefix_;
+  const std::string& origin_;
+  std::set<std::string> seen_;
+};
+
+void read_server(Section s, Config& c) {
+  if (auto v = s.str("name")) c.server_name = *v;
+  if (auto v = s.str("log_level")) {
+    static const std::set<std::string> levels{"trace", "debug", "info", "warn", "error", "critical", "off"};
+    if (!levels.contains(*v)) fail(s.origin(), s.key("log_level"), fmt::format("'{}' is not one of trace, debug, info, warn, error, critical, off", *v));
+    c.log_level = *v;
+  }
+  if (auto v = s.integer("max_clients", 1, 100000)) c.max_clients = static_cast<std::uint32_t>(*v);
+  if (auto v = s.integer("max_message_bytes", 1024, 1 << 20)) c.max_message_bytes = static_cast<std::uint32_t>(*v);
+  if (auto v = s.integer("send_buffer_bytes", 0, 64 << 20)) c.send_buffer_bytes = static_cast<std::uint32_t>(*v);
+  const auto token = s.str("token");
+  const auto token_file = s.str("token_file");
+  if (token && token_file) fail(s.origin(), s.key("token_file"), "set token or token_file, not both");
+  if (token) c.token = *token;
+  if (token_file) {
+    std::ifstream in(*token_file);
+    if (!in) fail(s.origin(), s.key("token_file"), fmt::format("cannot read {}", *token_file));
+    std::getline(in, c.token);
+    if (c.token.empty()) fail(s.origin(), s.key("token_file"), fmt::format("{} has an empty first line", *token_file));
+  }
+  s.refuse_unknown();
+}
+
+std::uint32_t parse_mode(const std::string& origin, const std::string& key, const std::string& text) {
+  std::uint32_t mode = 0;
+  if (text.empty() || text.size() > 4) fail(origin, key, fmt::format("'{}' is not an octal mode like \"0660\"", text));
+  for (char ch : text) {
+    if (ch < '0' || ch > '7') fail(origin, key, fmt::format("'{}' is not an octal mode like \"0660\"", text));
+    mode = mode * 8 + static_cast<std::uint32_t>(ch - '0');
+  }
+  return mode;
+}
+
+void read_listen(Section s, Config& c) {
+  if (const auto* u = s.table("unix")) {
+    Section us(*u, s.key("unix"), s.origin());
+    if (auto v = us.boolean("enabled")) c.unix_listener.enabled = *v;
+    if (auto v = us.str("path")) {
+      if (v->empty() || (*v)[0] != '/') fail(s.origin(), us.key("path"), "must be an absolute path");
+      if (v->size() >= 108) fail(s.origin(), us.key("path"), "longer than a Unix socket path may be (107)");
+      c.unix_listener.path = *v;
+    }
+    if (auto v = us.str("mode")) c.unix_listener.mode = parse_mode(s.origin(), us.key("mode"), *v);
+    if (auto v = us.str("group")) c.unix_listener.group = *v;
+    us.refuse_unknown();
+  }
+  if (const auto* t = s.table("tcp")) {
+    Section ts(*t, s.key("tcp"), s.origin());
+    if (auto v = ts.boolean("enabled")) c.tcp_listener.enabled = *v;
+    if (auto v = ts.str("address")) c.tcp_listener.address = *v;
+    if (auto v = ts.integer("port", 0, 65535)) c.tcp_listener.port = static_cast<std::uint16_t>(*v);
+    if (auto v = ts.boolean("allow_remote")) c.tcp_listener.allow_remote = *v;
+    ts.refuse_unknown();
+    in6_addr a6{};
+    in_addr a4{};
+    if (inet_pton(AF_INET, c.tcp_listener.address.c_str(), &a4) != 1 &&
+        inet_pton(AF_INET6, c.tcp_listener.address.c_str(), &a6) != 1) {
+      fail(s.origin(), ts.key("address"), fmt::format("'{}' is not an IPv4 or IPv6 address", c.tcp_listener.address));
+    }
+    if (c.tcp_listener.enabled && !c.tcp_listener.allow_remote && !is_loopback_address(c.tcp_listener.address)) {
+      fail(s.origin(), ts.key("address"),
+           fmt::format("'{}' is not a loopback address; set listen.tcp.allow_remote = true to serve other hosts",
+                       c.tcp_listener.address));
+    }
+  }
+  s.refuse_unknown();
+}
+
+void read_queue(Section s, Config& c) {
+  if (auto v = s.str("policy")) {
+    if (*v == "latest_only") c.queue.policy = QueuePolicy::latest_only;
+    else if (*v == "queue_drop_oldest") c.queue.policy = QueuePolicy::queue_drop_oldest;
+    else if (*v == "disconnect_when_slow") c.queue.policy = QueuePolicy::disconnect_when_slow;
+    else fail(s.origin(), s.key("policy"), fmt::format("'{}' is not latest_only, queue_drop_oldest or disconnect_when_slow", *v));
+  }
+  if (auto v = s.integer("max_size", 1, 1 << 20)) c.queue.max_size = static_cast<std::uint32_t>(*v);
+  if (auto v = s.integer("size", 1, 1 << 20)) c.queue.size = static_cast<std::uint32_t>(*v);
+  if (c.queue.size > c.queue.max_size) {
+    fail(s.origin(), s.key("size"), fmt::format("{} is over queue.max_size ({})", c.queue.size, c.queue.max_size));
+  }
+  s.refuse_unknown();
+}
+
+void read_files(Section s, Config& c) {
+  if (auto v = s.str("tree")) c.tree_path = *v;
+  if (auto v = s.str("clips_dir")) c.clips_dir = *v;
+  if (auto v = s.str("subject")) c.subject_path = *v;
+  s.refuse_unknown();
+}
+
+std::uint16_t parse_hex16(const std::string& origin, const std::string& key, const std::string& text) {
+  if (text.size() != 4 || text.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos) {
+    fail(origin, key, fmt::format("'{}' is not 4 hex digits", text));
+  }
+  return static_cast<std::uint16_t>(std::stoul(text, nullptr, 16));
+}
+
+DeviceConfig read_device(Section s) {
+  DeviceConfig d;
+  const auto name = s.str("name");
+  if (!name || name->empty()) fail(s.origin(), s.key("name"), "is required");
+  d.name = *name;
+  const auto kind = s.str("kind");
+  if (!kind) fail(s.origin(), s.key("kind"), "is required (cyberglove | gypsy)");
+  if (*kind != "cyberglove" && *kind != "gypsy") fail(s.origin(), s.key("kind"), fmt::format("'{}' is not cyberglove or gypsy", *kind));
+  d.kind = *kind;
+  if (auto v = s.str("path")) d.path = *v;
+  if (auto v = s.str("udev_symlink")) {
+    if (v->empty() || (*v)[0] == '/' || v->find("..") != std::string::npos) {
+      fail(s.origin(), s.key("udev_symlink"), "must be a name relative to /dev, like graspd/cyberglove");
+    }
+    d.udev_symlink = *v;
+  }
+  if (auto v = s.str("usb")) {
+    const auto colon = v->find(':');
+    if (colon == std::string::npos) fail(s.origin(), s.key("usb"), fmt::format("'{}' is not VID:PID like 0403:6001", *v));
+    d.usb_vid = parse_hex16(s.origin(), s.key("usb"), v->substr(0, colon));
+    d.usb_pid = parse_hex16(s.origin(), s.key("usb"), v->substr(colon + 1));
+  }
+  if (auto v = s.str("serial")) d.usb_serial = *v;
+  if (auto v = s.integer("baud", 1200, 4000000)) d.baud = static_cast<std::uint32_t>(*v);
+  if (auto v = s.str("can_interface")) d.can_interface = *v;
+  const int ways = int(!d.path.empty()) + int(!d.udev_symlink.empty()) + int(d.usb_vid.has_value()) + int(!d.can_interface.empty());
+  if (ways != 1) fail(s.origin(), s.key("path"), "set exactly one of path, udev_symlink, usb (with serial), can_interface");
+  if (d.usb_vid && d.usb_serial.empty()) {
+    fail(s.origin(), s.key("serial"), "is required with usb: a bridge's VID:PID alone also matches unrelated adapters");
+  }
+  if (!d.usb_vid && !d.usb_serial.empty()) fail(s.origin(), s.key("serial"), "only applies with usb");
+  if (!d.can_interface.empty() && d.kind != "gypsy") fail(s.origin(), s.key("can_interface"), "only the gypsy speaks CAN");
+  s.refuse_unknown();
+  return d;
+}
+
+}  // namespace
+
+std::string DeviceConfig::selector() const {
+  if (!path.empty()) return path;
+  if (!udev_symlink.empty()) return "/dev/" + udev_symlink;
+  if (!can_interface.empty()) return "can " + can_interface;
+  if (usb_vid && usb_pid) return fmt::format("usb {:04x}:{:04x} serial {}", *usb_vid, *usb_pid, usb_serial);
+  return "";
+}
+
+const char* to_string(QueuePolicy policy) {
+  switch (policy) {
+    case QueuePolicy::latest_only: return "latest_only";
+    case QueuePolicy::queue_drop_oldest: return "queue_drop_oldest";
+    case QueuePolicy::disconnect_when_slow: return "disconnect_when_slow";
+  }
+  return "?";
+}
+
+bool is_loopback_address(const std::string& address) {
+  in_addr a4{};
+  if (inet_pton(AF_INET, address.c_str(), &a4) == 1) return (ntohl(a4.s_addr) >> 24) == 127;
+  in6_addr a6{};
+  if (inet_pton(AF_INET6, address.c_str(), &a6) == 1) return IN6_IS_ADDR_LOOPBACK(&a6);
+  return address == "localhost";
+}
+
+Config parse_config(const std::string& text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}:{}: {}", origin, e.source().begin.line, e.source().begin.column, e.description()));
+  }
+  Config c;
+  Section top(root, "", origin);
+  if (const auto* t = top.table("server")) read_server(Section(*t, "server", origin), c);
+  if (const auto* t = top.table("listen")) read_listen(Section(*t, "listen", origin), c);
+  if (const auto* t = top.table("queue")) read_queue(Section(*t, "queue", origin), c);
+  if (const auto* t = top.table("files")) read_files(Section(*t, "files", origin), c);
+  if (const auto* n = top.node("device")) {
+    if (!n->is_array_of_tables()) fail(origin, "device", "must be an array of tables ([[device]])", &n->source());
+    std::set<std::string> names;
+    std::size_t i = 0;
+    for (const auto& e : *n->as_array()) {
+      auto d = read_device(Section(*e.as_table(), fmt::format("device[{}]", i++), origin));
+      if (!names.insert(d.name).second) fail(origin, fmt::format("device[{}].name", i - 1), fmt::format("'{}' is used twice", d.name));
+      c.devices.push_back(std::move(d));
+    }
+  }
+  top.refuse_unknown();
+  return c;
+}
+
+Config load_config(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(fmt::format("{}: cannot open the configuration file", path.string()));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_config(text.str(), path.string());
+}
+
+}  // namespace graspd::daemon

@@ -1,0 +1,80 @@
+// graspd.toml: the daemon's configuration (devices, listeners, limits, queues, files), validated on load.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace graspd::daemon {
+
+inline constexpr const char* kDefaultConfigPath = "/etc/graspd/graspd.toml";
+
+enum class QueuePolicy { latest_only, queue_drop_oldest, disconnect_when_slow };
+
+// How a device is found: exactly one of path, udev_symlink, usb.
+struct DeviceConfig {
+  std::string name;                  // "glove", "exo": the name clients see
+  std::string kind;                  // cyberglove | gypsy
+  std::string path;                  // a device node (/dev/ttyUSB0) or any path; or empty
+  std::string udev_symlink;          // a name under /dev from the udev rules (graspd/cyberglove); or empty
+  std::optional<std::uint16_t> usb_vid, usb_pid;  // USB id, with usb_serial
+  std::string usb_serial;
+  std::uint32_t baud = 115200;
+  std::string can_interface;         // gypsy over SocketCAN instead of serial; or empty
+
+  // The device path to open, or the USB selector as text for messages ("usb 0403:6001 serial FT1").
+  std::string selector() const;
+};
+
+struct UnixListenerConfig {
+  bool enabled = true;
+  std::string path = "/run/graspd/graspd.sock";
+  std::uint32_t mode = 0660;
+  std::string group = "graspd";      // applied when the group exists; empty = leave the process's group
+};
+
+struct TcpListenerConfig {
+  bool enabled = true;
+  std::string address = "127.0.0.1";
+  std::uint16_t port = 7390;
+  bool allow_remote = false;         // a non-loopback address is refused unless this is true
+};
+
+struct QueueConfig {
+  QueuePolicy policy = QueuePolicy::queue_drop_oldest;
+  std::uint32_t size = 64;           // default queue for QUEUE_DROP_OLDEST / DISCONNECT_WHEN_SLOW
+  std::uint32_t max_size = 4096;     // the largest queue a client may ask for
+};
+
+struct Config {
+  std::string server_name = "graspd";
+  std::string log_level = "info";
+  std::uint32_t max_clients = 256;
+  std::uint32_t max_message_bytes = 1u << 20;
+  std::uint32_t send_buffer_bytes = 0;  // SO_SNDBUF per client; 0 = the kernel's default
+  std::string token;                    // control over TCP needs it; empty = no control over TCP
+  UnixListenerConfig unix_listener;
+  TcpListenerConfig tcp_listener;
+  QueueConfig queue;
+  std::string tree_path;                // move tree loaded at start; empty = none
+  std::string clips_dir = "/var/lib/graspd/clips";
+  std::string subject_path;             // subject file; empty = none
+  std::vector<DeviceConfig> devices;
+};
+
+// Parses TOML text. Throws ConfigError naming the key (and the source's line) on any problem. `origin` names the
+// file in messages. token_file is read relative to the working directory.
+Config parse_config(const std::string& text, const std::string& origin = "graspd.toml");
+Config load_config(const std::filesystem::path& path);
+
+struct ConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+const char* to_string(QueuePolicy policy);
+bool is_loopback_address(const std::string& address);
+
+}  // namespace graspd::daemon

@@ -1,0 +1,124 @@
+// graspd.toml: the documented example loads, defaults hold, and every error names its key.
+#include <gtest/gtest.h>
+
+#include "daemon/config.hpp"
+
+namespace graspd::daemon {
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_config(text, "test.toml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, DocumentedExampleLoadsWithTheDefaultsItShows) {
+  const auto c = load_config(GRASPD_SOURCE_DIR "/daemon/graspd.toml.example");
+  const Config defaults;
+  EXPECT_EQ(c.server_name, defaults.server_name);
+  EXPECT_EQ(c.max_clients, defaults.max_clients);
+  EXPECT_EQ(c.max_message_bytes, 1u << 20);
+  EXPECT_EQ(c.unix_listener.path, "/run/graspd/graspd.sock");
+  EXPECT_EQ(c.unix_listener.mode, 0660u);
+  EXPECT_EQ(c.unix_listener.group, "graspd");
+  EXPECT_EQ(c.tcp_listener.address, "127.0.0.1");
+  EXPECT_EQ(c.tcp_listener.port, 7390);
+  EXPECT_EQ(c.queue.policy, QueuePolicy::queue_drop_oldest);
+  EXPECT_EQ(c.queue.size, 64u);
+  ASSERT_EQ(c.devices.size(), 2u);
+  EXPECT_EQ(c.devices[0].name, "glove");
+  EXPECT_EQ(c.devices[0].selector(), "/dev/graspd/cyberglove");
+  EXPECT_EQ(c.devices[1].kind, "gypsy");
+  EXPECT_EQ(c.devices[1].path, "/dev/graspd/exo");
+}
+
+TEST(Config, EmptyFileGivesDefaults) {
+  const auto c = parse_config("");
+  EXPECT_TRUE(c.devices.empty());
+  EXPECT_TRUE(c.token.empty());
+  EXPECT_TRUE(c.unix_listener.enabled);
+}
+
+TEST(Config, UsbDeviceNeedsASerialNumber) {
+  const auto e = error_of("[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\nusb = \"0403:6001\"\n");
+  EXPECT_NE(e.find("device[0].serial"), std::string::npos) << e;
+  const auto c = parse_config("[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\nusb = \"0403:6001\"\nserial = \"FT1\"\n");
+  ASSERT_EQ(c.devices.size(), 1u);
+  EXPECT_EQ(*c.devices[0].usb_vid, 0x0403);
+  EXPECT_EQ(*c.devices[0].usb_pid, 0x6001);
+  EXPECT_EQ(c.devices[0].selector(), "usb 0403:6001 serial FT1");
+}
+
+TEST(Config, DeviceNeedsExactlyOneWayToFindIt) {
+  EXPECT_NE(error_of("[[device]]\nname = \"g\"\nkind = \"cyberglove\"\n").find("device[0].path"), std::string::npos);
+  EXPECT_NE(error_of("[[device]]\nname = \"g\"\nkind = \"cyberglove\"\npath = \"/dev/a\"\nudev_symlink = \"b\"\n")
+                .find("exactly one"),
+            std::string::npos);
+}
+
+TEST(Config, ErrorsNameTheKey) {
+  EXPECT_NE(error_of("[server]\nmax_clients = 0\n").find("server.max_clients"), std::string::npos);
+  EXPECT_NE(error_of("[server]\nmax_clients = \"many\"\n").find("server.max_clients: must be an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of("[server]\nlog_level = \"loud\"\n").find("server.log_level"), std::string::npos);
+  EXPECT_NE(error_of("[listen.unix]\nmode = \"0999\"\n").find("listen.unix.mode"), std::string::npos);
+  EXPECT_NE(error_of("[listen.unix]\npath = \"relative.sock\"\n").find("listen.unix.path"), std::string::npos);
+  EXPECT_NE(error_of("[listen.tcp]\nport = 70000\n").find("listen.tcp.port"), std::string::npos);
+  EXPECT_NE(error_of("[queue]\nsize = 10\nmax_size = 5\n").find("queue.size"), std::string::npos);
+  EXPECT_NE(error_of("[queue]\npolicy = \"fast\"\n").find("queue.policy"), std::string::npos);
+  EXPECT_NE(error_of("[[device]]\nname = \"g\"\nkind = \"mouse\"\npath = \"/dev/a\"\n").find("device[0].kind"),
+            std::string::npos);
+  EXPECT_NE(error_of("[[device]]\nname = \"g\"\nkind = \"cyberglove\"\nusb = \"403:6001\"\nserial = \"x\"\n").find("device[0].usb"),
+            std::string::npos);
+}
+
+TEST(Config, UnknownKeysAreRefusedWithTheirLine) {
+  const auto e = error_of("[server]\nname = \"x\"\nmax_clinets = 3\n");
+  EXPECT_NE(e.find("test.toml:3: server.max_clinets: unknown key"), std::string::npos) << e;
+  EXPECT_NE(error_of("[listen.tcp]\nadress = \"127.0.0.1\"\n").find("listen.tcp.adress"), std::string::npos);
+  EXPECT_NE(error_of("[extra]\n").find("extra: unknown key"), std::string::npos);
+}
+
+TEST(Config, NonLoopbackTcpIsRefusedUnlessAllowed) {
+  const auto e = error_of("[listen.tcp]\naddress = \"0.0.0.0\"\n");
+  EXPECT_NE(e.find("listen.tcp.address"), std::string::npos) << e;
+  EXPECT_NE(e.find("allow_remote"), std::string::npos) << e;
+  const auto c = parse_config("[listen.tcp]\naddress = \"0.0.0.0\"\nallow_remote = true\n");
+  EXPECT_TRUE(c.tcp_listener.allow_remote);
+  EXPECT_NO_THROW(parse_config("[listen.tcp]\naddress = \"::1\"\n"));
+  EXPECT_NO_THROW(parse_config("[listen.tcp]\naddress = \"127.0.0.2\"\n"));
+  EXPECT_NE(error_of("[listen.tcp]\naddress = \"localhost.example\"\n").find("not an IPv4 or IPv6"), std::string::npos);
+}
+
+TEST(Config, DuplicateDeviceNamesAreRefused) {
+  const auto e = error_of("[[device]]\nname = \"g\"\nkind = \"cyberglove\"\npath = \"/a\"\n"
+                          "[[device]]\nname = \"g\"\nkind = \"gypsy\"\npath = \"/b\"\n");
+  EXPECT_NE(e.find("device[1].name"), std::string::npos) << e;
+}
+
+TEST(Config, TomlSyntaxErrorsGiveLineAndColumn) {
+  const auto e = error_of("[server\n");
+  EXPECT_EQ(e.rfind("test.toml:1:", 0), 0u) << e;
+}
+
+TEST(Config, TokenAndTokenFileAreExclusive) {
+  EXPECT_NE(error_of("[server]\ntoken = \"a\"\ntoken_file = \"/x\"\n").find("server.token_file"), std::string::npos);
+  EXPECT_NE(error_of("[server]\ntoken_file = \"/nonexistent/token\"\n").find("cannot read /nonexistent/token"),
+            std::string::npos);
+  EXPECT_EQ(parse_config("[server]\ntoken = \"s3cret\"\n").token, "s3cret");
+}
+
+TEST(Config, MissingFileNamesThePath) {
+  try {
+    load_config("/nonexistent/graspd.toml");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/graspd.toml"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace graspd::daemon

@@ -1,0 +1,152 @@
+// 200 subscribers, one deliberately slow: the others get every prediction in order with no drops, in bounded
+// time; the slow one is treated as its policy says, with every dropped event accounted for.
+#include <poll.h>
+#include <sys/socket.h>
+
+#include "server_fixture.hpp"
+
+namespace graspd::daemon::testing {
+namespace {
+
+namespace v1 = graspd::v1;
+
+constexpr int kSubscribers = 200;
+constexpr std::uint64_t kPredictions = 400;
+
+v1::Prediction big_prediction(std::uint64_t sequence) {
+  v1::Prediction p;
+  p.set_sequence(sequence);
+  p.set_t_ns(static_cast<std::int64_t>(sequence) * 8'333'333);
+  p.mutable_tag()->set_clip("S01-a60-t07");
+  for (auto* h : {p.mutable_chosen(), p.mutable_blended()}) {
+    for (int i = 0; i < 22; ++i) h->add_angles_rad(0.01 * i + 1e-9 * static_cast<double>(sequence));
+    for (int k = 0; k < 8; ++k) {
+      auto* v = h->add_keypoints();
+      v->set_x(0.1 * k);
+      v->set_y(0.2 * k);
+      v->set_z(1.0 + 0.01 * static_cast<double>(sequence));
+    }
+  }
+  return p;
+}
+
+struct FastReader {
+  std::uint64_t received = 0;
+  std::uint64_t last_sequence = 0;
+  bool in_order = true;
+  bool any_dropped = false;
+};
+
+// Reads every fast client on one thread with poll() until each has all predictions or the deadline passes.
+bool read_all(std::vector<TestClient>& clients, std::vector<FastReader>& state, std::chrono::seconds within) {
+  const auto deadline = std::chrono::steady_clock::now() + within;
+  std::vector<pollfd> fds;
+  for (auto& c : clients) fds.push_back({c.fd(), POLLIN, 0});
+  std::size_t complete = 0;
+  char buf[65536];
+  v1::ServerMessage m;
+  while (complete < clients.size() && std::chrono::steady_clock::now() < deadline) {
+    if (poll(fds.data(), fds.size(), 100) <= 0) continue;
+    for (std::size_t i = 0; i < fds.size(); ++i) {
+      if (!(fds[i].revents & POLLIN)) continue;
+      const auto n = recv(fds[i].fd, buf, sizeof buf, 0);
+      if (n <= 0) return false;
+      auto& d = clients[i].decoder();
+      d.feed(buf, static_cast<std::size_t>(n));
+      while (d.next(m).status == protocol::DecodeStatus::frame) {
+        if (!m.has_prediction()) continue;
+        auto& s = state[i];
+        s.in_order &= m.prediction().sequence() == s.last_sequence + 1;
+        s.any_dropped |= m.prediction().dropped_before() != 0;
+        s.last_sequence = m.prediction().sequence();
+        if (++s.received == kPredictions) ++complete;
+      }
+    }
+  }
+  return complete == clients.size();
+}
+
+struct SlowCase {
+  const char* name;
+  v1::DeliveryPolicy policy;
+  std::uint32_t queue;
+};
+
+class SlowSubscriber : public ServerFixture, public ::testing::WithParamInterface<SlowCase> {};
+
+TEST_P(SlowSubscriber, OthersAreUnaffectedAndTheSlowOneFollowsItsPolicy) {
+  config_.max_clients = kSubscribers + 8;
+  config_.queue.max_size = 4096;
+  config_.send_buffer_bytes = 16 * 1024;  // so the kernel holds little for the slow client
+  start();
+  std::vector<TestClient> fast;
+  v1::ServerMessage m;
+  for (int i = 0; i < kSubscribers - 1; ++i) {
+    fast.push_back(connected_unix());
+    ASSERT_TRUE(fast.back().send(subscribe({v1::STREAM_PREDICTIONS}, v1::QUEUE_DROP_OLDEST, 1024)));
+    ASSERT_EQ(fast.back().read(m), ReadStatus::message);
+    ASSERT_TRUE(m.has_subscribe_reply());
+  }
+  auto slow = connected_unix();
+  ASSERT_TRUE(slow.send(subscribe({v1::STREAM_PREDICTIONS}, GetParam().policy, GetParam().queue)));
+  ASSERT_TRUE(eventually([&] { return server_->subscriber_count() == kSubscribers; }));
+
+  const auto t0 = std::chrono::steady_clock::now();
+  std::thread publisher([&] {
+    for (std::uint64_t i = 1; i <= kPredictions; ++i) server_->publish(big_prediction(i));
+  });
+  std::vector<FastReader> state(fast.size());
+  const bool all = read_all(fast, state, std::chrono::seconds(30));
+  publisher.join();
+  const auto elapsed_ms = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
+  ASSERT_TRUE(all) << "not every fast subscriber got all " << kPredictions << " predictions within 30 s";
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    EXPECT_EQ(state[i].received, kPredictions) << "subscriber " << i;
+    EXPECT_TRUE(state[i].in_order) << "subscriber " << i;
+    EXPECT_FALSE(state[i].any_dropped) << "subscriber " << i;
+  }
+  std::cout << "[ measure  ] " << fast.size() << " fast subscribers x " << kPredictions << " predictions in "
+            << elapsed_ms.count() << " ms\n";
+
+  // Now the slow client reads what it was left with.
+  std::uint64_t received = 0, dropped = 0, last = 0;
+  bool in_order = true, got_slow_error = false;
+  ASSERT_EQ(slow.read(m), ReadStatus::message);
+  ASSERT_TRUE(m.has_subscribe_reply());
+  for (;;) {
+    const auto s = slow.read(m, std::chrono::seconds(5));
+    if (s != ReadStatus::message) break;
+    if (m.has_error()) {
+      got_slow_error = m.error().code() == v1::ERROR_SLOW_CONSUMER;
+      continue;
+    }
+    ASSERT_TRUE(m.has_prediction());
+    ++received;
+    dropped += m.prediction().dropped_before();
+    in_order &= m.prediction().sequence() == last + m.prediction().dropped_before() + 1;
+    last = m.prediction().sequence();
+    if (last == kPredictions) break;
+  }
+  EXPECT_TRUE(in_order);
+  if (GetParam().policy == v1::DISCONNECT_WHEN_SLOW) {
+    EXPECT_TRUE(got_slow_error) << "received " << received;
+    EXPECT_LT(received, kPredictions);
+    EXPECT_EQ(dropped, 0u) << "this policy never drops, it disconnects";
+    EXPECT_EQ(slow.read(m), ReadStatus::eof);
+  } else {
+    EXPECT_FALSE(got_slow_error);
+    EXPECT_GT(dropped, 0u) << "the slow client should have lost some";
+    EXPECT_EQ(received + dropped, kPredictions) << "every prediction is either delivered or counted as dropped";
+    EXPECT_EQ(last, kPredictions) << "the newest is never the one dropped";
+  }
+  std::cout << "[ measure  ] slow " << GetParam().name << ": received " << received << ", dropped " << dropped << "\n";
+}
+
+INSTANTIATE_TEST_SUITE_P(Policies, SlowSubscriber,
+                         ::testing::Values(SlowCase{"queue_drop_oldest", v1::QUEUE_DROP_OLDEST, 8},
+                                           SlowCase{"latest_only", v1::LATEST_ONLY, 0},
+                                           SlowCase{"disconnect_when_slow", v1::DISCONNECT_WHEN_SLOW, 8}),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
+
+}  // namespace
+}  // namespace graspd::daemon::testing
