@@ -1,0 +1,138 @@
+// Building the move tree from tags, its accessors, and the query of DESIGN.md on the per-band KD-trees.
+#include "matcher/move_tree.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+
+#include "matcher/tree_impl.hpp"
+
+namespace graspd::matcher {
+
+MoveTree::MoveTree() : impl_(std::make_unique<Impl>()) {}
+MoveTree::~MoveTree() = default;
+MoveTree::MoveTree(MoveTree&&) noexcept = default;
+MoveTree& MoveTree::operator=(MoveTree&&) noexcept = default;
+
+std::size_t MoveTree::size() const { return impl_->n; }
+const TreeParams& MoveTree::params() const { return impl_->params; }
+std::uint64_t MoveTree::version() const { return impl_->version; }
+std::string MoveTree::version_hex() const {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(impl_->version));
+  return buf;
+}
+std::size_t MoveTree::clip_count() const { return impl_->clips; }
+std::size_t MoveTree::hand_angles() const { return impl_->hand_angles; }
+std::uint32_t MoveTree::clip_rank(std::uint32_t i) const { return impl_->clip_rank[i]; }
+std::string_view MoveTree::clip(std::uint32_t i) const {
+  const std::uint32_t r = impl_->clip_rank[i];
+  const std::uint32_t from = impl_->clip_offsets[r];
+  return {impl_->clip_chars.data() + from, impl_->clip_offsets[r + 1] - from};
+}
+std::int64_t MoveTree::frame(std::uint32_t i) const { return impl_->frame[i]; }
+double MoveTree::cf(std::uint32_t i) const { return impl_->cf[i]; }
+const double* MoveTree::feature(std::uint32_t i) const { return impl_->features.data() + std::size_t{i} * kFeatureDims; }
+
+ArmComponents MoveTree::arm(std::uint32_t i) const {
+  const double* a = impl_->arm.data() + std::size_t{i} * kFeatureDims;
+  return {{a[0], a[1], a[2]}, {a[3], a[4], a[5]}, {a[6], a[7], a[8]}};
+}
+
+Handshape MoveTree::hand(std::uint32_t i) const {
+  Handshape h;
+  const double* a = impl_->hand.data() + std::size_t{i} * impl_->hand_angles;
+  h.angles_rad.assign(a, a + impl_->hand_angles);
+  if (impl_->keypoints && impl_->has_kp[i]) {
+    const double* k = impl_->kp.data() + std::size_t{i} * kKeypoints * 3;
+    std::array<core::Vec3, kKeypoints> pts;
+    for (int j = 0; j < kKeypoints; ++j) pts[j] = {k[3 * j], k[3 * j + 1], k[3 * j + 2]};
+    h.keypoints_m = pts;
+  }
+  return h;
+}
+
+Tag MoveTree::tag(std::uint32_t i) const { return {std::string(clip(i)), frame(i), arm(i), cf(i), hand(i)}; }
+
+bool MoveTree::better(double da, std::uint32_t a, double db, std::uint32_t b) const {
+  if (da != db) return da < db;
+  const std::uint32_t ra = impl_->clip_rank[a], rb = impl_->clip_rank[b];
+  if (ra != rb) return ra < rb;
+  return impl_->frame[a] < impl_->frame[b];
+}
+
+// ---------------------------------------------------------------------------------------------- query
+
+namespace {
+
+struct Best {
+  bool found = false;
+  std::uint32_t index = 0;
+  double distance = 0.0;
+};
+
+double resolve_threshold(double t, const TreeParams& p) { return t < 0.0 || std::isnan(t) ? p.default_threshold : t; }
+
+}  // namespace
+
+MatchAnswer MoveTree::match(const MatchQuery& q, double threshold) const {
+  return match(feature_of(q.arm), zone_of(q), resolve_threshold(threshold, params()));
+}
+
+MatchAnswer MoveTree::match(const ArmFeature& f, Zone zone, double tau) const {
+  const Impl& m = *impl_;
+  MatchAnswer ans;
+  ans.zone = zone;
+  if (m.n == 0) return ans;
+  tau = resolve_threshold(tau, m.params);
+  const detail::BandView& band = m.bands[static_cast<int>(zone)];
+  const CfBand& cf_band = m.params.bands.of(zone);
+  thread_local detail::CandidateSet cs;
+  const double tau_sq = tau * tau;
+
+  // Best candidate by (distance, clip, frame), optionally only those within τ, with band gap == gap if given.
+  auto pick = [&](bool within_tau, const double* gap) {
+    Best b;
+    for (const detail::Candidate& c : cs.items()) {
+      const double d = std::sqrt(c.distance_sq);
+      if (within_tau && !(d <= tau)) continue;
+      if (gap && band_gap(m.cf[c.index], cf_band) != *gap) continue;
+      if (!b.found || better(d, c.index, b.distance, b.index)) b = {true, c.index, d};
+    }
+    return b;
+  };
+  auto finish = [&](const Best& b, bool fallback, bool c1_all, double gap) {
+    ans.found = b.found;
+    ans.tag = b.index;
+    ans.distance = b.distance;
+    ans.fallback = fallback;
+    ans.c1_all = c1_all;
+    ans.c2_gap = gap;
+    return ans;
+  };
+
+  if (band.in_band) {  // main path: the nearest in-band tag within τ
+    cs.reset(tau_sq, true);
+    for (const detail::KdIndex* p : band.parts) p->search(f.data(), cs);
+    if (const Best b = pick(true, nullptr); b.found) return finish(b, false, false, 0.0);
+  }
+  // C2 fell back (or the band is empty): C1 = every tag within τ, C2 = those nearest the band in cf.
+  cs.reset(tau_sq, false);
+  m.all->search(f.data(), cs);
+  double min_gap = std::numeric_limits<double>::infinity();
+  bool any = false;
+  for (const detail::Candidate& c : cs.items()) {
+    if (!(std::sqrt(c.distance_sq) <= tau)) continue;
+    any = true;
+    min_gap = std::min(min_gap, band_gap(m.cf[c.index], cf_band));
+  }
+  if (any) return finish(pick(true, &min_gap), min_gap != 0.0, false, min_gap);
+  // C1 fell back to all tags: C2 is the band, or when that is empty the tags nearest it (precomputed parts).
+  cs.reset(std::numeric_limits<double>::infinity(), true);
+  for (const detail::KdIndex* p : band.parts) p->search(f.data(), cs);
+  return finish(pick(false, nullptr), true, true, band.in_band ? 0.0 : band.gap);
+}
+
+}  // namespace graspd::matcher

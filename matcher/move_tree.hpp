@@ -1,0 +1,128 @@
+// The two-layer move tree (paper §3.3–3.5): layer 1 KD-trees over the 9-D arm feature, layer 2 the
+// convergence-factor bands. The tags are stored sorted by (cf, clip, frame) so each band is one range of them.
+// A tree is immutable once built; it is a view of one buffer (built in memory or a mapped tree file).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/result.hpp"
+#include "matcher/tag.hpp"
+#include "matcher/zones.hpp"
+
+namespace graspd::matcher {
+
+struct TreeParams {
+  std::uint32_t interval = 10;    // frames between tags (recorded for `tree info`)
+  FeatureWeights weights;
+  BandParams bands;
+  ZoneParams zones;
+  double default_threshold = 0.6; // arm threshold τ used when a query names none
+  std::uint32_t leaf_max_size = 12;
+  friend bool operator==(const TreeParams&, const TreeParams&) = default;
+};
+
+struct MatchQuery {
+  ArmComponents arm;
+  core::Vec3 effector_m;  // the end effector (wrist), lab frame
+  ObjectBox object;
+};
+
+// The answer and what the hysteresis of live use needs to know about C1 and C2.
+struct MatchAnswer {
+  bool found = false;        // false only for an empty tree
+  std::uint32_t tag = 0;     // index of the chosen tag in the tree (or in the span given to brute_force_match)
+  double distance = 0.0;     // arm distance of the chosen tag
+  Zone zone = Zone::far;
+  bool fallback = false;     // C1 or C2 fell back
+  bool c1_all = false;       // no tag within τ: C1 = all tags
+  double c2_gap = 0.0;       // band gap shared by C2's tags (0: C2 is in the band)
+};
+
+// The progress of a long step: done out of total.
+using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
+
+enum class Verify { structure, full };  // full also checks the checksums of the bulk sections
+
+struct TreeStats {
+  std::size_t tags = 0;
+  std::size_t clips = 0;
+  std::size_t hand_angles = 0;
+  bool keypoints = false;
+  struct Part {
+    std::string role;        // "all" or the zone name
+    std::string kind;        // "band" | "fallback" (the band is empty: its nearest cf) | "all"
+    std::size_t begin = 0, end = 0, nodes = 0;
+    double cf_min = 0, cf_max = 0;
+  };
+  std::vector<Part> parts;
+  ArmFeature feature_min{}, feature_max{};
+  double cf_min = 0, cf_max = 0;
+  std::size_t file_bytes = 0;
+  std::size_t index_bytes = 0;
+};
+
+class MoveTree {
+ public:
+  MoveTree();
+  ~MoveTree();
+  MoveTree(MoveTree&&) noexcept;
+  MoveTree& operator=(MoveTree&&) noexcept;
+
+  // Errors name the tag (clip and frame) that is wrong: duplicate (clip, frame), non-finite values, hand sizes
+  // that differ between tags.
+  static core::Result<MoveTree> build(std::vector<Tag> tags, const TreeParams& params = {}, const ProgressFn& progress = {});
+  // The tree file (tree_file.cpp); errors name the file and the byte offset.
+  static core::Result<MoveTree> load(const std::string& path, Verify verify = Verify::structure);
+  static core::Result<MoveTree> from_bytes(std::vector<std::byte> bytes, const std::string& name = "<memory>",
+                                           Verify verify = Verify::full);
+  core::Status save(const std::string& path) const;
+  std::span<const std::byte> bytes() const;
+
+  std::size_t size() const;
+  bool empty() const { return size() == 0; }
+  const TreeParams& params() const;
+  std::uint64_t version() const;      // content hash of the tags and parameters
+  std::string version_hex() const;
+  std::size_t clip_count() const;
+  std::size_t hand_angles() const;
+
+  std::string_view clip(std::uint32_t i) const;
+  std::uint32_t clip_rank(std::uint32_t i) const;  // rank of the clip id in string order
+  std::int64_t frame(std::uint32_t i) const;
+  double cf(std::uint32_t i) const;
+  const double* feature(std::uint32_t i) const;
+  ArmComponents arm(std::uint32_t i) const;
+  Handshape hand(std::uint32_t i) const;
+  Tag tag(std::uint32_t i) const;
+  TreeStats stats() const;
+
+  ArmFeature feature_of(const ArmComponents& arm) const { return arm_feature(arm, params().weights); }
+  Zone zone_of(const MatchQuery& q) const { return classify_zone(q.effector_m, q.object, params().zones); }
+
+  // The query of DESIGN.md. threshold < 0 means params().default_threshold.
+  MatchAnswer match(const MatchQuery& q, double threshold = -1.0) const;
+  MatchAnswer match(const ArmFeature& f, Zone zone, double threshold) const;
+  // The same answer by scanning every tag (the reference the tests and benchmarks compare against).
+  MatchAnswer match_brute_force(const ArmFeature& f, Zone zone, double threshold) const;
+
+  // (distance, clip, frame) order of two tags at given distances: the tie rule.
+  bool better(double da, std::uint32_t a, double db, std::uint32_t b) const;
+
+  struct Impl;  // internal (matcher/tree_impl.hpp)
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// The literal definition over a list of tags (clip ids compared as strings); index into `tags`.
+MatchAnswer brute_force_match(std::span<const Tag> tags, const MatchQuery& q, double threshold,
+                              const TreeParams& params = {});
+
+}  // namespace graspd::matcher

@@ -1,0 +1,112 @@
+// Internal to the matcher: the move tree's in-memory view and the tree file layout shared by the builder,
+// the file reader and the query.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "matcher/kd_index.hpp"
+#include "matcher/move_tree.hpp"
+
+namespace graspd::matcher::detail {
+
+inline constexpr char kMagic[8] = {'G', 'R', 'S', 'P', 'T', 'R', 'E', 'E'};
+inline constexpr std::uint32_t kFormatVersion = 1;
+
+struct FileHeader {
+  char magic[8];
+  std::uint32_t format_version;
+  std::uint32_t header_bytes;      // sizeof(FileHeader)
+  std::uint64_t tree_version;      // hash of the parameters and every section's checksum
+  std::uint64_t file_bytes;
+  std::uint64_t tag_count;
+  std::uint32_t clip_count;
+  std::uint32_t hand_angles;
+  std::uint32_t section_count;
+  std::uint32_t has_keypoints;
+  std::uint32_t interval;
+  std::uint32_t leaf_max_size;
+  double weights[3];               // velocity, pole, forearm
+  double bands[6];                 // far lo hi, near lo hi, inside lo hi
+  double zone_scales[2];           // inside, near
+  double default_threshold;
+  std::uint64_t header_checksum;   // of the bytes above and the section table
+};
+static_assert(sizeof(FileHeader) == 168);
+
+enum class SectionId : std::uint32_t {
+  clip_names = 1, features, cf, clip_rank, frame, arm, hand, has_keypoints, keypoints, index
+};
+inline constexpr std::uint32_t kSectionCount = 10;
+
+struct SectionEntry {
+  std::uint32_t id;
+  std::uint32_t reserved;
+  std::uint64_t offset;
+  std::uint64_t bytes;
+  std::uint64_t checksum;
+};
+static_assert(sizeof(SectionEntry) == 32);
+
+// Roles of the KD indexes in the index section.
+enum class PartKind : std::uint32_t { all = 0, band = 1, fallback = 2 };
+
+struct IndexPart {
+  std::uint32_t role = 0;  // 0 = all tags, 1 + zone = that zone's band
+  PartKind kind = PartKind::all;
+  KdIndex index;
+};
+
+struct BandView {
+  bool in_band = false;           // parts hold the band's tags; else its nearest-cf tags (the band is empty)
+  double gap = 0.0;               // band gap of the fallback parts
+  std::vector<const KdIndex*> parts;
+};
+
+// Everything the builder produced, in stored order (sorted by cf, clip, frame).
+struct TreeContent {
+  TreeParams params;
+  std::vector<std::string> clip_names;  // sorted
+  std::vector<double> features, cf, arm, hand, keypoints;
+  std::vector<std::uint32_t> clip_rank;
+  std::vector<std::int64_t> frame;
+  std::vector<std::uint8_t> has_keypoints;
+  std::uint32_t hand_angles = 0;
+  std::vector<IndexPart> parts;
+};
+
+std::vector<std::byte> serialize_tree(const TreeContent& c);
+
+}  // namespace graspd::matcher::detail
+
+namespace graspd::matcher {
+
+struct MoveTree::Impl {
+  std::string name;                       // file path or "<memory>", for errors
+  std::shared_ptr<const void> owner;      // keeps `bytes` alive (a vector or a mapping)
+  std::span<const std::byte> bytes;
+  TreeParams params;
+  std::uint64_t version = 0;
+  std::size_t n = 0;
+  std::uint32_t clips = 0;
+  std::uint32_t hand_angles = 0;
+  bool keypoints = false;
+  std::span<const std::uint32_t> clip_offsets;  // clips + 1
+  std::span<const char> clip_chars;
+  std::span<const double> features, cf, arm, hand, kp;
+  std::span<const std::uint32_t> clip_rank;
+  std::span<const std::int64_t> frame;
+  std::span<const std::uint8_t> has_kp;
+  std::vector<detail::IndexPart> parts;
+  const detail::KdIndex* all = nullptr;
+  std::array<detail::BandView, kZoneCount> bands;
+};
+
+// Parses impl.bytes (header, sections, indexes) into the views; errors name impl.name and the offset.
+core::Status parse_tree(MoveTree::Impl& impl, Verify verify);
+
+}  // namespace graspd::matcher
