@@ -1,0 +1,170 @@
+// The graspd executable: --check-config, config errors naming the key, READY/STOPPING over $NOTIFY_SOCKET,
+// SIGTERM, and systemd socket activation through systemd-socket-activate (fds from 3, $LISTEN_FDS).
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "test_client.hpp"
+
+namespace graspd::daemon::testing {
+namespace {
+
+namespace v1 = graspd::v1;
+
+struct Child {
+  pid_t pid = -1;
+  // Waits up to `within` for the exit; returns the exit code, or -1 on timeout (after which it is killed).
+  int wait(std::chrono::milliseconds within = std::chrono::seconds(10)) {
+    const auto deadline = std::chrono::steady_clock::now() + within;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      usleep(2000);
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    return -1;
+  }
+};
+
+// Starts argv with extra environment entries, stdout+stderr to `log`.
+Child spawn(const std::vector<std::string>& argv, const std::vector<std::string>& env, const std::string& log) {
+  Child c;
+  c.pid = fork();
+  if (c.pid == 0) {
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    for (const auto& e : env) putenv(const_cast<char*>(e.c_str()));
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  return c;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class GraspdBinary : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char d[] = "/tmp/graspd-e2e-XXXXXX";
+    ASSERT_NE(mkdtemp(d), nullptr);
+    dir_ = d;
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const auto path = dir_ + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  int notify_socket(const std::string& path) {
+    const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::strncpy(a.sun_path, path.c_str(), sizeof a.sun_path - 1);
+    EXPECT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    return fd;
+  }
+  static std::string receive(int fd, int timeout_ms = 5000) {
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, timeout_ms) != 1) return "";
+    char buf[4096];
+    const auto n = recv(fd, buf, sizeof buf, 0);
+    return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
+  }
+  std::string dir_;
+};
+
+TEST_F(GraspdBinary, CheckConfigPrintsTheDocumentedExample) {
+  auto c = spawn({GRASPD_EXE, "--config", GRASPD_SOURCE_DIR "/daemon/graspd.toml.example", "--check-config"}, {}, dir_ + "/out");
+  EXPECT_EQ(c.wait(), 0);
+  const auto out = slurp(dir_ + "/out");
+  EXPECT_NE(out.find("device glove (cyberglove) = /dev/graspd/cyberglove"), std::string::npos) << out;
+  EXPECT_NE(out.find("listen.tcp = 127.0.0.1:7390"), std::string::npos) << out;
+}
+
+TEST_F(GraspdBinary, BadConfigExitsTwoNamingTheKey) {
+  const auto cfg = write("bad.toml", "[queue]\npolicy = \"sometimes\"\n");
+  auto c = spawn({GRASPD_EXE, "--config", cfg}, {}, dir_ + "/out");
+  EXPECT_EQ(c.wait(), 2);
+  EXPECT_NE(slurp(dir_ + "/out").find("queue.policy"), std::string::npos) << slurp(dir_ + "/out");
+}
+
+TEST_F(GraspdBinary, NotifiesReadyServesHelloAndStopsOnSigterm) {
+  const auto sock = dir_ + "/graspd.sock";
+  const auto cfg = write("graspd.toml", "[listen.unix]\npath = \"" + sock + "\"\ngroup = \"\"\n[listen.tcp]\nport = 0\n");
+  const int notify = notify_socket(dir_ + "/notify");
+  auto c = spawn({GRASPD_EXE, "--config", cfg}, {"NOTIFY_SOCKET=" + dir_ + "/notify"}, dir_ + "/log");
+  const auto ready = receive(notify);
+  ASSERT_NE(ready.find("READY=1"), std::string::npos) << ready << "\n" << slurp(dir_ + "/log");
+  EXPECT_NE(ready.find("STATUS=serving on unix:" + sock), std::string::npos) << ready;
+  auto client = TestClient::unix_socket(sock);
+  v1::ServerMessage m;
+  ASSERT_EQ(client.read(m), ReadStatus::message);
+  EXPECT_TRUE(m.has_hello());
+  kill(c.pid, SIGTERM);
+  EXPECT_EQ(receive(notify), "STOPPING=1");
+  EXPECT_EQ(c.wait(), 0) << slurp(dir_ + "/log");
+  EXPECT_FALSE(std::filesystem::exists(sock)) << "the socket file is removed on exit";
+  close(notify);
+}
+
+TEST_F(GraspdBinary, SendsWatchdogPingsWhenAsked) {
+  const auto cfg = write("graspd.toml", "[listen.unix]\npath = \"" + dir_ + "/g.sock\"\ngroup = \"\"\n[listen.tcp]\nenabled = false\n");
+  const int notify = notify_socket(dir_ + "/notify");
+  auto c = spawn({GRASPD_EXE, "--config", cfg}, {"NOTIFY_SOCKET=" + dir_ + "/notify", "WATCHDOG_USEC=200000"}, dir_ + "/log");
+  int pings = 0;
+  for (int i = 0; i < 10 && pings < 2; ++i) {
+    if (receive(notify, 2000).find("WATCHDOG=1") != std::string::npos) ++pings;
+  }
+  EXPECT_GE(pings, 2) << slurp(dir_ + "/log");
+  kill(c.pid, SIGTERM);
+  EXPECT_EQ(c.wait(), 0);
+  close(notify);
+}
+
+TEST_F(GraspdBinary, ServesTheSocketSystemdPasses) {
+  const char* activate = "/usr/bin/systemd-socket-activate";
+  if (access(activate, X_OK) != 0) GTEST_SKIP() << activate << " is missing (Debian's systemd package)";
+  const auto sock = dir_ + "/activated.sock";
+  // Both listeners off: graspd can only serve the socket it is handed.
+  const auto cfg = write("graspd.toml", "[listen.unix]\nenabled = false\n[listen.tcp]\nenabled = false\n");
+  auto c = spawn({activate, "-l", sock, "--fdname=graspd", GRASPD_EXE, "--config", cfg}, {}, dir_ + "/log");
+  bool listening = false;
+  for (int i = 0; i < 500 && !listening; ++i) {
+    listening = std::filesystem::exists(sock);
+    if (!listening) usleep(10000);
+  }
+  ASSERT_TRUE(listening) << slurp(dir_ + "/log");
+  auto client = TestClient::unix_socket(sock);
+  ASSERT_TRUE(client.connected());
+  v1::ServerMessage m;
+  ASSERT_EQ(client.read(m), ReadStatus::message) << slurp(dir_ + "/log");
+  EXPECT_TRUE(m.has_hello());
+  EXPECT_TRUE(m.hello().control_allowed()) << "a Unix socket from systemd allows control";
+  kill(c.pid, SIGTERM);
+  EXPECT_EQ(c.wait(), 0) << slurp(dir_ + "/log");
+  EXPECT_NE(slurp(dir_ + "/log").find("from systemd, fd 3"), std::string::npos) << slurp(dir_ + "/log");
+}
+
+}  // namespace
+}  // namespace graspd::daemon::testing
