@@ -29,7 +29,7 @@ Driver::~Driver() = default;
 
 std::unique_ptr<Driver> Driver::serial(std::string device, ByteOpener opener, DriverConfig config,
                                        const core::Clock& clock, transport::Sleeper sleeper) {
-  return std::make_unique<Driver>(std::move(device), make_serial_link(std::move(opener)), config, clock,
+  return std::make_unique<Driver>(std::move(device), make_serial_link(std::move(opener), config.flush_on_open), config, clock,
                                   std::move(sleeper));
 }
 

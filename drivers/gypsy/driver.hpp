@@ -31,6 +31,9 @@ struct DriverConfig {
   // back to the initial value after the first good frame.
   core::Nanos backoff_initial_ns = 100 * core::kNsPerMs;
   core::Nanos backoff_max_ns = 5 * core::kNsPerSec;
+  // Serial: throw away bytes queued before the open (their arrival time is unknown, and a pty or adapter FIFO can
+  // hold seconds of stale frames that would all get the same host time).
+  bool flush_on_open = true;
   CanConfig can;                                      // CAN only: base id and channel count
 };
 
@@ -78,7 +81,7 @@ class Link {
   virtual void fill(Health& h) const = 0;  // codec counters into h
 };
 
-std::unique_ptr<Link> make_serial_link(ByteOpener opener);
+std::unique_ptr<Link> make_serial_link(ByteOpener opener, bool flush_on_open = true);
 std::unique_ptr<Link> make_can_link(CanOpener opener, CanConfig config);
 
 class Driver {

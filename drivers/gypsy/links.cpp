@@ -14,12 +14,13 @@ namespace {
 
 class SerialLink final : public Link {
  public:
-  explicit SerialLink(ByteOpener opener) : opener_(std::move(opener)) {}
+  SerialLink(ByteOpener opener, bool flush_on_open) : opener_(std::move(opener)), flush_on_open_(flush_on_open) {}
 
   core::Status open() override {
     auto r = opener_();
     if (!r) return r.error();
     port_ = std::move(r.value());
+    if (flush_on_open_) port_->discard_input();
     dec_.reset_stream();
     return core::ok_status();
   }
@@ -52,6 +53,7 @@ class SerialLink final : public Link {
 
  private:
   ByteOpener opener_;
+  bool flush_on_open_ = true;
   std::unique_ptr<transport::ByteTransport> port_;
   SerialDecoder dec_;
   std::array<std::uint8_t, 512> buf_{};
@@ -111,7 +113,9 @@ class CanLink final : public Link {
 
 }  // namespace
 
-std::unique_ptr<Link> make_serial_link(ByteOpener opener) { return std::make_unique<SerialLink>(std::move(opener)); }
+std::unique_ptr<Link> make_serial_link(ByteOpener opener, bool flush_on_open) {
+  return std::make_unique<SerialLink>(std::move(opener), flush_on_open);
+}
 
 std::unique_ptr<Link> make_can_link(CanOpener opener, CanConfig config) {
   return std::make_unique<CanLink>(std::move(opener), config);

@@ -38,6 +38,12 @@ Frame make_frame(std::uint16_t counter, int channels = 7) {
   return f;
 }
 
+DriverConfig no_flush() {
+  DriverConfig c;
+  c.flush_on_open = false;  // the tests script input before the first open
+  return c;
+}
+
 struct Rig {
   core::FakeClock clock{1'000 * core::kNsPerSec};
   FakeByteTransport fake{clock, "/dev/ttyFAKE0"};
@@ -46,7 +52,7 @@ struct Rig {
   std::vector<core::ExoSample> samples;
   std::unique_ptr<Driver> driver;
 
-  explicit Rig(DriverConfig config = {}) {
+  explicit Rig(DriverConfig config = no_flush()) {
     driver = Driver::serial(
         "/dev/ttyFAKE0",
         [this]() -> core::Result<std::unique_ptr<ByteTransport>> {
@@ -139,7 +145,7 @@ TEST(GypsyDriver, GoneClosesAndReopensWithBackoffAndCountsAReconnect) {
 }
 
 TEST(GypsyDriver, BackoffIsCappedAndResetByAGoodFrame) {
-  DriverConfig cfg;
+  DriverConfig cfg = no_flush();
   cfg.backoff_max_ns = 300 * core::kNsPerMs;
   Rig rig(cfg);
   rig.fail_opens = 4;  // 100, 200, 300, 300
@@ -195,6 +201,17 @@ TEST(GypsyDriver, AFrameCutByALossIsCountedAndTheGapAcrossTheReconnectIsSeen) {
   EXPECT_EQ(h.discarded_bytes, 9u);
   EXPECT_EQ(h.gaps, 1u);
   EXPECT_EQ(h.lost_frames, 2u);
+}
+
+TEST(GypsyDriver, BytesQueuedBeforeTheOpenAreFlushedByDefault) {
+  Rig rig(DriverConfig{});
+  rig.push(1);  // stale: arrived before the driver opened the port
+  rig.driver->poll_once({});
+  EXPECT_EQ(rig.fake.discards(), 1u);
+  rig.push(2);
+  rig.run(30 * core::kNsPerMs);
+  ASSERT_EQ(rig.samples.size(), 1u);
+  EXPECT_EQ(rig.samples[0].counter, 2);
 }
 
 // A CAN bus that plays a queue of frames, then reports gone.
