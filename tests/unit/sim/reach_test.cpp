@@ -1,0 +1,186 @@
+// The reach-and-grasp generator: approach directions, IK accuracy along the path, the aperture profile,
+// determinism by seed, and the device values it produces.
+#include "drivers/sim/reach.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace graspd::drivers::sim {
+namespace {
+
+core::Subject load(const char* name) {
+  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/" + name);
+  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
+  return *s;
+}
+
+ReachTrial make(const core::Subject& s, int angle, std::uint64_t seed = 7, SubjectStyle style = {}) {
+  TrialSpec spec;
+  spec.angle_deg = angle;
+  spec.seed = seed;
+  if (s.hand == core::Hand::left) spec.object.center_m.x = -spec.object.center_m.x;
+  auto t = ReachTrial::create(s, style, spec);
+  EXPECT_TRUE(t.ok()) << (t.ok() ? "" : t.error().message);
+  return std::move(*t);
+}
+
+constexpr core::Nanos kStep = 5 * core::kNsPerMs;
+
+TEST(ReachTrial, ApproachDirectionIsRotatedByTheAngleAboutZ) {
+  const core::Subject s = load("S01.toml");
+  for (int angle : {0, 30, 60, 90}) {
+    const ReachTrial t = make(s, angle);
+    const core::Vec3 a = t.approach_direction();
+    const double th = core::deg_to_rad(angle);
+    EXPECT_NEAR(a.x, -std::sin(th), 1e-12) << angle;  // right hand: 90° comes in from the subject's right
+    EXPECT_NEAR(a.y, -std::cos(th), 1e-12) << angle;
+    // The grasp pose sits beside the object, on the side the hand comes from.
+    const core::Vec3 to_object = t.spec().object.center_m - t.grasp_wrist();
+    const core::Vec3 flat = core::unit_or_zero(core::Vec3{to_object.x, to_object.y, 0.0});
+    EXPECT_GT(core::dot(flat, a), 0.98) << angle;
+    // The last part of the reach moves the wrist in along the approach direction.
+    const core::Nanos late = t.reach_start_ns() + (t.reach_end_ns() - t.reach_start_ns()) * 9 / 10;
+    const core::Vec3 v = t.planned_wrist(late + kStep) - t.planned_wrist(late);
+    EXPECT_GT(core::dot(core::unit_or_zero(core::Vec3{v.x, v.y, 0.0}), a), 0.5) << angle;
+  }
+  const core::Subject left = load("S02.toml");
+  EXPECT_NEAR(make(left, 90).approach_direction().x, 1.0, 1e-12) << "left hand: mirrored";
+}
+
+TEST(ReachTrial, JointAnglesThroughForwardKinematicsReproduceThePlannedPath) {
+  for (const char* name : {"S01.toml", "S02.toml"}) {
+    const core::Subject s = load(name);
+    for (int angle : {0, 30, 60, 90}) {
+      const ReachTrial t = make(s, angle);
+      double worst = 0.0, worst_swivel = 0.0;
+      for (core::Nanos ts = 0; ts <= t.duration_ns(); ts += kStep) {
+        const GroundTruth g = t.at(ts);
+        const core::ArmPose p = core::arm_forward_kinematics(s.arm, s.hand, g.arm);
+        worst = std::max(worst, core::distance(p.wrist, g.planned_wrist_m));
+        worst_swivel = std::max(worst_swivel, std::fabs(t.planned_swivel(ts) - g.swivel_rad));
+      }
+      EXPECT_LT(worst, 1e-3) << name << " " << angle;
+      EXPECT_LT(worst, 1e-5) << name << " " << angle;
+      EXPECT_EQ(worst_swivel, 0.0);
+      EXPECT_LT(core::distance(t.at(t.reach_end_ns()).pose.wrist, t.grasp_wrist()), 1e-5);
+      EXPECT_LT(core::distance(t.at(0).pose.wrist, t.rest_wrist()), 1e-5);
+    }
+  }
+}
+
+TEST(ReachTrial, QuantisedExoskeletonChannelsStayWithinAFewMillimetres) {
+  const core::Subject s = load("S01.toml");
+  const ReachTrial t = make(s, 60);
+  double worst = 0.0;
+  for (core::Nanos ts = 0; ts <= t.duration_ns(); ts += kStep) {
+    const GroundTruth g = t.at(ts);
+    const std::vector<std::uint16_t> raw = exo_counts(s.exo, g.arm);
+    const core::ArmPose p = core::arm_forward_kinematics(s.arm, s.hand, core::arm_angles(s.exo, raw));
+    worst = std::max(worst, core::distance(p.wrist, g.pose.wrist));
+  }
+  // 12-bit channels at ~0.088°/count over a 0.55 m arm: half a count per joint is ~0.4 mm.
+  EXPECT_LT(worst, 2e-3);
+}
+
+TEST(ReachTrial, ApertureOpensToAPeakAtTwoThirdsOfTheReachThenClosesOntoTheObject) {
+  const core::Subject s = load("S01.toml");
+  for (int angle : {0, 30, 60, 90}) {
+    const ReachTrial t = make(s, angle);
+    const core::Nanos start = t.reach_start_ns(), end = t.reach_end_ns();
+    double peak = 0.0;
+    core::Nanos peak_at = 0;
+    for (core::Nanos ts = start; ts <= end; ts += core::kNsPerMs) {
+      const double a = t.at(ts).aperture_m;
+      if (a > peak) peak = a, peak_at = ts;
+    }
+    const double fraction = static_cast<double>(peak_at - start) / static_cast<double>(end - start);
+    EXPECT_GE(fraction, 0.55) << angle;
+    EXPECT_LE(fraction, 0.75) << angle;
+    EXPECT_GT(peak, t.grasp_width_m() + 0.01) << angle;
+    // Closed onto the object's width at contact and through the hold, as the hand model measures it.
+    const GroundTruth contact = t.at(end);
+    const core::Vec3 thumb = contact.keypoints.fingertips[0], index = contact.keypoints.fingertips[1];
+    EXPECT_NEAR(core::distance(thumb, index), t.grasp_width_m(), 1e-3) << angle;
+    EXPECT_NEAR(t.at(end + 100 * core::kNsPerMs).aperture_m, t.grasp_width_m(), 1e-9) << angle;
+  }
+  // At 30° the box's projected width differs from 0°: a 0.06 × 0.10 box.
+  TrialSpec spec;
+  spec.object.size_m = {0.06, 0.10, 0.12};
+  spec.angle_deg = 0;
+  auto a0 = ReachTrial::create(s, {}, spec);
+  spec.angle_deg = 90;
+  auto a90 = ReachTrial::create(s, {}, spec);
+  ASSERT_TRUE(a0.ok() && a90.ok());
+  EXPECT_NEAR(a0->grasp_width_m(), 0.06, 1e-12);
+  EXPECT_NEAR(a90->grasp_width_m(), 0.10, 1e-12);
+}
+
+TEST(ReachTrial, ConvergenceFactorFollowsTheHandAndComesFromTheCalibration) {
+  const core::Subject s = load("S01.toml");
+  const ReachTrial t = make(s, 0);
+  const GroundTruth rest = t.at(0), hold = t.at(t.reach_end_ns() + 50 * core::kNsPerMs);
+  double max_cf = 0.0;
+  for (core::Nanos ts = t.reach_start_ns(); ts <= t.reach_end_ns(); ts += kStep) max_cf = std::max(max_cf, t.at(ts).cf);
+  EXPECT_GT(max_cf, rest.cf) << "the hand opens during the reach";
+  EXPECT_GT(max_cf, hold.cf) << "and closes onto the object";
+  auto model = core::HandModel::create(s);
+  ASSERT_TRUE(model.ok());
+  const std::vector<std::uint16_t> counts = glove_counts(hold.glove_raw, s.glove.sensors);
+  const double cf_counts = model->convergence_factor(model->handshape(std::span<const std::uint16_t>(counts)));
+  EXPECT_NEAR(cf_counts, hold.cf, 0.02) << "8-bit rounding moves cf only a little";
+}
+
+TEST(ReachTrial, SameSeedSameMotionOtherSeedOtherMotion) {
+  const core::Subject s = load("S01.toml");
+  const ReachTrial a = make(s, 30, 11), b = make(s, 30, 11), c = make(s, 30, 12);
+  ASSERT_EQ(a.duration_ns(), b.duration_ns());
+  for (core::Nanos ts = 0; ts <= a.duration_ns(); ts += 50 * core::kNsPerMs) {
+    const GroundTruth ga = a.at(ts), gb = b.at(ts);
+    EXPECT_EQ(ga.arm.rad, gb.arm.rad);
+    EXPECT_EQ(ga.glove_raw, gb.glove_raw);
+  }
+  EXPECT_NE(a.duration_ns(), c.duration_ns());
+  EXPECT_GT(core::distance(a.grasp_wrist(), c.grasp_wrist()), 1e-4);
+}
+
+TEST(ReachTrial, SubjectStyleSetsSpeed) {
+  const core::Subject s = load("S01.toml");
+  SubjectStyle slow;
+  slow.reach_s = 1.4;
+  SubjectStyle fast;
+  fast.reach_s = 0.8;
+  const ReachTrial a = make(s, 0, 3, slow), b = make(s, 0, 3, fast);
+  EXPECT_NEAR(static_cast<double>(a.reach_end_ns() - a.reach_start_ns()) /
+                  static_cast<double>(b.reach_end_ns() - b.reach_start_ns()), 1.4 / 0.8, 1e-6);
+}
+
+TEST(ReachTrial, DeviceValuesStayInTheDeviceRanges) {
+  const core::Subject s = load("S02.toml");
+  const ReachTrial t = make(s, 90);
+  for (core::Nanos ts = 0; ts <= t.duration_ns(); ts += 20 * core::kNsPerMs) {
+    const GroundTruth g = t.at(ts);
+    for (std::uint16_t v : glove_counts(g.glove_raw, s.glove.sensors)) {
+      EXPECT_GE(v, 1);
+      EXPECT_LE(v, 255);
+    }
+    const auto exo = exo_counts(s.exo, g.arm);
+    ASSERT_EQ(exo.size(), s.exo.channels());
+    for (std::uint16_t v : exo) EXPECT_LE(v, 4095);
+  }
+}
+
+TEST(ReachTrial, RejectsAnglesOutsideTheProtocolAndUnreachableObjects) {
+  const core::Subject s = load("S01.toml");
+  TrialSpec spec;
+  spec.angle_deg = 120;
+  EXPECT_FALSE(ReachTrial::create(s, {}, spec).ok());
+  spec.angle_deg = 0;
+  spec.object.center_m = {0.2, -1.5, 1.0};
+  auto far = ReachTrial::create(s, {}, spec);
+  ASSERT_FALSE(far.ok());
+  EXPECT_NE(far.error().message.find("reach"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace graspd::drivers::sim
