@@ -8,6 +8,7 @@ graspd_library(daemon SOURCES ${GRASPD_DAEMON_SOURCES} DEPS ${GRASPD_DAEMON_DEPS
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
 
 graspd_executable(graspd SOURCES main.cpp DEPS graspd::daemon CLI11::CLI11)
-install(TARGETS graspd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
-install(FILES graspd.toml.example DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
-install(FILES graspd.toml.example DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/graspd RENAME graspd.toml.example)
+set(GRASPD_CONFIG_DIR "/etc/graspd" CACHE PATH "Where graspd.toml.example is installed (graspd reads graspd.toml there)")
+install(TARGETS graspd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR} COMPONENT daemon)
+install(FILES graspd.toml.example DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples COMPONENT daemon)
+install(FILES graspd.toml.example DESTINATION ${GRASPD_CONFIG_DIR} COMPONENT daemon)

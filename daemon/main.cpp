@@ -1,5 +1,6 @@
 // graspd: the capture daemon's entry point. Loads graspd.toml, serves the graspd.v1 protocol, talks to systemd.
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -65,7 +66,8 @@ int main(int argc, char** argv) {
   std::string config_path = daemon::kDefaultConfigPath;
   std::string log_level;
   bool check = false;
-  app.add_option("-c,--config", config_path, "configuration file (see graspd.toml.example)")->capture_default_str();
+  app.add_option("-c,--config", config_path,
+                 "configuration file (see graspd.toml.example); when the default is absent, the defaults apply")->capture_default_str();
   app.add_option("--log-level", log_level, "overrides server.log_level: trace|debug|info|warn|error|critical|off");
   app.add_flag("--check-config", check, "load and validate the configuration, print it, and exit");
   app.set_version_flag("--version", std::string("graspd ") + graspd::core::kVersion);
@@ -75,7 +77,11 @@ int main(int argc, char** argv) {
   spdlog::set_pattern(std::getenv("INVOCATION_ID") ? "%l: %v" : "%H:%M:%S.%e %l: %v");  // journald adds the time
   graspd::daemon::Config config;
   try {
-    config = graspd::daemon::load_config(config_path);
+    if (config_path == graspd::daemon::kDefaultConfigPath && !std::filesystem::exists(config_path)) {
+      spdlog::info("{} does not exist: running with the defaults of graspd.toml.example", config_path);
+    } else {
+      config = graspd::daemon::load_config(config_path);
+    }
   } catch (const graspd::daemon::ConfigError& e) {
     std::cerr << "graspd: " << e.what() << "\n";
     return 2;

@@ -1,1 +1,18 @@
-# systemd units.
+# systemd units (graspd.service, graspd.socket) and the sysusers.d entry for the graspd account.
+# systemd reads /usr/lib/systemd/system (packages) and /etc/systemd/system (site), never <prefix>/lib/systemd.
+if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  set(GRASPD_SYSTEMD_UNIT_DIR_DEFAULT "/usr/lib/systemd/system")
+  set(GRASPD_SYSUSERS_DIR_DEFAULT "/usr/lib/sysusers.d")
+else()
+  set(GRASPD_SYSTEMD_UNIT_DIR_DEFAULT "/etc/systemd/system")
+  set(GRASPD_SYSUSERS_DIR_DEFAULT "/etc/sysusers.d")
+endif()
+set(GRASPD_SYSTEMD_UNIT_DIR "${GRASPD_SYSTEMD_UNIT_DIR_DEFAULT}" CACHE PATH "Where graspd.service/.socket go")
+set(GRASPD_SYSUSERS_DIR "${GRASPD_SYSUSERS_DIR_DEFAULT}" CACHE PATH "Where sysusers.d/graspd.conf goes")
+
+set(GRASPD_SBINDIR ${CMAKE_INSTALL_FULL_SBINDIR})
+set(GRASPD_DOCDIR ${CMAKE_INSTALL_FULL_DOCDIR})
+configure_file(graspd.service.in ${CMAKE_CURRENT_BINARY_DIR}/graspd.service @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/graspd.service graspd.socket DESTINATION ${GRASPD_SYSTEMD_UNIT_DIR}
+  COMPONENT daemon)
+install(FILES graspd.sysusers.conf DESTINATION ${GRASPD_SYSUSERS_DIR} RENAME graspd.conf COMPONENT daemon)
