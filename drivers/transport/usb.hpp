@@ -54,8 +54,9 @@ class UsbBackend {
   // Every device with its descriptors (string descriptors read when the device can be opened).
   virtual core::Result<std::vector<UsbDeviceInfo>> list_devices() = 0;
   virtual bool has_hotplug() const = 0;
-  // Native hotplug; events for matching devices are delivered from inside handle_events(). Returns a handle.
-  virtual core::Result<int> register_hotplug(const UsbMatch& match, UsbEventFn fn) = 0;
+  // Native hotplug; events for matching devices are delivered from inside handle_events() (never from inside
+  // this call). enumerate_present: devices already there are reported as arrived too. Returns a handle.
+  virtual core::Result<int> register_hotplug(const UsbMatch& match, bool enumerate_present, UsbEventFn fn) = 0;
   virtual void deregister_hotplug(int handle) = 0;
   // Waits up to timeout_ns for events and delivers them.
   virtual core::Status handle_events(core::Nanos timeout_ns) = 0;
@@ -75,10 +76,13 @@ class UsbEnumerator {
   UsbBackend& backend_;
 };
 
-// Delivers arrived/left events for devices that match. start() registers native hotplug when the backend has
-// it, otherwise takes a first snapshot; poll(timeout) then either handles libusb events or rescans and reports
-// the difference to the last snapshot (rescan mode reports devices already present at start() as arrived on
-// the first poll only if `report_present` is set). stop() deregisters; the destructor stops.
+// Delivers arrived/left events for devices that match, from inside poll(). start() registers native hotplug
+// when the backend has it (libusb_has_capability(LIBUSB_CAP_HAS_HOTPLUG)), otherwise takes a first snapshot.
+// poll(timeout): native — waits up to timeout for libusb events; rescan — lists the devices now and reports the
+// difference to the last snapshot, and when nothing changed and timeout > 0, sleeps the timeout and rescans
+// once more (so a loop of poll(1 s) rescans about every second). With report_present, devices already
+// there at start() are reported as arrived on the first poll (both modes). stop() deregisters; the destructor
+// stops.
 class UsbHotplug {
  public:
   UsbHotplug(UsbBackend& backend, UsbMatch match, UsbEventFn fn);
@@ -101,6 +105,7 @@ class UsbHotplug {
   bool started_ = false;
   bool native_ = false;
   bool force_rescan_ = false;
+  bool changed_ = false;  // the last rescan reported something
   int handle_ = -1;
   std::map<std::string, UsbDeviceInfo> known_;  // rescan mode: key() → info
 };
