@@ -1,0 +1,9 @@
+# Gypsy replay regression: captures in cases/ (written by gypsy_fixture_writer) replayed through the real driver
+# and diffed against cases/*.expected. Rebuild: see README.md.
+if(TARGET graspd_gypsy AND TARGET graspd_cyberglove)
+  add_executable(gypsy_fixture_writer fixture_writer.cpp)
+  target_compile_options(gypsy_fixture_writer PRIVATE ${GRASPD_WARNINGS})
+  target_link_libraries(gypsy_fixture_writer PRIVATE graspd::gypsy graspd::cyberglove graspd::transport)
+  graspd_test(gypsy_replay_tests SOURCES replay_test.cpp
+    DEPS graspd::gypsy graspd::cyberglove graspd::transport Threads::Threads TIMEOUT 60)
+endif()
