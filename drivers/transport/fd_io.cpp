@@ -48,6 +48,13 @@ core::Nanos remaining(core::Nanos deadline_ns, core::Nanos timeout_ns) {
 
 IoResult read_some(int fd, std::span<std::uint8_t> into, core::Nanos timeout_ns, const core::Clock& clock,
                    const std::string& who) {
+  if (into.empty()) {  // read(fd, p, 0) returns 0, which would look like end of file
+    IoResult r;
+    r.status = IoStatus::error;
+    r.error = EINVAL;
+    r.message = who + ": read: empty buffer";
+    return r;
+  }
   const core::Nanos deadline = core::monotonic_now_ns() + (timeout_ns > 0 ? timeout_ns : 0);
   for (;;) {
     pollfd p{fd, POLLIN, 0};

@@ -102,8 +102,7 @@ core::Result<std::unique_ptr<SerialPort>> SerialPort::open(const std::string& pa
     ::close(fd);
     return st.error();
   }
-  (void)::ioctl(fd, TIOCEXCL);  // best effort: keep other programs off the port
-  ::tcflush(fd, TCIOFLUSH);
+  (void)::ioctl(fd, TIOCEXCL);  // best effort: keep other programs off the port (undone in the destructor)
   return std::unique_ptr<SerialPort>(new SerialPort(path, fd, config, clock));
 }
 
@@ -111,17 +110,14 @@ SerialPort::SerialPort(std::string path, int fd, SerialConfig config, const core
     : path_(std::move(path)), fd_(fd), config_(config), clock_(clock) {}
 
 SerialPort::~SerialPort() {
-  if (fd_ >= 0) ::close(fd_);
+  if (fd_ < 0) return;
+  // The exclusive flag belongs to the tty, not the fd: on a pty whose slave the emulator keeps open it would
+  // outlive us and make the driver's own re-open fail with EBUSY (for non-root users).
+  (void)::ioctl(fd_, TIOCNXCL);
+  ::close(fd_);
 }
 
 IoResult SerialPort::read_some(std::span<std::uint8_t> into, core::Nanos timeout_ns) {
-  if (into.empty()) {
-    IoResult r;
-    r.status = IoStatus::error;
-    r.error = EINVAL;
-    r.message = path_ + ": read: empty buffer";
-    return r;
-  }
   return fd_io::read_some(fd_, into, timeout_ns, clock_, path_);
 }
 

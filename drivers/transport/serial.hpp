@@ -15,7 +15,9 @@ namespace graspd::drivers::transport {
 // Contract:
 // - open(): O_RDWR|O_NOCTTY|O_NONBLOCK|O_CLOEXEC; cfmakeraw; CLOCAL|CREAD; no XON/XOFF; the config's baud,
 //   framing and flow control; VMIN=0 VTIME=0 (timeouts come from poll). A baud outside the standard table is an
-//   error before anything is opened. Works on pty slaves (which accept and ignore the baud).
+//   error before anything is opened. Works on pty slaves (which accept and ignore the baud). TIOCEXCL while
+//   open (cleared again on close). Nothing is flushed: input already queued (e.g. written by an emulator before
+//   the driver opened its pty) is delivered; drivers drain stale input themselves with discard_input().
 // - read_some(): polls up to timeout_ns (a negative timeout waits forever, 0 does not wait); returns ok with
 //   ≥1 byte, timeout, or gone on EOF (read 0), EIO, ENODEV, ENXIO, POLLHUP, POLLERR, POLLNVAL; EINTR is retried
 //   with the remaining time. host_ns is the injected clock's time right after the bytes were read.

@@ -1,5 +1,6 @@
 // SerialPort on a pty pair: 8-bit clean both ways, bounded timeouts, gone when the master closes, clear errors.
 #include <fcntl.h>
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -187,6 +188,40 @@ TEST(SerialPty, ReconfigureChangesTheLineSettings) {
   ASSERT_FALSE(st);
   EXPECT_NE(st.error().message.find("baud 12345"), std::string::npos);
   EXPECT_EQ(port->config().to_string(), "9600 7E2");
+}
+
+TEST(SerialPty, BytesQueuedBeforeTheDriverOpensAreDelivered) {
+  auto pty = PtyPair::open();
+  ASSERT_TRUE(pty);
+  const std::vector<std::uint8_t> early = {0x47, 0x00, 0x13};  // a glove left streaming
+  ASSERT_EQ((*pty)->write_all(early).status, IoStatus::ok);
+  auto port = SerialPort::open((*pty)->slave_path(), SerialConfig{});
+  ASSERT_TRUE(port);
+  EXPECT_EQ(read_exactly(**port, 3), early);
+}
+
+TEST(SerialPty, EmptyBufferIsAnErrorNotGone) {
+  auto [pty, port] = open_pair();
+  const IoResult r = port->read_some({}, 0);
+  EXPECT_EQ(r.status, IoStatus::error);
+  EXPECT_EQ(pty->read_some({}, 0).status, IoStatus::error);
+}
+
+TEST(SerialPty, ExclusiveWhileOpenReleasedOnClose) {
+  auto pty = PtyPair::open();
+  ASSERT_TRUE(pty);
+  const int probe = ::open((*pty)->slave_path().c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  ASSERT_GE(probe, 0);
+  int excl = -1;
+  {
+    auto port = SerialPort::open((*pty)->slave_path(), SerialConfig{});
+    ASSERT_TRUE(port);
+    ASSERT_EQ(::ioctl(probe, TIOCGEXCL, &excl), 0);
+    EXPECT_EQ(excl, 1);
+  }
+  ASSERT_EQ(::ioctl(probe, TIOCGEXCL, &excl), 0);
+  EXPECT_EQ(excl, 0);  // a non-root driver can open it again
+  ::close(probe);
 }
 
 TEST(SerialPort, NonStandardBaudIsAClearError) {
