@@ -1,0 +1,38 @@
+// The simulated subject as the two emulators see it: a Gypsy ChannelSource and the CyberGlove's sensor values,
+// both read from one session timeline through their own (drifting) device clocks.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "drivers/cyberglove/codec.hpp"
+#include "drivers/gypsy/channel_source.hpp"
+#include "drivers/sim/session.hpp"
+
+namespace graspd::drivers::sim {
+
+// Frame at device stream time t_ns → the subject at session time exo_clock.true_ns(t_ns) → 12-bit channels.
+// Both feet on the ground. Ends after one pass unless the sequence loops (then never).
+class SessionExoSource final : public gypsy::ChannelSource {
+ public:
+  SessionExoSource(const TrialSequence& sequence, DeviceClockModel exo_clock)
+      : sequence_(sequence), clock_(exo_clock) {}
+  bool next(std::int64_t index, core::Nanos t_ns, gypsy::SourceFrame& out) override;
+
+ private:
+  const TrialSequence& sequence_;
+  DeviceClockModel clock_;
+};
+
+// The glove's 8-bit sensor values (wire order, glove.sensors of them) at glove device time device_ns.
+std::vector<std::uint16_t> glove_values_at(const TrialSequence& sequence, const DeviceClockModel& glove_clock,
+                                           core::Nanos device_ns);
+
+// The CyberGlove emulator streams its own motion; this rewrites the sensor values of every data record in
+// `bytes` (records of `format`) with `values`, keeping kind, timestamp and status. Returns false (bytes left as
+// they were) when `bytes` holds anything but whole data records.
+bool replace_record_values(std::vector<std::uint8_t>& bytes, const cyberglove::RecordFormat& format,
+                           std::span<const std::uint16_t> values);
+
+}  // namespace graspd::drivers::sim

@@ -1,0 +1,6 @@
+# End to end over ptys: simulated subject → both emulators → the real drivers → clocks → fusion, vs ground truth.
+if(TARGET graspd_sim AND TARGET graspd_fusion)
+  graspd_test(sim_e2e_tests
+    SOURCES sim_pipeline_test.cpp
+    DEPS graspd::sim graspd::fusion graspd::cyberglove graspd::gypsy graspd::transport graspd::core TIMEOUT 90)
+endif()
