@@ -14,6 +14,9 @@ namespace {
 
 constexpr std::size_t kMaxFramesPerWrite = 64;
 constexpr std::size_t kMaxBytesPerWrite = 256 * 1024;
+// Replies and other control frames waiting for a client that sends requests but does not read: past this,
+// its requests are not read until the replies drain (back-pressure instead of unbounded memory).
+constexpr std::size_t kMaxControlWaiting = 256;
 
 v1::ErrorCode error_code_for(protocol::DecodeStatus status) {
   switch (status) {
@@ -56,7 +59,8 @@ ClientSession::ClientSession(SessionHost& host, Socket socket, std::uint64_t id,
       control_allowed_(transport == Transport::unix_socket),
       decoder_(host.config().max_message_bytes),
       queue_(to_wire(host.config().queue.policy), host.config().queue.size, host.config().max_message_bytes),
-      linger_timer_(socket_.get_executor()) {}
+      linger_timer_(socket_.get_executor()),
+      frame_timer_(socket_.get_executor()) {}
 
 void ClientSession::start(const v1::ServerMessage& hello) {
   auto m = hello;
@@ -104,7 +108,28 @@ void ClientSession::on_read(const asio::error_code& ec, std::size_t n) {
     handle(request);
     if (closing_) return;
   }
+  watch_partial_frame();
+  if (queue_.size() - queue_.events_waiting() > kMaxControlWaiting) {
+    read_paused_ = true;  // on_written() resumes reading
+    return;
+  }
   read_more();
+}
+
+void ClientSession::watch_partial_frame() {
+  // A frame that was begun must arrive whole within the timeout (a stalled sender cannot hold a slot forever).
+  if (!decoder_.mid_frame() || frame_timer_armed_ || host_.partial_frame_timeout_ns() <= 0) return;
+  frame_timer_armed_ = true;
+  frame_timer_offset_ = decoder_.consumed();
+  frame_timer_.expires_after(std::chrono::nanoseconds(host_.partial_frame_timeout_ns()));
+  frame_timer_.async_wait([self = shared_from_this()](const asio::error_code& ec) {
+    self->frame_timer_armed_ = false;
+    if (ec || self->closing_ || !self->decoder_.mid_frame()) return;
+    if (self->decoder_.consumed() != self->frame_timer_offset_) return self->watch_partial_frame();
+    self->fail(v1::ERROR_MALFORMED_FRAME,
+               fmt::format("frame at byte {}: incomplete after {} ms ({} bytes arrived)", self->frame_timer_offset_,
+                           self->host_.partial_frame_timeout_ns() / core::kNsPerMs, self->decoder_.buffered()));
+  });
 }
 
 void ClientSession::on_eof() {
@@ -286,6 +311,10 @@ void ClientSession::on_written(const asio::error_code& ec) {
     spdlog::debug("client {} ({}): write: {}", id_, peer_, ec.message());
     return release();
   }
+  if (read_paused_ && queue_.size() - queue_.events_waiting() <= kMaxControlWaiting / 2) {
+    read_paused_ = false;
+    read_more();
+  }
   write_more();
 }
 
@@ -307,6 +336,7 @@ void ClientSession::release() {
   closing_ = true;
   asio::error_code ignored;
   linger_timer_.cancel();
+  frame_timer_.cancel();
   socket_.close(ignored);
   host_.session_closed(id_);
 }

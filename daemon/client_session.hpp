@@ -31,6 +31,7 @@ class SessionHost {
   virtual void session_closed(std::uint64_t id) = 0;      // called once, after the socket is closed
   virtual void subscriptions_changed() = 0;
   virtual core::Nanos close_linger_ns() const = 0;       // how long a closing client may take to read its Error
+  virtual core::Nanos partial_frame_timeout_ns() const = 0;  // how long one frame may take to arrive whole
 };
 
 class ClientSession : public std::enable_shared_from_this<ClientSession> {
@@ -64,6 +65,7 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
   void on_written(const asio::error_code& ec);
   void finish();
   void start_read();
+  void watch_partial_frame();
   void arm_linger();
   void release();
 
@@ -79,6 +81,10 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
   std::vector<Outgoing> in_flight_;
   std::vector<asio::const_buffer> buffers_;
   asio::steady_timer linger_timer_;
+  asio::steady_timer frame_timer_;
+  std::uint64_t frame_timer_offset_ = 0;
+  bool frame_timer_armed_ = false;
+  bool read_paused_ = false;  // too many replies unread: stop reading requests until they drain
   std::uint32_t stream_mask_ = 0;
   bool writing_ = false;
   bool reading_ = false;

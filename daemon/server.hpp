@@ -24,6 +24,7 @@ namespace graspd::daemon {
 struct ServerOptions {
   bool socket_activation = true;                   // take $LISTEN_FDS sockets when they are ours
   core::Nanos close_linger_ns = 2 * core::kNsPerSec;  // a closing client's time to read its Error
+  core::Nanos partial_frame_timeout_ns = 10 * core::kNsPerSec;  // a frame begun must be complete by then
 };
 
 class Server final : public EventSink, private SessionHost {
@@ -64,6 +65,7 @@ class Server final : public EventSink, private SessionHost {
   void session_closed(std::uint64_t id) override;
   void subscriptions_changed() override;
   core::Nanos close_linger_ns() const override { return options_.close_linger_ns; }
+  core::Nanos partial_frame_timeout_ns() const override { return options_.partial_frame_timeout_ns; }
 
   core::Status open_activated();
   core::Status open_unix(const UnixListenerConfig& c);

@@ -1,5 +1,8 @@
 // Server limits: malformed frames are answered with an Error and closed while the server keeps serving; control
 // over TCP needs the token; the client cap refuses the extra client.
+#include <atomic>
+#include <thread>
+
 #include "server_fixture.hpp"
 
 namespace graspd::daemon::testing {
@@ -96,6 +99,52 @@ TEST_F(ServerFixture, SmallerConfiguredMessageCapIsEnforced) {
   ASSERT_TRUE(c.send(big));
   ASSERT_EQ(c.read(m), ReadStatus::message);
   EXPECT_EQ(m.error().code(), v1::ERROR_MESSAGE_TOO_LARGE);
+}
+
+TEST_F(ServerFixture, AFrameThatStallsHalfwayIsAnsweredAndClosed) {
+  ServerOptions o;
+  o.partial_frame_timeout_ns = 200 * core::kNsPerMs;
+  start(o);
+  auto c = unix_client();
+  v1::ServerMessage m;
+  ASSERT_EQ(c.read(m), ReadStatus::message);
+  ASSERT_TRUE(c.send_raw(varint(50) + std::string(20, '\x08')));  // 20 of 50 bytes, then silence
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(c.read(m, std::chrono::seconds(5)), ReadStatus::message);
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(150));
+  EXPECT_EQ(m.error().code(), v1::ERROR_MALFORMED_FRAME);
+  EXPECT_NE(m.error().message().find("incomplete after 200 ms"), std::string::npos) << m.error().message();
+  EXPECT_EQ(c.read(m), ReadStatus::eof);
+}
+
+TEST_F(ServerFixture, AClientThatSendsManyRequestsWithoutReadingGetsEveryReplyLater) {
+  config_.send_buffer_bytes = 8192;
+  start();
+  auto c = unix_client();
+  v1::ServerMessage m;
+  ASSERT_EQ(c.read(m), ReadStatus::message);
+  constexpr std::uint64_t kRequests = 3000;  // far more replies than the socket and the control bound hold
+  std::atomic<bool> sent_all{false};
+  std::thread sender([&] {
+    for (std::uint64_t i = 1; i <= kRequests; ++i) {
+      v1::ClientMessage r;
+      r.set_request_id(i);
+      r.mutable_get_status();
+      if (!c.send(r)) return;
+    }
+    sent_all = true;
+  });
+  // While nobody reads the replies the server stops reading requests, so the sender blocks. (Without that
+  // back-pressure the server would swallow all of them within milliseconds and queue 3000 replies.)
+  EXPECT_FALSE(eventually([&] { return sent_all.load(); }, std::chrono::milliseconds(300)));
+  std::uint64_t next = 1;
+  while (next <= kRequests && c.read(m, std::chrono::seconds(10)) == ReadStatus::message) {
+    ASSERT_TRUE(m.has_reply()) << m.DebugString();
+    ASSERT_EQ(m.reply().request_id(), next);
+    ++next;
+  }
+  sender.join();
+  EXPECT_EQ(next, kRequests + 1);
 }
 
 v1::ClientMessage control_request(std::uint64_t id) {
