@@ -8,7 +8,7 @@
 
 namespace graspd::matcher {
 
-using nlohmann::json;
+using json = nlohmann::ordered_json;  // keeps the key order of DESIGN.md in output
 
 namespace {
 

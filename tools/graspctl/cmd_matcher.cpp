@@ -1,5 +1,141 @@
-// PLACEHOLDER until the matcher work lands: registers nothing. Replace this whole file.
+// graspctl's move-tree commands: `tree build`, `tree info`, `match` (matcher_info.cpp prints `tree info`).
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "matcher/move_tree.hpp"
+#include "matcher/tag_io.hpp"
 #include "tools/graspctl/commands.hpp"
+#include "tools/graspctl/matcher_cli.hpp"
+
 namespace graspd::tools {
-void add_matcher_commands(CLI::App&) {}
+
+namespace {
+
+using namespace graspd::matcher;
+
+[[noreturn]] void fail(const std::string& cmd, const std::string& message, int code = 1) {
+  std::cerr << "graspctl " << cmd << ": " << message << "\n";
+  throw CLI::RuntimeError(code);
+}
+
+struct BuildArgs {
+  std::string clips_dir;
+  std::string tags;
+  std::string output;
+  std::uint32_t interval = 10;
+  TreeParams params;
+  std::vector<double> weights{1.0, 1.0, 1.0};
+};
+
+// A one-line progress bar on stderr when it is a terminal; nothing otherwise.
+ProgressFn terminal_progress(const std::string& what) {
+  if (!stderr_is_terminal()) return {};
+  return [what](std::size_t done, std::size_t total) {
+    std::fprintf(stderr, "\r%s: %3.0f%%", what.c_str(), total ? 100.0 * static_cast<double>(done) / total : 100.0);
+    if (done >= total) std::fputc('\n', stderr);
+    std::fflush(stderr);
+  };
+}
+
+void run_build(BuildArgs& a) {
+  if (!a.clips_dir.empty() && !a.tags.empty()) fail("tree build", "give either CLIPS_DIR or --tags, not both", 2);
+  if (a.clips_dir.empty() && a.tags.empty()) fail("tree build", "give CLIPS_DIR or --tags FILE", 2);
+  if (!a.clips_dir.empty()) {
+    fail("tree build", a.clips_dir + ": not supported yet: needs clip files (recorder); use --tags FILE", 3);
+  }
+  if (a.weights.size() != 3) fail("tree build", "--weights takes three numbers: velocity,pole,forearm", 2);
+  a.params.interval = a.interval;
+  a.params.weights = {a.weights[0], a.weights[1], a.weights[2]};
+  if (stderr_is_terminal()) std::fprintf(stderr, "reading %s\n", a.tags.c_str());
+  auto tags = read_tags_file(a.tags);
+  if (!tags) fail("tree build", tags.error().message);
+  const std::size_t n = tags->size();
+  const auto t0 = std::chrono::steady_clock::now();
+  auto tree = MoveTree::build(std::move(tags.value()), a.params, terminal_progress("building KD indexes"));
+  if (!tree) fail("tree build", a.tags + ": " + tree.error().message);
+  if (auto st = tree->save(a.output); !st) fail("tree build", st.error().message);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (stderr_is_terminal()) {
+    std::fprintf(stderr, "%s: %zu tags, %zu clips, version %s (%.2f s)\n", a.output.c_str(), n, tree->clip_count(),
+                 tree->version_hex().c_str(), s);
+  }
+}
+
+void add_tree_build(CLI::App& tree) {
+  auto a = std::make_shared<BuildArgs>();
+  auto* cmd = tree.add_subcommand("build", "Build a move tree file from clips or from tag lines (JSON lines)");
+  cmd->add_option("clips_dir", a->clips_dir, "Directory of clip files (not supported yet: needs the recorder)");
+  cmd->add_option("--tags", a->tags, "Tag interchange file (JSON lines, one tag a line)");
+  cmd->add_option("-o,--output", a->output, "Tree file to write")->required();
+  cmd->add_option("--interval", a->interval, "Frames between tags when tagging clips (recorded in the tree)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--threshold", a->params.default_threshold, "Default arm threshold τ stored in the tree")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--weights", a->weights, "Arm distance weights velocity,pole,forearm")->delimiter(',')
+      ->expected(3)->capture_default_str();
+  cmd->add_option("--far-min", a->params.bands.far.lo, "cf band of the far zone: cf >= this")->capture_default_str();
+  cmd->add_option("--near-min", a->params.bands.near.lo, "cf band of the near zone: lower edge")->capture_default_str();
+  cmd->add_option("--near-max", a->params.bands.near.hi, "cf band of the near zone: upper edge")->capture_default_str();
+  cmd->add_option("--inside-max", a->params.bands.inside.hi, "cf band of the inside zone: cf <= this")
+      ->capture_default_str();
+  cmd->add_option("--near-scale", a->params.zones.near_scale, "Box scale about its centre that counts as near")
+      ->capture_default_str();
+  cmd->callback([a] { run_build(*a); });
+}
+
+struct MatchArgs {
+  std::string tree;
+  std::string input = "-";
+  double threshold = -1.0;
+};
+
+void run_match(const MatchArgs& a) {
+  auto tree = MoveTree::load(a.tree, Verify::full);
+  if (!tree) fail("match", tree.error().message);
+  if (tree->empty()) fail("match", a.tree + ": the tree has no tags");
+  std::ifstream file;
+  if (a.input != "-") {
+    file.open(a.input);
+    if (!file) fail("match", a.input + ": cannot open for reading");
+  }
+  std::istream& in = a.input == "-" ? std::cin : file;
+  const std::string source = a.input == "-" ? "<stdin>" : a.input;
+  const bool flush_each = a.input == "-";
+  std::string line;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    auto q = parse_query_line(line);
+    if (!q) {
+      std::cout.flush();
+      fail("match", at_line(source, n, q.error()).message);
+    }
+    const MatchAnswer ans = tree->match(q.value(), a.threshold);
+    std::cout << format_answer_line(answer_line(tree.value(), ans)) << '\n';
+    if (flush_each) std::cout.flush();
+  }
+  std::cout.flush();
+}
+
+void add_match(CLI::App& app) {
+  auto a = std::make_shared<MatchArgs>();
+  auto* cmd = app.add_subcommand("match", "Answer match query lines (JSON lines) from a move tree: one answer line each");
+  cmd->add_option("--tree", a->tree, "Tree file (graspctl tree build)")->required();
+  cmd->add_option("--threshold", a->threshold, "Arm threshold τ (default: the tree's)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("input", a->input, "Query lines file, - for stdin")->capture_default_str();
+  cmd->callback([a] { run_match(*a); });
+}
+
+}  // namespace
+
+void add_matcher_commands(CLI::App& app) {
+  auto* tree = app.add_subcommand("tree", "Build and inspect move trees");
+  tree->require_subcommand(1);
+  add_tree_build(*tree);
+  add_tree_info(*tree);
+  add_match(app);
+}
+
 }  // namespace graspd::tools

@@ -1,0 +1,73 @@
+// `graspctl tree info TREE`: counts, bands, version, parameters and bounding boxes of a tree file.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "matcher/move_tree.hpp"
+#include "tools/graspctl/commands.hpp"
+#include "tools/graspctl/matcher_cli.hpp"
+
+namespace graspd::tools {
+
+namespace {
+
+using namespace graspd::matcher;
+
+void print_band(const char* name, const CfBand& b) {
+  std::printf("  %-7s cf in [%g, %g]\n", name, b.lo, b.hi);
+}
+
+void print_info(const std::string& path, const MoveTree& t, double load_ms) {
+  const TreeParams& p = t.params();
+  const TreeStats s = t.stats();
+  std::printf("tree %s\n", path.c_str());
+  std::printf("version %s\n", t.version_hex().c_str());
+  std::printf("file %zu bytes, KD indexes %zu bytes in memory, loaded in %.2f ms\n", s.file_bytes, s.index_bytes, load_ms);
+  std::printf("tags %zu, clips %zu, hand angles %zu, keypoints %s\n", s.tags, s.clips, s.hand_angles,
+              s.keypoints ? "yes" : "no");
+  std::printf("parameters: interval %u, default threshold %g, weights velocity %g pole %g forearm %g, leaf size %u\n",
+              p.interval, p.default_threshold, p.weights.velocity, p.weights.pole, p.weights.forearm, p.leaf_max_size);
+  std::printf("zones: inside = box x%g, near = box x%g about its centre, else far\n", p.zones.inside_scale,
+              p.zones.near_scale);
+  std::printf("bands:\n");
+  print_band("far", p.bands.far);
+  print_band("near", p.bands.near);
+  print_band("inside", p.bands.inside);
+  std::printf("indexes:\n");
+  for (const TreeStats::Part& part : s.parts) {
+    std::printf("  %-7s %-8s tags %zu (stored %zu..%zu), cf %g..%g, %zu nodes\n", part.role.c_str(), part.kind.c_str(),
+                part.end - part.begin, part.begin, part.end, part.cf_min, part.cf_max, part.nodes);
+  }
+  if (s.tags > 0) {
+    std::printf("cf range %g..%g\n", s.cf_min, s.cf_max);
+    const char* names[] = {"velocity", "pole", "forearm"};
+    for (int c = 0; c < 3; ++c) {
+      std::printf("feature box %-8s", names[c]);
+      for (int d = 0; d < 3; ++d) std::printf(" [%.4f, %.4f]", s.feature_min[3 * c + d], s.feature_max[3 * c + d]);
+      std::printf("\n");
+    }
+  }
+}
+
+}  // namespace
+
+void add_tree_info(CLI::App& tree) {
+  auto path = std::make_shared<std::string>();
+  auto verify = std::make_shared<bool>(true);
+  auto* cmd = tree.add_subcommand("info", "Print a tree file's counts, bands, version, parameters and bounding boxes");
+  cmd->add_option("tree", *path, "Tree file")->required();
+  cmd->add_flag("!--no-verify", *verify, "Skip the checksums of the bulk sections (faster on huge trees)");
+  cmd->callback([path, verify] {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto t = MoveTree::load(*path, *verify ? Verify::full : Verify::structure);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!t) {
+      std::cerr << "graspctl tree info: " << t.error().message << "\n";
+      throw CLI::RuntimeError(1);
+    }
+    print_info(*path, t.value(), ms);
+  });
+}
+
+}  // namespace graspd::tools
