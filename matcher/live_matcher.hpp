@@ -1,0 +1,66 @@
+// Live use of the move tree: per fused frame, the chosen tag (with hysteresis so near-equal tags do not
+// flicker), its handshape, and a handshape blended toward it over a configurable time. Pure: time is an argument.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/time.hpp"
+#include "matcher/blend.hpp"
+#include "matcher/move_tree.hpp"
+
+namespace graspd::matcher {
+
+struct LiveParams {
+  double threshold = -1.0;                 // arm threshold τ; < 0: the tree's default
+  core::Nanos blend_time_ns = 150'000'000; // 95% of a change of handshape is covered in this time
+  double switch_margin = 0.05;             // a new tag must be nearer than the current one by this arm distance
+};
+
+struct LiveInput {
+  ArmComponents arm;       // this frame's components (arm_components_live for the velocity)
+  core::Vec3 effector_m;   // the wrist
+  ObjectBox object;        // the current object's box
+  core::Nanos time_ns = 0; // the glove sample's host time
+};
+
+struct Prediction {
+  bool valid = false;        // false only for an empty tree
+  std::uint32_t tag = 0;     // index in the tree
+  std::string clip;
+  std::int64_t frame = 0;
+  Handshape handshape;       // the chosen tag's
+  Handshape blended;         // moving toward it
+  Zone zone = Zone::far;
+  double distance = 0.0;     // arm distance of the chosen tag to this frame
+  bool fallback = false;
+  bool switched = false;     // the choice changed at this frame
+  std::string tree_version;
+  core::Nanos time_ns = 0;   // the input's time (latency = now − time_ns)
+};
+
+class LiveMatcher {
+ public:
+  LiveMatcher(std::shared_ptr<const MoveTree> tree, LiveParams params = {});
+  Prediction update(const LiveInput& in);
+  void reset();  // forget the current choice and the blend (e.g. a new trial)
+  const LiveParams& params() const { return params_; }
+
+ private:
+  // The current tag is kept while it stays in C2 and no tag is nearer by more than the margin.
+  bool keep_current(const ArmFeature& f, const MatchAnswer& best, Zone zone, double tau, double* distance) const;
+  void blend_toward(const Handshape& target, core::Nanos time_ns, bool first);
+
+  std::shared_ptr<const MoveTree> tree_;
+  LiveParams params_;
+  std::string version_;
+  std::optional<std::uint32_t> current_;
+  std::optional<core::Nanos> last_time_;
+  CriticalBlend angles_;
+  CriticalBlend keypoints_;
+  bool keypoints_live_ = false;
+};
+
+}  // namespace graspd::matcher
