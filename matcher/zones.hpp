@@ -26,6 +26,7 @@ struct ObjectBox {
 struct ZoneParams {
   double inside_scale = 1.0;  // box scale that counts as inside
   double near_scale = 1.5;    // box scale (about its centre) that counts as near
+  friend bool operator==(const ZoneParams&, const ZoneParams&) = default;
 };
 
 // The closed interval [lo, hi] of cf a zone selects; ±infinity for an open side.
