@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   add_fusion_commands(app);
   add_recorder_commands(app);
   add_sim_commands(app, *emulate);
+  add_daemon_commands(app);
 
   try {
     app.parse(argc, argv);
