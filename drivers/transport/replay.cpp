@@ -11,7 +11,16 @@ ReplayTransport::ReplayTransport(Capture capture, std::string name, ReplayOption
     : capture_(std::move(capture)), name_(std::move(name)), options_(options), clock_(clock),
       sleeper_(std::move(sleeper)) {
   if (!(options_.speed > 0.0)) options_.speed = 1.0;
+  std::size_t sum = 0;
+  for (const auto& c : capture_.chunks) {
+    required_.push_back(sum);
+    if (c.dir == Direction::to_device) sum += c.bytes.size();
+  }
   skip_to_device_chunks();
+}
+
+std::size_t ReplayTransport::bytes_required(std::size_t chunk) const {
+  return options_.gate_on_writes && chunk < required_.size() ? required_[chunk] : 0;
 }
 
 core::Result<std::unique_ptr<ReplayTransport>> ReplayTransport::open_file(const std::string& path,
@@ -46,6 +55,11 @@ IoResult ReplayTransport::read_some(std::span<std::uint8_t> into, core::Nanos ti
     return r;
   }
   const CaptureChunk& chunk = capture_.chunks[next_];
+  if (offset_ == 0 && written_total_ < bytes_required(next_)) {
+    if (timeout_ns > 0) sleeper_(timeout_ns);  // the device waits for its command
+    r.status = IoStatus::timeout;
+    return r;
+  }
   if (options_.pacing == ReplayPacing::timed) {
     const auto due = start_ns_ + static_cast<core::Nanos>(static_cast<double>(chunk.t_ns) / options_.speed);
     const core::Nanos wait = due - clock_.now_ns();
@@ -78,6 +92,7 @@ IoResult ReplayTransport::write_all(std::span<const std::uint8_t> bytes) {
   w.dir = Direction::to_device;
   w.bytes.assign(bytes.begin(), bytes.end());
   writes_.push_back(std::move(w));
+  written_total_ += bytes.size();
   IoResult r;
   r.bytes = bytes.size();
   return r;
@@ -90,7 +105,7 @@ void ReplayTransport::discard_input() {
     const CaptureChunk& c = capture_.chunks[next_];
     const bool due = options_.pacing == ReplayPacing::fast ||
                      start_ns_ + static_cast<core::Nanos>(static_cast<double>(c.t_ns) / options_.speed) <= now;
-    if (!due) break;
+    if (!due || written_total_ < bytes_required(next_)) break;
     offset_ = 0;
     ++next_;
     // Fast mode: what had "arrived" is everything up to the next host→device chunk.
@@ -104,6 +119,40 @@ std::vector<std::uint8_t> ReplayTransport::written_bytes() const {
   std::vector<std::uint8_t> out;
   for (const auto& w : writes_) out.insert(out.end(), w.bytes.begin(), w.bytes.end());
   return out;
+}
+
+}  // namespace graspd::drivers::transport
+
+namespace graspd::drivers::transport {
+
+ReplayReport ReplayTransport::check_writes() const {
+  ReplayReport rep;
+  for (const auto& c : capture_.chunks) rep.chunks_total += c.dir == Direction::to_device ? 1 : 0;
+  const std::vector<std::uint8_t> got = written_bytes();
+  std::size_t pos = 0;
+  for (std::size_t i = 0; i < capture_.chunks.size(); ++i) {
+    const CaptureChunk& c = capture_.chunks[i];
+    if (c.dir != Direction::to_device) continue;
+    if (pos + c.bytes.size() > got.size()) {
+      rep.timed_out_chunk = i;
+      rep.timed_out_line = c.line;
+      rep.timed_out_got_hex = to_hex(std::span<const std::uint8_t>(got).subspan(pos));
+      return rep;
+    }
+    const auto first = got.begin() + static_cast<std::ptrdiff_t>(pos);
+    const auto diff = std::mismatch(c.bytes.begin(), c.bytes.end(), first);
+    if (diff.first == c.bytes.end()) {
+      ++rep.writes_matched;
+    } else {
+      rep.mismatches.push_back(ReplayMismatch{i, c.line, static_cast<std::size_t>(diff.first - c.bytes.begin()),
+                                              to_hex(c.bytes),
+                                              to_hex(std::span<const std::uint8_t>(got).subspan(pos, c.bytes.size()))});
+    }
+    ++rep.chunks_done;
+    pos += c.bytes.size();
+  }
+  rep.extra_bytes.assign(got.begin() + static_cast<std::ptrdiff_t>(pos), got.end());
+  return rep;
 }
 
 }  // namespace graspd::drivers::transport

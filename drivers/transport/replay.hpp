@@ -10,6 +10,7 @@
 #include "core/result.hpp"
 #include "core/time.hpp"
 #include "drivers/transport/capture.hpp"
+#include "drivers/transport/replay_peer.hpp"
 #include "drivers/transport/replay_timing.hpp"
 #include "drivers/transport/transport.hpp"
 
@@ -22,8 +23,8 @@ namespace graspd::drivers::transport {
 //   clock (start = the first read); a read waits (via the sleeper) at most timeout_ns, else returns timeout.
 // - After the last '<' chunk every read returns gone (the device "unplugs" at the end of the capture).
 // - write_all() always succeeds and is recorded (writes()), stamped with the clock (relative to start) so a test
-//   can compare them with the capture's '>' chunks. '>' chunks of the capture do not gate the '<' chunks: use
-//   ReplayPeer when the device's answers must follow the driver's commands.
+//   can compare them with the capture's '>' chunks (check_writes()). Unless options.gate_on_writes, '>' chunks do
+//   not gate the '<' chunks (see ReplayOptions; or use ReplayPeer over a pty).
 // - discard_input() drops the '<' chunks already due (fast: everything queued up to the next '>' in the capture,
 //   mirroring bytes "in the kernel buffer" at that moment).
 class ReplayTransport final : public ByteTransport {
@@ -44,10 +45,15 @@ class ReplayTransport final : public ByteTransport {
   const std::vector<CaptureChunk>& writes() const { return writes_; }  // dir to_device, t_ns since start
   std::vector<std::uint8_t> written_bytes() const;                     // all writes concatenated
   bool at_end() const;
+  // The driver's writes so far against the capture's '>' chunks, chunk by chunk as ReplayPeer does: matched
+  // chunks, mismatches (line, byte offset), the first chunk not (fully) written as timed_out_chunk, and bytes
+  // beyond the script as extra_bytes. chunks_total/chunks_done count '>' chunks only.
+  ReplayReport check_writes() const;
 
  private:
   void skip_to_device_chunks();
   core::Nanos ensure_started();
+  std::size_t bytes_required(std::size_t chunk) const;  // '>' bytes before chunk (gating)
   Capture capture_;
   std::string name_;
   ReplayOptions options_;
@@ -58,6 +64,8 @@ class ReplayTransport final : public ByteTransport {
   bool started_ = false;
   core::Nanos start_ns_ = 0;
   std::vector<CaptureChunk> writes_;
+  std::size_t written_total_ = 0;
+  std::vector<std::size_t> required_;  // per chunk: host→device bytes before it in the capture
 };
 
 }  // namespace graspd::drivers::transport

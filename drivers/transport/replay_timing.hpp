@@ -18,6 +18,10 @@ struct ReplayOptions {
   ReplayPacing pacing = ReplayPacing::fast;
   double speed = 1.0;            // timed: 2.0 plays twice as fast; must be > 0
   core::Nanos host_base_ns = 0;  // added to the recorded times to make IoResult/CanFrame host_ns
+  // ReplayTransport only: a device→host chunk that follows host→device chunks in the capture is held back until
+  // the driver has written as many bytes as those chunks hold (an in-process ReplayPeer: the device answers
+  // only when commanded; reads meanwhile wait their timeout through the sleeper and time out).
+  bool gate_on_writes = false;
 };
 
 }  // namespace graspd::drivers::transport

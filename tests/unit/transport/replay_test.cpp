@@ -126,5 +126,61 @@ TEST(ReplayTransport, OpensRawFilesAndNamesMissingOnes) {
   EXPECT_NE(missing.error().message.find("/nonexistent/replay.cap"), std::string::npos);
 }
 
+TEST(ReplayTransport, GatedRepliesWaitForTheDriversCommands) {
+  core::FakeClock clock;
+  ReplayOptions opt;
+  opt.gate_on_writes = true;
+  ReplayTransport t(script(), "r", opt, clock, advance(clock));
+  std::uint8_t buf[16];
+  EXPECT_EQ(t.read_some(buf, 30 * kMs).status, IoStatus::timeout);  // `< 03 00` waits for `> 03`
+  EXPECT_EQ(clock.now_ns(), 30 * kMs);
+  t.discard_input();                                                // nothing has "arrived" yet
+  const std::uint8_t reset[] = {0x03};
+  ASSERT_EQ(t.write_all(reset).status, IoStatus::ok);
+  auto r = t.read_some(buf, 30 * kMs);
+  ASSERT_EQ(r.status, IoStatus::ok);
+  EXPECT_EQ(r.bytes, 2u);
+  const std::uint8_t half[] = {0x3f};
+  ASSERT_EQ(t.write_all(half).status, IoStatus::ok);
+  EXPECT_EQ(t.read_some(buf, 30 * kMs).status, IoStatus::timeout);  // `?` alone is not the whole `?G`
+  const std::uint8_t rest[] = {0x47};
+  ASSERT_EQ(t.write_all(rest).status, IoStatus::ok);
+  r = t.read_some(buf, 30 * kMs);
+  ASSERT_EQ(r.status, IoStatus::ok);
+  EXPECT_EQ(r.bytes, 5u);
+  EXPECT_EQ(t.read_some(buf, 0).status, IoStatus::gone);
+  const ReplayReport rep = t.check_writes();
+  EXPECT_TRUE(rep.ok()) << rep.summary();
+  EXPECT_EQ(rep.writes_matched, 2u);
+  EXPECT_EQ(rep.chunks_total, 2u);
+}
+
+TEST(ReplayTransport, CheckWritesReportsMismatchMissingAndExtra) {
+  core::FakeClock clock;
+  ReplayTransport wrong(script(), "r", {}, clock, advance(clock));
+  const std::uint8_t bad[] = {0x03, 0x3f, 0x53};
+  ASSERT_EQ(wrong.write_all(bad).status, IoStatus::ok);
+  ReplayReport rep = wrong.check_writes();
+  ASSERT_EQ(rep.mismatches.size(), 1u);
+  EXPECT_EQ(rep.mismatches[0].line, 4);
+  EXPECT_EQ(rep.mismatches[0].byte_offset, 1u);
+  EXPECT_EQ(rep.mismatches[0].got_hex, "3f 53");
+  EXPECT_EQ(rep.writes_matched, 1u);
+
+  ReplayTransport shy(script(), "r", {}, clock, advance(clock));
+  const std::uint8_t only_reset[] = {0x03};
+  ASSERT_EQ(shy.write_all(only_reset).status, IoStatus::ok);
+  rep = shy.check_writes();
+  ASSERT_TRUE(rep.timed_out_chunk.has_value());
+  EXPECT_EQ(rep.timed_out_line, 4);
+
+  ReplayTransport chatty(script(), "r", {}, clock, advance(clock));
+  const std::uint8_t more[] = {0x03, 0x3f, 0x47, 0x3f, 0x53};
+  ASSERT_EQ(chatty.write_all(more).status, IoStatus::ok);
+  rep = chatty.check_writes();
+  EXPECT_EQ(rep.extra_bytes, std::vector<std::uint8_t>({0x3f, 0x53}));
+  EXPECT_FALSE(rep.ok());
+}
+
 }  // namespace
 }  // namespace graspd::drivers::transport
