@@ -108,6 +108,11 @@ std::size_t Decoder::next(std::span<const std::uint8_t> in, Event& out) {
   rescan_len_ = rescan_pos_ = 0;
   std::size_t used = 0;
   while (used < in.size()) {
+    if (frame_ == Frame::none && expect_.command == 0 && !format_.hires) {
+      // Fast path for whole records in the input: checked and decoded in place (same rules as the byte path).
+      const std::size_t n = fast_record(in.data() + used, in.size() - used, out);
+      if (n > 0) return used + n;
+    }
     const std::uint8_t b = in[used++];
     ++counters_.bytes;
     ++offset_;
@@ -259,7 +264,7 @@ bool Decoder::frame_complete(Event& out) {
   const std::uint8_t last = stash_[len_ - 1];
   switch (frame_) {
     case Frame::record:
-      return len_ == want_ && record_complete(out);
+      return len_ == want_ && record_complete(stash_.data(), len_, out);
     case Frame::hires:
       return len_ == kHiresRecordBytes && hires_complete(out);
     case Frame::query:
@@ -299,19 +304,39 @@ bool Decoder::frame_complete(Event& out) {
   return true;
 }
 
-bool Decoder::record_complete(Event& out) {
+std::size_t Decoder::fast_record(const std::uint8_t* p, std::size_t avail, Event& out) {
+  if (p[0] != 'S' && p[0] != 'G') return 0;
+  const std::size_t base = format_.record_bytes();
+  if (avail < base) return 0;
+  const auto n = static_cast<std::size_t>(format_.sensors);
+  std::uint8_t all = 0xFF;
+  for (std::size_t i = 1; i <= n; ++i) all = static_cast<std::uint8_t>(all & (p[i] != 0 ? 0xFF : 0));
+  if (all == 0) return 0;
+  std::size_t len = base;
+  if (p[base - 1] != 0) {
+    if (p[base - 1] != 'e' || avail < base + 2 || !is_known_error_code(p[base]) || p[base + 1] != 0) return 0;
+    len = base + 2;
+  }
+  start_offset_ = offset_;
+  counters_.bytes += len;
+  offset_ += len;
+  record_complete(p, len, out);
+  return len;
+}
+
+bool Decoder::record_complete(const std::uint8_t* frame, std::size_t len, Event& out) {
   Record& r = out.record;
   const auto n = static_cast<std::size_t>(format_.sensors);
-  r.kind = static_cast<char>(stash_[0]);
+  r.kind = static_cast<char>(frame[0]);
   r.count = static_cast<std::uint8_t>(n);
-  for (std::size_t i = 0; i < n; ++i) r.raw[i] = stash_[1 + i];
+  for (std::size_t i = 0; i < n; ++i) r.raw[i] = frame[1 + i];
   std::size_t p = 1 + n;
   r.ticks.reset();
   if (format_.timestamp) {
-    const std::uint8_t flags = stash_[p];
+    const std::uint8_t flags = frame[p];
     std::uint32_t t = 0;
     for (unsigned i = 0; i < 4; ++i) {
-      const std::uint32_t byte = (flags & (1u << i)) ? 0u : stash_[p + 1 + i];
+      const std::uint32_t byte = (flags & (1u << i)) ? 0u : frame[p + 1 + i];
       t |= byte << (8 * i);
     }
     r.ticks = t;
@@ -319,11 +344,12 @@ bool Decoder::record_complete(Event& out) {
   }
   r.status.reset();
   if (format_.status) {
-    r.status_byte = stash_[p];
-    r.status = decode_status(stash_[p]);
+    r.status_byte = frame[p];
+    r.status = decode_status(frame[p]);
     ++p;
   }
-  r.error = want_ == format_.record_bytes() + 2 ? static_cast<char>(stash_[p + 1]) : 0;
+  r.error = len == format_.record_bytes() + 2 ? static_cast<char>(frame[p + 1]) : 0;
+  r.timecode[0] = 0;
   r.offset = start_offset_;
   out.kind = EventKind::record;
   ++counters_.records;

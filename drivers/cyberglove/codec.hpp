@@ -129,7 +129,8 @@ class Decoder {
   Frame frame_for_lead(std::uint8_t b) const;
   bool accept_byte(std::uint8_t b);        // false: the candidate failed
   bool frame_complete(Event& out);         // after accept_byte: fills out when done
-  bool record_complete(Event& out);
+  bool record_complete(const std::uint8_t* frame, std::size_t len, Event& out);
+  std::size_t fast_record(const std::uint8_t* p, std::size_t avail, Event& out);  // 0 = take the byte path
   bool hires_complete(Event& out);
   void fail_candidate();
   void discard(std::uint64_t n);
