@@ -67,11 +67,7 @@ bool MoveTree::better(double da, std::uint32_t a, double db, std::uint32_t b) co
 
 namespace {
 
-struct Best {
-  bool found = false;
-  std::uint32_t index = 0;
-  double distance = 0.0;
-};
+using Best = MoveTree::NearBand;
 
 double resolve_threshold(double t, const TreeParams& p) { return t < 0.0 || std::isnan(t) ? p.default_threshold : t; }
 
@@ -79,6 +75,59 @@ double resolve_threshold(double t, const TreeParams& p) { return t < 0.0 || std:
 
 MatchAnswer MoveTree::match(const MatchQuery& q, double threshold) const {
   return match(feature_of(q.arm), zone_of(q), resolve_threshold(threshold, params()));
+}
+
+// Walks the cf-ordered blocks outward from the band (both sides, smallest possible gap first) and keeps the
+// tags within τ at the smallest gap; stops once no unvisited block can reach that gap.
+MoveTree::NearBand MoveTree::nearest_to_band(const ArmFeature& f, double tau, Zone zone, double* gap_out) const {
+  const Impl& m = *impl_;
+  const detail::BandView& band = m.bands[static_cast<int>(zone)];
+  const CfBand& cf_band = m.params.bands.of(zone);
+  const auto nblocks = static_cast<std::int64_t>(m.blocks.size());
+  const std::int64_t bs = m.params.block_size;
+  std::int64_t below = band.begin > 0 ? (static_cast<std::int64_t>(band.begin) - 1) / bs : -1;
+  std::int64_t above = band.end < m.n ? static_cast<std::int64_t>(band.end) / bs : nblocks;
+  const std::int64_t shared = below == above ? below : -1;
+  bool shared_done = false;
+  auto lb_below = [&](std::int64_t k) {
+    return band_gap(m.cf[std::min<std::size_t>(m.blocks[k]->end(), band.begin) - 1], cf_band);
+  };
+  auto lb_above = [&](std::int64_t k) {
+    return band_gap(m.cf[std::max<std::size_t>(m.blocks[k]->begin(), band.end)], cf_band);
+  };
+  thread_local detail::CandidateSet cs;
+  thread_local std::vector<detail::Candidate> keep;
+  keep.clear();
+  double best_gap = std::numeric_limits<double>::infinity();
+  const double inf = std::numeric_limits<double>::infinity();
+  while (below >= 0 || above < nblocks) {
+    const double gb = below >= 0 ? lb_below(below) : inf;
+    const double ga = above < nblocks ? lb_above(above) : inf;
+    if (std::min(gb, ga) > best_gap) break;
+    const std::int64_t k = (below >= 0 && gb <= ga) ? below-- : above++;
+    if (k == shared) {
+      if (shared_done) continue;
+      shared_done = true;
+    }
+    cs.reset(tau * tau, false);
+    m.blocks[k]->search(f.data(), cs);
+    for (const detail::Candidate& c : cs.items()) {
+      if (!(std::sqrt(c.distance_sq) <= tau)) continue;
+      const double g = band_gap(m.cf[c.index], cf_band);
+      if (g < best_gap) {
+        best_gap = g;
+        keep.clear();
+      }
+      if (g == best_gap) keep.push_back(c);
+    }
+  }
+  NearBand b;
+  for (const detail::Candidate& c : keep) {
+    const double d = std::sqrt(c.distance_sq);
+    if (!b.found || better(d, c.index, b.distance, b.index)) b = {true, c.index, d};
+  }
+  *gap_out = b.found ? best_gap : 0.0;
+  return b;
 }
 
 MatchAnswer MoveTree::match(const ArmFeature& f, Zone zone, double tau) const {
@@ -118,17 +167,14 @@ MatchAnswer MoveTree::match(const ArmFeature& f, Zone zone, double tau) const {
     for (const detail::KdIndex* p : band.parts) p->search(f.data(), cs);
     if (const Best b = pick(true, nullptr); b.found) return finish(b, false, false, 0.0);
   }
-  // C2 fell back (or the band is empty): C1 = every tag within τ, C2 = those nearest the band in cf.
-  cs.reset(tau_sq, false);
+  // C2 fell back (or the band is empty). If any tag is within τ, C2 = the tags of C1 nearest the band in cf.
+  cs.reset(tau_sq, true);
   m.all->search(f.data(), cs);
-  double min_gap = std::numeric_limits<double>::infinity();
-  bool any = false;
-  for (const detail::Candidate& c : cs.items()) {
-    if (!(std::sqrt(c.distance_sq) <= tau)) continue;
-    any = true;
-    min_gap = std::min(min_gap, band_gap(m.cf[c.index], cf_band));
+  if (pick(true, nullptr).found) {
+    double gap = 0.0;
+    const Best b = nearest_to_band(f, tau, zone, &gap);
+    return finish(b, gap != 0.0, false, gap);
   }
-  if (any) return finish(pick(true, &min_gap), min_gap != 0.0, false, min_gap);
   // C1 fell back to all tags: C2 is the band, or when that is empty the tags nearest it (precomputed parts).
   cs.reset(std::numeric_limits<double>::infinity(), true);
   for (const detail::KdIndex* p : band.parts) p->search(f.data(), cs);

@@ -25,6 +25,7 @@ struct TreeParams {
   ZoneParams zones;
   double default_threshold = 0.6; // arm threshold τ used when a query names none
   std::uint32_t leaf_max_size = 12;
+  std::uint32_t block_size = 2048; // tags per cf-ordered block (the fallback search walks blocks outward)
   friend bool operator==(const TreeParams&, const TreeParams&) = default;
 };
 
@@ -66,6 +67,7 @@ struct TreeStats {
   double cf_min = 0, cf_max = 0;
   std::size_t file_bytes = 0;
   std::size_t index_bytes = 0;
+  std::size_t blocks = 0;  // cf-ordered blocks with their own KD index
 };
 
 class MoveTree {
@@ -116,8 +118,14 @@ class MoveTree {
   bool better(double da, std::uint32_t a, double db, std::uint32_t b) const;
 
   struct Impl;  // internal (matcher/tree_impl.hpp)
+  struct NearBand {
+    bool found = false;
+    std::uint32_t index = 0;
+    double distance = 0.0;
+  };
 
  private:
+  NearBand nearest_to_band(const ArmFeature& f, double tau, Zone zone, double* gap) const;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -22,6 +22,7 @@ core::Status check_params(const TreeParams& p) {
   for (double w : {p.weights.velocity, p.weights.pole, p.weights.forearm}) {
     if (!(w >= 0.0) || !std::isfinite(w)) return core::make_error("tree parameters: weights must be finite and >= 0");
   }
+  if (p.block_size == 0) return core::make_error("tree parameters: block_size must be > 0");
   if (p.leaf_max_size == 0) return core::make_error("tree parameters: leaf_max_size must be > 0");
   if (!(p.default_threshold >= 0.0)) return core::make_error("tree parameters: default_threshold must be >= 0");
   return core::ok_status();
@@ -146,6 +147,10 @@ core::Result<MoveTree> MoveTree::build(std::vector<Tag> tags, const TreeParams& 
   for (int z = 0; z < kZoneCount; ++z) {
     for (const Range& r : band_ranges(c.cf, params.bands.of(static_cast<Zone>(z)))) plan.push_back({z + 1u, r});
   }
+  for (std::size_t at = 0; at < n; at += params.block_size) {
+    const auto end = static_cast<std::uint32_t>(std::min<std::size_t>(n, at + params.block_size));
+    plan.push_back({detail::kBlockRole, {static_cast<std::uint32_t>(at), end, detail::PartKind::block}});
+  }
   std::size_t total = 0, done = 0;
   for (const auto& [role, r] : plan) total += r.end - r.begin;
   for (const auto& [role, r] : plan) {
@@ -166,6 +171,11 @@ TreeStats MoveTree::stats() const {
   s.file_bytes = m.bytes.size();
   for (const detail::IndexPart& p : m.parts) {
     TreeStats::Part part;
+    if (p.role == detail::kBlockRole) {
+      s.index_bytes += p.index.memory_bytes();
+      ++s.blocks;
+      continue;
+    }
     part.role = p.role == 0 ? "all" : std::string(zone_name(static_cast<Zone>(p.role - 1)));
     part.kind = p.kind == detail::PartKind::all ? "all" : (p.kind == detail::PartKind::band ? "band" : "fallback");
     part.begin = p.index.begin();

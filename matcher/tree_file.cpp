@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <fstream>
 
 #include "matcher/tree_impl.hpp"
@@ -26,6 +27,7 @@ namespace {
 void put_params(FileHeader& h, const TreeParams& p) {
   h.interval = p.interval;
   h.leaf_max_size = p.leaf_max_size;
+  h.block_size = p.block_size;
   h.weights[0] = p.weights.velocity;
   h.weights[1] = p.weights.pole;
   h.weights[2] = p.weights.forearm;
@@ -43,6 +45,7 @@ TreeParams get_params(const FileHeader& h) {
   TreeParams p;
   p.interval = h.interval;
   p.leaf_max_size = h.leaf_max_size;
+  p.block_size = h.block_size;
   p.weights = {h.weights[0], h.weights[1], h.weights[2]};
   p.bands.far = {h.bands[0], h.bands[1]};
   p.bands.near = {h.bands[2], h.bands[3]};
@@ -231,13 +234,15 @@ core::Status parse_index(MoveTree::Impl& m, const SectionEntry& s) {
   ByteReader in(m.bytes.subspan(s.offset, s.bytes), s.offset);
   std::uint32_t count = 0, pad = 0;
   if (!in.get(count) || !in.get(pad)) return file_error(m, in.failed_at(), "KD index section truncated");
-  if (count > 16) return file_error(m, s.offset, "too many KD indexes");
+  if (count > 16 + m.n) return file_error(m, s.offset, "too many KD indexes");
   for (std::uint32_t i = 0; i < count; ++i) {
     detail::IndexPart p;
     std::uint32_t kind = 0;
     const std::size_t at = in.offset();
     if (!in.get(p.role) || !in.get(kind)) return file_error(m, in.failed_at(), "KD index entry truncated");
-    if (p.role > kZoneCount || kind > 2 || (p.role == 0) != (kind == 0)) return file_error(m, at, "bad KD index role");
+    const bool ok = (p.role == 0 && kind == 0) || (p.role == detail::kBlockRole && kind == 3) ||
+                    (p.role >= 1 && p.role <= kZoneCount && (kind == 1 || kind == 2));
+    if (!ok) return file_error(m, at, "bad KD index role");
     p.kind = static_cast<detail::PartKind>(kind);
     auto idx = detail::KdIndex::parse(in, m.features.data(), m.n);
     if (!idx) return core::make_error(m.name + ": " + idx.error().message);
@@ -249,6 +254,13 @@ core::Status parse_index(MoveTree::Impl& m, const SectionEntry& s) {
       m.all = &p.index;
       continue;
     }
+    if (p.role == detail::kBlockRole) {
+      if (p.index.begin() != (m.blocks.empty() ? 0 : m.blocks.back()->end()) || p.index.begin() == p.index.end()) {
+        return file_error(m, s.offset, "cf blocks are not consecutive");
+      }
+      m.blocks.push_back(&p.index);
+      continue;
+    }
     detail::BandView& b = m.bands[p.role - 1];
     b.in_band = p.kind == detail::PartKind::band;
     b.parts.push_back(&p.index);
@@ -256,8 +268,13 @@ core::Status parse_index(MoveTree::Impl& m, const SectionEntry& s) {
     b.gap = p.index.begin() < p.index.end() ? band_gap(m.cf[p.index.begin()], band) : 0.0;
   }
   if (m.n > 0 && (!m.all || m.all->begin() != 0 || m.all->end() != m.n)) return file_error(m, s.offset, "no index over all tags");
-  for (const detail::BandView& b : m.bands) {
+  if (m.n > 0 && (m.blocks.empty() || m.blocks.back()->end() != m.n)) return file_error(m, s.offset, "cf blocks do not cover the tags");
+  for (int z = 0; z < kZoneCount; ++z) {
+    detail::BandView& b = m.bands[z];
     if (m.n > 0 && (b.parts.empty() || b.parts.size() > 2)) return file_error(m, s.offset, "a band has no index");
+    const CfBand& band = m.params.bands.of(static_cast<Zone>(z));
+    b.begin = static_cast<std::uint32_t>(std::lower_bound(m.cf.begin(), m.cf.end(), band.lo) - m.cf.begin());
+    b.end = std::max(b.begin, static_cast<std::uint32_t>(std::upper_bound(m.cf.begin(), m.cf.end(), band.hi) - m.cf.begin()));
   }
   return core::ok_status();
 }

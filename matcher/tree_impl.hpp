@@ -30,13 +30,15 @@ struct FileHeader {
   std::uint32_t has_keypoints;
   std::uint32_t interval;
   std::uint32_t leaf_max_size;
+  std::uint32_t block_size;
+  std::uint32_t reserved;
   double weights[3];               // velocity, pole, forearm
   double bands[6];                 // far lo hi, near lo hi, inside lo hi
   double zone_scales[2];           // inside, near
   double default_threshold;
   std::uint64_t header_checksum;   // of the bytes above and the section table
 };
-static_assert(sizeof(FileHeader) == 168);
+static_assert(sizeof(FileHeader) == 176);
 
 enum class SectionId : std::uint32_t {
   clip_names = 1, features, cf, clip_rank, frame, arm, hand, has_keypoints, keypoints, index
@@ -53,7 +55,8 @@ struct SectionEntry {
 static_assert(sizeof(SectionEntry) == 32);
 
 // Roles of the KD indexes in the index section.
-enum class PartKind : std::uint32_t { all = 0, band = 1, fallback = 2 };
+enum class PartKind : std::uint32_t { all = 0, band = 1, fallback = 2, block = 3 };
+inline constexpr std::uint32_t kBlockRole = 4;  // role of the cf-ordered blocks
 
 struct IndexPart {
   std::uint32_t role = 0;  // 0 = all tags, 1 + zone = that zone's band
@@ -62,6 +65,7 @@ struct IndexPart {
 };
 
 struct BandView {
+  std::uint32_t begin = 0, end = 0;  // the band's tags [begin, end) in stored order (empty: begin == end)
   bool in_band = false;           // parts hold the band's tags; else its nearest-cf tags (the band is empty)
   double gap = 0.0;               // band gap of the fallback parts
   std::vector<const KdIndex*> parts;
@@ -103,6 +107,7 @@ struct MoveTree::Impl {
   std::span<const std::uint8_t> has_kp;
   std::vector<detail::IndexPart> parts;
   const detail::KdIndex* all = nullptr;
+  std::vector<const detail::KdIndex*> blocks;  // consecutive ranges covering all tags, in stored order
   std::array<detail::BandView, kZoneCount> bands;
 };
 

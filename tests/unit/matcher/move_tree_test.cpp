@@ -48,7 +48,9 @@ MoveTree build(std::vector<Tag> tags, const TreeParams& p = {}) {
 
 TEST(MoveTreeQuery, MatchesBruteForceOnClusteredSyntheticTags) {
   const std::vector<Tag> tags = synthetic_tags(3000, 11);
-  const MoveTree tree = build(tags);
+  TreeParams p;
+  p.block_size = 50;  // many cf blocks, so the fallback walks several of them
+  const MoveTree tree = build(tags, p);
   std::mt19937_64 rng(12);
   std::uniform_int_distribution<std::size_t> pick(0, tags.size() - 1);
   const double taus[] = {0.0, 0.02, 0.1, 0.3, 0.6, 1.5, 10.0};
@@ -56,7 +58,7 @@ TEST(MoveTreeQuery, MatchesBruteForceOnClusteredSyntheticTags) {
   for (int i = 0; i < 3000; ++i) {
     const double noise = (i % 5) * 0.05;
     const MatchQuery q = query_at(perturbed_arm(rng, tags[pick(rng)], noise), ks[i % 6]);
-    expect_same(tree, tags, q, taus[i % 7], {});
+    expect_same(tree, tags, q, taus[i % 7], p);
   }
 }
 
@@ -88,7 +90,9 @@ std::vector<Tag> awkward_tags(std::uint64_t seed, std::size_t n) {
 TEST(MoveTreeQuery, MatchesBruteForceWithTiesZeroVectorsAndBandEdges) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const std::vector<Tag> tags = awkward_tags(seed, 700);
-    const MoveTree tree = build(tags);
+    TreeParams params;
+    params.block_size = seed == 1 ? 2048 : (seed == 2 ? 16 : 1);
+    const MoveTree tree = build(tags, params);
     std::mt19937_64 rng(seed + 100);
     std::uniform_int_distribution<std::size_t> pick(0, tags.size() - 1);
     std::normal_distribution<double> n(0.0, 0.1);
@@ -97,7 +101,7 @@ TEST(MoveTreeQuery, MatchesBruteForceWithTiesZeroVectorsAndBandEdges) {
       if (i % 3 != 0) arm = {arm.velocity + gauss3(rng) * 0.2, arm.pole + gauss3(rng) * 0.2, arm.forearm};
       if (i % 11 == 0) arm = {};
       const double tau = (i % 4 == 0) ? 0.0 : std::abs(n(rng)) * 10;
-      expect_same(tree, tags, query_at(arm, 0.5 + (i % 9) * 0.3), tau, {});
+      expect_same(tree, tags, query_at(arm, 0.5 + (i % 9) * 0.3), tau, params);
     }
   }
 }
@@ -107,6 +111,7 @@ TEST(MoveTreeQuery, EmptyBandsFallBackToTheNearestCfOnBothSides) {
   TreeParams p;
   p.bands.near = {0.25, 0.5};
   p.bands.far = {0.875, std::numeric_limits<double>::infinity()};
+  p.block_size = 10;
   std::vector<Tag> tags = awkward_tags(7, 400);
   for (std::size_t i = 0; i < tags.size(); ++i) tags[i].cf = (i % 3 == 0) ? 0.0 : 0.75;
   const MoveTree tree = build(tags, p);
