@@ -1,0 +1,5 @@
+# fuzz_clip: the clip reader, recovery and exports on arbitrary bytes. Seeds in corpus/ are real clips
+# (complete, unfinished, cut mid-chunk, bit-flipped, footer-less, preamble only) written by ClipWriter.
+if(TARGET graspd_recorder)
+  graspd_fuzz_target(fuzz_clip SOURCES fuzz_clip.cpp DEPS graspd::recorder)
+endif()
