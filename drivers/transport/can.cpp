@@ -9,6 +9,7 @@
 #include <sys/time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -28,6 +29,19 @@ core::Nanos realtime_now_ns() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
   return static_cast<core::Nanos>(ts.tv_sec) * core::kNsPerSec + ts.tv_nsec;
+}
+
+// How long ago the kernel stamped the frame (SO_TIMESTAMP, CLOCK_REALTIME), or 0 without a stamp: the arrival
+// time on the injected clock is then now − age.
+core::Nanos frame_age_ns(msghdr& msg) {
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_TIMESTAMP) continue;
+    timeval tv{};
+    std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
+    const core::Nanos stamp = static_cast<core::Nanos>(tv.tv_sec) * core::kNsPerSec + tv.tv_usec * core::kNsPerUs;
+    return std::max<core::Nanos>(0, realtime_now_ns() - stamp);
+  }
+  return 0;
 }
 
 core::Status set_filters(int fd, const std::vector<CanFilter>& filters, const std::string& iface) {
@@ -101,15 +115,7 @@ IoResult SocketCanTransport::read_frame(CanFrame& out, core::Nanos timeout_ns) {
     if (got < 0) return fd_io::failure(errno, interface_, "recvmsg");
     if (static_cast<std::size_t>(got) < sizeof raw) continue;       // not a classic frame
     if (raw.can_id & (CAN_ERR_FLAG | CAN_RTR_FLAG)) continue;        // error and remote frames are skipped
-    core::Nanos host = clock_.now_ns();
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMP) {
-        timeval tv{};
-        std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
-        const core::Nanos stamp = static_cast<core::Nanos>(tv.tv_sec) * core::kNsPerSec + tv.tv_usec * core::kNsPerUs;
-        host -= std::max<core::Nanos>(0, realtime_now_ns() - stamp);  // the frame's age, on our timeline
-      }
-    }
+    const core::Nanos host = clock_.now_ns() - frame_age_ns(msg);
     out.extended = (raw.can_id & CAN_EFF_FLAG) != 0;
     out.id = raw.can_id & (out.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
     out.dlc = raw.len > 8 ? 8 : raw.len;
