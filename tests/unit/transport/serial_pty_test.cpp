@@ -1,5 +1,7 @@
 // SerialPort on a pty pair: 8-bit clean both ways, bounded timeouts, gone when the master closes, clear errors.
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
 
@@ -62,6 +64,32 @@ TEST(SerialPty, ReadTimesOutWithinItsBound) {
   EXPECT_GE(took, 45 * core::kNsPerMs);
   EXPECT_LT(took, 1000 * core::kNsPerMs);
   EXPECT_EQ(port->read_some(buf, 0).status, IoStatus::timeout);  // zero timeout: no wait
+}
+
+void ignore_signal(int) {}
+
+TEST(SerialPty, SignalsDuringAWaitDoNotCutTheTimeoutShort) {
+  struct sigaction sa {};
+  sa.sa_handler = ignore_signal;  // no SA_RESTART: poll() fails with EINTR
+  struct sigaction old {};
+  ASSERT_EQ(::sigaction(SIGUSR1, &sa, &old), 0);
+  auto [pty, port] = open_pair();
+  const pthread_t reader = ::pthread_self();
+  std::thread kicker([reader] {
+    for (int i = 0; i < 5; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(15));
+      ::pthread_kill(reader, SIGUSR1);
+    }
+  });
+  std::uint8_t buf[4];
+  const core::Nanos t0 = core::monotonic_now_ns();
+  const IoResult r = port->read_some(buf, 150 * core::kNsPerMs);
+  const core::Nanos took = core::monotonic_now_ns() - t0;
+  kicker.join();
+  ::sigaction(SIGUSR1, &old, nullptr);
+  EXPECT_EQ(r.status, IoStatus::timeout) << r.message;
+  EXPECT_GE(took, 145 * core::kNsPerMs);
+  EXPECT_LT(took, 1000 * core::kNsPerMs);
 }
 
 TEST(SerialPty, StampsArrivalWithTheInjectedClock) {
