@@ -11,18 +11,29 @@ inline std::uint64_t mix(std::uint64_t h, std::uint64_t w) { return std::rotl(h 
 
 void Hash64::update(const void* p, std::size_t n) {
   const auto* b = static_cast<const unsigned char*>(p);
-  // Four independent lanes would be faster; one lane keeps the definition simple and is ~1 byte/cycle.
+  // Four independent lanes over 32-byte strides (so the multiplies overlap), folded into the running state.
+  std::uint64_t lane[4] = {h_, h_ ^ kMul1, h_ ^ kMul2, ~h_};
   std::size_t i = 0;
+  for (; i + 32 <= n; i += 32) {
+    std::uint64_t w[4];
+    std::memcpy(w, b + i, 32);
+    lane[0] = mix(lane[0], w[0]);
+    lane[1] = mix(lane[1], w[1]);
+    lane[2] = mix(lane[2], w[2]);
+    lane[3] = mix(lane[3], w[3]);
+  }
+  std::uint64_t h = mix(mix(mix(mix(h_, lane[0]), lane[1]), lane[2]), lane[3]);
   for (; i + 8 <= n; i += 8) {
     std::uint64_t w;
     std::memcpy(&w, b + i, 8);
-    h_ = mix(h_, w);
+    h = mix(h, w);
   }
   if (i < n) {
     std::uint64_t w = 0;
     std::memcpy(&w, b + i, n - i);
-    h_ = mix(h_, w ^ (std::uint64_t{n - i} << 56));
+    h = mix(h, w ^ (std::uint64_t{n - i} << 56));
   }
+  h_ = h;
   length_ += n;
 }
 
