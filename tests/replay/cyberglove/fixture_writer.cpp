@@ -68,7 +68,7 @@ Bytes record(const cg::RecordFormat& f, int frame, std::uint32_t ticks, char err
   if (f.status) s.status = cg::GloveStatus{true, frame % 3 == 0, frame % 2 == 0};
   s.error = error;
   s.style = st;
-  char tc[16];
+  char tc[64];
   std::snprintf(tc, sizeof tc, "10:20:%02d:%02d:%d", (frame / 90) % 60, (frame / 3) % 30, frame % 3);
   s.timecode = tc;
   Bytes out;
