@@ -1,0 +1,163 @@
+// graspctl fuse --glove-port P --exo-port Q: both live drivers (one thread each) feeding one Fuser; frames are
+// printed as they become ready. Stops on Ctrl-C / SIGTERM or after --seconds.
+#include "tools/graspctl/cmd_fusion_live.hpp"
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "drivers/cyberglove/driver.hpp"
+#include "drivers/gypsy/driver.hpp"
+#include "drivers/transport/serial.hpp"
+
+namespace graspd::tools {
+namespace {
+
+namespace cg = drivers::cyberglove;
+namespace gy = drivers::gypsy;
+namespace tp = drivers::transport;
+using core::Nanos;
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+struct Inbox {
+  mutable std::mutex mu;
+  std::vector<core::GloveSample> glove;
+  std::vector<core::ExoSample> exo;
+  std::string error;  // a driver that gave up
+};
+
+core::GloveSample to_core(const cg::GloveSample& s) {
+  core::GloveSample g;
+  g.host_ns = s.host_ns;
+  g.ticks = s.ticks;
+  g.device_ns = s.device_ns;
+  g.sensors = static_cast<std::uint8_t>(std::min<std::size_t>(s.record.count, core::kMaxGloveSensors));
+  std::copy_n(s.record.raw.begin(), g.sensors, g.raw.begin());
+  if (s.record.status) g.status = s.record.status_byte;
+  return g;
+}
+
+void glove_thread(const std::string& port, Inbox& inbox) {
+  cg::Driver driver(
+      [port]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
+        auto p = tp::SerialPort::open(port, tp::SerialConfig{});
+        if (!p) return p.error();
+        return std::unique_ptr<tp::ByteTransport>(std::move(p.value()));
+      },
+      cg::DriverConfig{});
+  if (auto st = driver.start(); !st) {
+    std::lock_guard lock(inbox.mu);
+    inbox.error = "--glove-port " + port + ": " + st.error().message;
+    g_stop.store(true);
+    return;
+  }
+  while (!g_stop.load()) {
+    auto s = driver.next_sample(20 * core::kNsPerMs);
+    if (!s) {
+      std::lock_guard lock(inbox.mu);
+      inbox.error = "--glove-port " + port + ": " + s.error().message;
+      g_stop.store(true);
+      break;
+    }
+    if (s->has_value()) {
+      std::lock_guard lock(inbox.mu);
+      inbox.glove.push_back(to_core(**s));
+    }
+  }
+  driver.stop();
+}
+
+void exo_thread(const std::string& port, Inbox& inbox) {
+  auto driver = gy::Driver::serial(port, [port]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
+    auto p = tp::SerialPort::open(port, tp::SerialConfig{});
+    if (!p) return p.error();
+    return std::unique_ptr<tp::ByteTransport>(std::move(p.value()));
+  });
+  auto sink = [&inbox](const core::ExoSample& s) {
+    std::lock_guard lock(inbox.mu);
+    inbox.exo.push_back(s);
+  };
+  while (!g_stop.load()) driver->poll_once(sink);
+  driver->close();
+}
+
+}  // namespace
+
+struct LiveDevices::State {
+  Inbox inbox;
+  std::thread glove, exo;
+};
+
+LiveDevices::LiveDevices(std::string glove_port, std::string exo_port) : state_(std::make_unique<State>()) {
+  g_stop.store(false);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  state_->glove = std::thread(glove_thread, std::move(glove_port), std::ref(state_->inbox));
+  state_->exo = std::thread(exo_thread, std::move(exo_port), std::ref(state_->inbox));
+}
+
+LiveDevices::~LiveDevices() { stop(); }
+
+void LiveDevices::take(std::vector<core::GloveSample>& glove, std::vector<core::ExoSample>& exo) {
+  std::lock_guard lock(state_->inbox.mu);
+  glove.insert(glove.end(), state_->inbox.glove.begin(), state_->inbox.glove.end());
+  exo.insert(exo.end(), state_->inbox.exo.begin(), state_->inbox.exo.end());
+  state_->inbox.glove.clear();
+  state_->inbox.exo.clear();
+}
+
+bool LiveDevices::stopping() const { return g_stop.load(); }
+
+void LiveDevices::stop() {
+  g_stop.store(true);
+  if (state_->glove.joinable()) state_->glove.join();
+  if (state_->exo.joinable()) state_->exo.join();
+}
+
+std::string LiveDevices::error() const {
+  std::lock_guard lock(state_->inbox.mu);
+  return state_->inbox.error;
+}
+
+int run_fuse_live(fusion::Fuser& fuser, const LiveFuseArgs& args, const FramePrinter& print) {
+  LiveDevices devices(args.glove_port, args.exo_port);
+  const Nanos end = args.seconds > 0 ? core::monotonic_now_ns() + static_cast<Nanos>(args.seconds * 1e9) : INT64_MAX;
+  std::vector<core::GloveSample> gs;
+  std::vector<core::ExoSample> es;
+  std::vector<fusion::FusedFrame> frames;
+  while (!devices.stopping() && core::monotonic_now_ns() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    devices.take(gs, es);
+    // Arrival order across both streams.
+    std::size_t i = 0, j = 0;
+    while (i < gs.size() || j < es.size()) {
+      if (j >= es.size() || (i < gs.size() && gs[i].host_ns <= es[j].host_ns)) {
+        fuser.add_glove(gs[i++]);
+      } else {
+        fuser.add_exo(es[j++]);
+      }
+    }
+    gs.clear();
+    es.clear();
+    fuser.poll(core::monotonic_now_ns(), frames);
+    for (const fusion::FusedFrame& f : frames) print(f);
+    frames.clear();
+    std::fflush(stdout);
+  }
+  devices.stop();
+  fuser.flush(frames);
+  for (const fusion::FusedFrame& f : frames) print(f);
+  std::fflush(stdout);
+  if (const std::string e = devices.error(); !e.empty()) {
+    std::cerr << "graspctl fuse: " << e << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace graspd::tools

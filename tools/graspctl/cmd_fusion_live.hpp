@@ -1,0 +1,48 @@
+// graspctl fuse, live: the glove and exoskeleton drivers on their serial ports feeding one Fuser.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "core/samples.hpp"
+#include "fusion/fuser.hpp"
+
+namespace graspd::tools {
+
+struct LiveFuseArgs {
+  std::string glove_port;
+  std::string exo_port;
+  double seconds = 0.0;  // 0 = until Ctrl-C
+};
+
+using FramePrinter = std::function<void(const fusion::FusedFrame&)>;
+
+// Both live drivers, one thread each, collecting samples until stop(). Ctrl-C / SIGTERM set stopping().
+class LiveDevices {
+ public:
+  LiveDevices(std::string glove_port, std::string exo_port);
+  ~LiveDevices();
+  LiveDevices(const LiveDevices&) = delete;
+  LiveDevices& operator=(const LiveDevices&) = delete;
+  // Moves the samples collected so far into the vectors (appending), each in arrival order.
+  void take(std::vector<core::GloveSample>& glove, std::vector<core::ExoSample>& exo);
+  bool stopping() const;
+  void stop();                // joins both threads
+  std::string error() const;  // a driver that gave up, naming its port; empty when none
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+// Runs until stopped; returns the exit code (1 when a driver gave up, with its message on stderr).
+int run_fuse_live(fusion::Fuser& fuser, const LiveFuseArgs& args, const FramePrinter& print);
+
+// `graspctl calibrate` (cmd_fusion_calibrate.cpp).
+void add_calibrate_command(CLI::App& app);
+
+}  // namespace graspd::tools
