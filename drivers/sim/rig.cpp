@@ -42,7 +42,7 @@ core::Result<std::unique_ptr<SimRig>> SimRig::open(TrialSequence sequence, RigOp
   gypsy::EmulatorConfig ec;
   ec.channels = static_cast<int>(subject.exo.channels());
   ec.rate_hz = options.exo_rate_hz;
-  rig->exo_source_ = std::make_unique<SessionExoSource>(rig->sequence_, options.exo_clock);
+  rig->exo_source_ = std::make_unique<SessionExoSource>(rig->sequence_, options.exo_clock, false);
   rig->exo_gen_ = std::make_unique<gypsy::FrameGenerator>(ec, *rig->exo_source_);
   return rig;
 }

@@ -1,7 +1,8 @@
 // The simulated subject on two ptys: one loop, one host clock, drives the CyberGlove emulator (protocol state
 // machine, records rewritten with the subject's hand) and the Gypsy frame generator (the subject's arm), each
 // through its own drifting device clock, with arrival jitter. A driver opens glove_path() / exo_path() as
-// ordinary serial ports. Ground truth for any instant comes from sequence().
+// ordinary serial ports. Ground truth for any instant comes from sequence(). After a pass of a sequence that does
+// not loop, the subject rests and both devices keep streaming until stopped.
 #pragma once
 
 #include <atomic>

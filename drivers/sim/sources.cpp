@@ -7,7 +7,7 @@ namespace graspd::drivers::sim {
 
 bool SessionExoSource::next(std::int64_t /*index*/, core::Nanos t_ns, gypsy::SourceFrame& out) {
   const core::Nanos t = clock_.true_ns(t_ns);
-  if (!sequence_.loops() && t > sequence_.pass_duration_ns()) return false;
+  if (end_after_pass_ && !sequence_.loops() && t > sequence_.pass_duration_ns()) return false;
   const SessionSample s = sequence_.at(t);
   const std::vector<std::uint16_t> raw = exo_counts(sequence_.subject().exo, s.truth.arm);
   out.channels.fill(2048);

@@ -13,16 +13,18 @@
 namespace graspd::drivers::sim {
 
 // Frame at device stream time t_ns → the subject at session time exo_clock.true_ns(t_ns) → 12-bit channels.
-// Both feet on the ground. Ends after one pass unless the sequence loops (then never).
+// Both feet on the ground. With end_after_pass, a sequence that does not loop ends after one pass; otherwise the
+// subject stays in its final rest pose and the suit keeps streaming.
 class SessionExoSource final : public gypsy::ChannelSource {
  public:
-  SessionExoSource(const TrialSequence& sequence, DeviceClockModel exo_clock)
-      : sequence_(sequence), clock_(exo_clock) {}
+  SessionExoSource(const TrialSequence& sequence, DeviceClockModel exo_clock, bool end_after_pass = true)
+      : sequence_(sequence), clock_(exo_clock), end_after_pass_(end_after_pass) {}
   bool next(std::int64_t index, core::Nanos t_ns, gypsy::SourceFrame& out) override;
 
  private:
   const TrialSequence& sequence_;
   DeviceClockModel clock_;
+  bool end_after_pass_ = true;
 };
 
 // The glove's 8-bit sensor values (wire order, glove.sensors of them) at glove device time device_ns.
