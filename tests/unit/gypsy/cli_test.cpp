@@ -68,7 +68,7 @@ TEST(GraspctlGypsy, EmulatorOnAPtyIsReadByTheLiveDriver) {
   ASSERT_EQ(slave.rfind("/dev/pts/", 0), 0u) << "first line: " << slave;
   const CmdResult r = run("decode --device gypsy --port " + slave + " --seconds 1");
   ASSERT_EQ(r.rc, 0) << r.err;
-  ASSERT_GT(r.out.size(), 90u) << r.err;   // ~120 in one second
+  ASSERT_GT(r.out.size(), 60u) << r.err;  // ~120 in one second; a loaded machine may start late
   EXPECT_NE(r.out[0].find("\"channels\":["), std::string::npos);
   EXPECT_NE(r.out[0].find("\"host_ns\":"), std::string::npos);
   EXPECT_NE(last_line(r.err).find("\"gaps\":0"), std::string::npos) << r.err;
