@@ -251,6 +251,14 @@ int run_fuse(const FuseArgs& args) {
   exo_samples(args.exo, args, *subject, samples);
   if (gloves == 0) fail(args.glove + ": no glove records decoded");
   if (samples.size() == gloves) fail(args.exo + ": no exoskeleton frames decoded");
+  if (const std::size_t n = samples.front().g.sensors; n != subject->glove.sensors) {
+    fail(args.glove + ": records carry " + std::to_string(n) + " sensors but " + args.subject + " has glove.sensors = " +
+         std::to_string(subject->glove.sensors));
+  }
+  if (const std::size_t n = samples[gloves].e.channels; n < subject->exo.channels()) {
+    fail(args.exo + ": frames carry " + std::to_string(n) + " channels but " + args.subject + "'s exo.offset has " +
+         std::to_string(subject->exo.channels()));
+  }
   std::stable_sort(samples.begin(), samples.end(), [](const Timed& a, const Timed& b) { return a.host_ns < b.host_ns; });
 
   std::vector<fusion::FusedFrame> frames;
