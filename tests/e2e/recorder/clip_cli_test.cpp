@@ -1,0 +1,106 @@
+// graspctl clip list | info | verify | export | plot (their implementations) on clips the recorder wrote.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+
+#include "recorder/clip_writer.hpp"
+#include "tests/e2e/recorder/e2e_util.hpp"
+#include "tests/unit/recorder/clip_fixtures.hpp"
+
+namespace graspd::recorder {
+namespace {
+
+using namespace testing;
+
+void write_clip(const std::string& dir, const std::string& name, int frames, bool finish) {
+  auto w = ClipWriter::open(PosixFileSystem::instance(), dir, name, make_header(name, 0), 0);
+  ASSERT_TRUE(w) << w.error().message;
+  ASSERT_TRUE((*w)->append_event(make_event(v1::TRIAL_EVENT_START, 0, "go"), 0));
+  for (int i = 0; i < frames; ++i) {
+    const core::Nanos t = i * core::kNsPerMs;
+    ASSERT_TRUE((*w)->append_raw(make_raw(v1::CLIP_DEVICE_GYPSY, static_cast<std::uint64_t>(i), t), t));
+    ASSERT_TRUE((*w)->append_frame(make_frame(static_cast<std::uint64_t>(i), t), t));
+  }
+  if (finish) {
+    ASSERT_TRUE((*w)->finish(v1::CLIP_STATUS_COMPLETE, "", frames * core::kNsPerMs));
+  }
+}
+
+TEST(ClipCli, VerifyNamesTheOffsetOfTheFirstBadChunk) {
+  TempDir dir;
+  write_clip(dir.path(), "t01", 50, true);
+  const std::string path = dir.file("t01.clip");
+  EXPECT_EQ(e2e::verify(path).exit_code, 0);
+  auto data = read_whole_file(path);
+  ASSERT_TRUE(data);
+  std::uint64_t target = 0;
+  int frames = 0;
+  ChunkReader r(*data);
+  while (auto c = r.next()) {
+    if (c->type == ChunkType::frame && ++frames == 20) target = c->offset;
+  }
+  (*data)[target + 12] ^= 0x40;
+  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data->data()),
+                                                                static_cast<std::streamsize>(data->size()));
+  const e2e::Run bad = e2e::verify(path);
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("bad chunk at offset " + std::to_string(target) + ": CRC32C mismatch"),
+            std::string::npos)
+      << bad.output;
+}
+
+TEST(ClipCli, ListShowsEachClipWithItsState) {
+  TempDir dir;
+  write_clip(dir.path(), "t01", 30, true);
+  write_clip(dir.path(), "t02", 20, false);
+  const e2e::Run list = e2e::list_json(dir.path());
+  ASSERT_EQ(list.exit_code, 0) << list.output;
+  EXPECT_NE(list.output.find(R"("file":"t01.clip")"), std::string::npos) << list.output;
+  EXPECT_NE(list.output.find(R"("state":"complete")"), std::string::npos) << list.output;
+  EXPECT_NE(list.output.find(R"("file":"t02.clip.partial")"), std::string::npos) << list.output;
+  EXPECT_NE(list.output.find(R"("state":"unfinished")"), std::string::npos) << list.output;
+  const e2e::Run verify = e2e::verify(dir.file("t02.clip.partial"));
+  EXPECT_EQ(verify.exit_code, 2);
+  EXPECT_NE(verify.output.find("no footer"), std::string::npos) << verify.output;
+}
+
+TEST(ClipCli, InfoPrintsHeaderCountsAndDuration) {
+  TempDir dir;
+  write_clip(dir.path(), "t03", 101, true);
+  const e2e::Run info = e2e::info(dir.file("t03.clip"));
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  for (const char* want : {"state: complete", "trial: t03", "angle_deg: 30  attempt: 4", "frames: 101",
+                           "raw: 101 (cyberglove 0, gypsy 101)", "duration_s: 0.100", "event: start"}) {
+    EXPECT_NE(info.output.find(want), std::string::npos) << want << "\n" << info.output;
+  }
+}
+
+TEST(ClipCli, ExportCsvBvhAndPlot) {
+  TempDir dir;
+  write_clip(dir.path(), "t04", 40, true);
+  const e2e::Run csv = e2e::export_clip(dir.file("t04.clip"), "-", true, false);
+  ASSERT_EQ(csv.exit_code, 0) << csv.output;
+  EXPECT_EQ(std::count(csv.output.begin(), csv.output.end(), '\n'), 41);
+  const e2e::Run bvh = e2e::export_clip(dir.file("t04.clip"), dir.file("t04.bvh"), false, true);
+  ASSERT_EQ(bvh.exit_code, 0) << bvh.output;
+  auto text = read_whole_file(dir.file("t04.bvh"));
+  ASSERT_TRUE(text);
+  const std::string s(text->begin(), text->end());
+  EXPECT_EQ(s.rfind("HIERARCHY\nROOT Shoulder", 0), 0u);
+  EXPECT_NE(s.find("Frames: 40"), std::string::npos);
+  const e2e::Run plot = e2e::plot(dir.file("t04.clip"));
+  ASSERT_EQ(plot.exit_code, 0) << plot.output;
+  EXPECT_NE(plot.output.find("<svg"), std::string::npos);
+}
+
+TEST(ClipCli, RecoverRefusesACompleteClip) {
+  TempDir dir;
+  write_clip(dir.path(), "t05", 10, true);
+  const e2e::Run r = e2e::recover(dir.file("t05.clip"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("nothing to recover"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace graspd::recorder

@@ -1,0 +1,47 @@
+// The `graspctl clip ...` commands, one function each; cmd_recorder.cpp wires them into CLI11.
+// Each returns the process exit code after printing what it found; errors name the file and the offset.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace graspd::tools::recorder_cli {
+
+struct ListArgs {
+  std::string dir = ".";
+  bool json = false;
+};
+struct InfoArgs {
+  std::string file;
+  bool json = false;
+};
+struct VerifyArgs {
+  std::vector<std::string> files;
+  bool quiet = false;
+};
+struct RecoverArgs {
+  std::string file;
+  std::optional<std::string> output;
+  bool keep_partial = false;
+};
+struct ExportArgs {
+  std::string file;
+  std::string output = "-";
+  bool csv = false;
+  bool bvh = false;
+};
+struct PlotArgs {
+  std::string file;
+  std::string output = "-";
+  int tag_interval = 10;
+};
+
+int clip_list(const ListArgs& args);
+int clip_info(const InfoArgs& args);
+int clip_verify(const VerifyArgs& args);    // 0 all good and final, 1 a bad chunk, 2 unfinished (no footer)
+int clip_recover(const RecoverArgs& args);
+int clip_export(const ExportArgs& args);    // recorder_export.cpp
+int clip_plot(const PlotArgs& args);        // recorder_plot.cpp
+
+}  // namespace graspd::tools::recorder_cli
