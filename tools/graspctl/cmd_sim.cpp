@@ -86,8 +86,8 @@ int run_emulate_subject(const EmulateArgs& a) {
   options.realtime_priority = a.priority;
   auto rig = sim::SimRig::open(std::move(*seq), options);
   if (!rig) fail("emulate subject: " + rig.error().message);
+  install_sim_stop_handlers();  // before the paths go out: whoever reads them may stop us at once
   std::cout << "glove " << (*rig)->glove_path() << "\n" << "exo " << (*rig)->exo_path() << std::endl;
-  install_sim_stop_handlers();
   if (auto st = (*rig)->run(g_sim_stop); !st) fail("emulate subject: " + st.error().message);
   const sim::RigStats& s = (*rig)->stats();
   std::cerr << "emulate subject: " << s.glove_records << " glove records, " << s.exo_frames << " exoskeleton frames, "

@@ -4,3 +4,8 @@ if(TARGET graspd_sim AND TARGET graspd_fusion)
     SOURCES sim_pipeline_test.cpp
     DEPS graspd::sim graspd::fusion graspd::cyberglove graspd::gypsy graspd::transport graspd::core TIMEOUT 90)
 endif()
+if(TARGET graspctl AND TARGET graspd_sim)
+  graspd_test(sim_graspctl_tests SOURCES graspctl_sim_test.cpp DEPS graspd::core TIMEOUT 60)
+  target_compile_definitions(sim_graspctl_tests PRIVATE GRASPCTL_PATH="$<TARGET_FILE:graspctl>")
+  add_dependencies(sim_graspctl_tests graspctl)
+endif()

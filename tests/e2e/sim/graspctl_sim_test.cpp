@@ -1,0 +1,102 @@
+// graspctl's simulated-subject commands as an operator runs them: `emulate subject` prints the two pty paths
+// and streams until SIGTERM; `sim dataset` writes subject files, verifiable clips and tag lines.
+#include <gtest/gtest.h>
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <iterator>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/subject.hpp"
+#include "core/time.hpp"
+
+namespace {
+
+std::string run(const std::string& cmd, int* rc) {
+  std::string out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  *rc = ::pclose(p);
+  return out;
+}
+
+// Reads from fd until two lines arrived or the deadline passed.
+std::string read_two_lines(int fd, graspd::core::Nanos timeout_ns) {
+  std::string text;
+  const graspd::core::Nanos end = graspd::core::monotonic_now_ns() + timeout_ns;
+  while (std::count(text.begin(), text.end(), '\n') < 2 && graspd::core::monotonic_now_ns() < end) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;
+    char buf[256];
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n <= 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  return text;
+}
+
+TEST(GraspctlSim, EmulateSubjectPrintsGloveThenExoPtyAndStopsOnSigterm) {
+  int out[2];
+  ASSERT_EQ(::pipe(out), 0);
+  const std::string subject = std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::dup2(out[1], 1);
+    ::execl(GRASPCTL_PATH, "graspctl", "emulate", "subject", "--subject", subject.c_str(), "--loop", nullptr);
+    ::_exit(127);
+  }
+  ::close(out[1]);
+  const std::string text = read_two_lines(out[0], 10 * graspd::core::kNsPerSec);
+  ::close(out[0]);
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_EQ(text.rfind("glove /dev/pts/", 0), 0u) << text;
+  EXPECT_NE(text.find("\nexo /dev/pts/"), std::string::npos) << text;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+}
+
+TEST(GraspctlSim, DatasetWritesSubjectFilesVerifiableClipsAndTagLines) {
+  const std::string dir = std::string(GRASPD_BINARY_DIR) + "/sim-dataset-test";
+  std::filesystem::remove_all(dir);
+  int rc = -1;
+  const std::string g = GRASPCTL_PATH;
+  const std::string out = run(g + " sim dataset --subjects 2 --attempts 1 --out " + dir + " --seed 5", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("2 subjects, 8 clips"), std::string::npos) << out;
+  for (const char* id : {"P01", "P02"}) {
+    auto s = graspd::core::load_subject(dir + "/" + id + "/" + id + ".toml");
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    for (const char* angle : {"00", "30", "60", "90"}) {
+      const std::string clip = dir + "/" + id + "/" + id + "-a" + angle + "-t01.clip";
+      run(g + " clip verify " + clip, &rc);
+      EXPECT_EQ(rc, 0) << clip;
+    }
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + id + "/session.json"));
+  }
+  std::ifstream tags(dir + "/tags.jsonl");
+  std::string line;
+  int lines = 0;
+  while (std::getline(tags, line)) ++lines;
+  EXPECT_GT(lines, 8 * 25) << "a tag every 10 frames of ~3 s clips at 100 Hz";
+  // Deterministic by seed: the same command writes the same tags.
+  const std::string again = std::string(GRASPD_BINARY_DIR) + "/sim-dataset-test-2";
+  std::filesystem::remove_all(again);
+  run(g + " sim dataset --subjects 2 --attempts 1 --out " + again + " --seed 5", &rc);
+  ASSERT_EQ(rc, 0);
+  std::ifstream a(dir + "/tags.jsonl"), b(again + "/tags.jsonl");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}), std::string(std::istreambuf_iterator<char>(b), {}));
+}
+
+}  // namespace
