@@ -151,7 +151,7 @@ TEST_P(CaptureReplay, OfflineDecodeMatchesExpected) {
 }
 
 INSTANTIATE_TEST_SUITE_P(cyberglove_replay, CaptureReplay, ::testing::ValuesIn(capture_names()),
-                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 }  // namespace
 }  // namespace graspd::drivers::cyberglove
