@@ -130,7 +130,7 @@ void add_emulate_subject(CLI::App& emulate) {
 // ---- sim dataset -------------------------------------------------------------------------------------------
 
 struct DatasetArgs {
-  int subjects = 3;
+  int subjects = 2;  // ~8 MB a subject at 100 Hz: 2 keep the bundle under 20 MB
   std::string out;
   std::uint64_t seed = 1;
   int attempts = 10;
