@@ -29,16 +29,25 @@ core::Result<GraspHand> GraspHand::create(const core::Subject& subject) {
   return hand;
 }
 
-GloveRaw GraspHand::raw_at(double closure) const {
+namespace {
+// Flexion sensors of the middle, ring and little fingers in wire order (cyberglove-protocol.md "Sensor order").
+bool is_wrapping_finger(std::size_t sensor, std::size_t sensors) {
+  if (sensors == 22) return (sensor >= 7 && sensor <= 9) || (sensor >= 11 && sensor <= 13) || (sensor >= 15 && sensor <= 17);
+  return sensor == 6 || sensor == 7 || sensor == 9 || sensor == 10 || sensor == 12 || sensor == 13;
+}
+}  // namespace
+
+GloveRaw GraspHand::raw_at(double closure, double wrap) const {
   GloveRaw raw{};
   for (std::size_t i = 0; i < glove_.sensors; ++i) {
-    raw[i] = glove_.flat_raw[i] + closure * (glove_.fist_raw[i] - glove_.flat_raw[i]);
+    const double c = is_wrapping_finger(i, glove_.sensors) ? closure + wrap * (1.0 - closure) : closure;
+    raw[i] = glove_.flat_raw[i] + c * (glove_.fist_raw[i] - glove_.flat_raw[i]);
   }
   return raw;
 }
 
-core::Handshape GraspHand::handshape_at(double closure) const {
-  const GloveRaw raw = raw_at(closure);
+core::Handshape GraspHand::handshape_at(double closure, double wrap) const {
+  const GloveRaw raw = raw_at(closure, wrap);
   return model_.handshape(std::span<const double>(raw.data(), glove_.sensors));
 }
 

@@ -20,8 +20,11 @@ class GraspHand {
   // Fails when the subject's hand model cannot be made (flat and fist give the same spread).
   static core::Result<GraspHand> create(const core::Subject& subject);
 
-  GloveRaw raw_at(double closure) const;              // flat_raw + closure × (fist_raw − flat_raw)
-  core::Handshape handshape_at(double closure) const;  // the 22 angles of raw_at through the calibration
+  // flat_raw + closure × (fist_raw − flat_raw); the flexion sensors of the middle, ring and little fingers close
+  // further, by `wrap` of what is left toward the fist (they wrap round the object in a grasp; the thumb, the
+  // index and every abduction sensor keep `closure`, so the grip aperture is unchanged).
+  GloveRaw raw_at(double closure, double wrap = 0.0) const;
+  core::Handshape handshape_at(double closure, double wrap = 0.0) const;  // raw_at through the calibration
   double aperture_at(double closure) const;           // thumb tip ↔ index tip, metres
   // The closure in [0, closure_of_min_aperture] whose aperture is `aperture_m` (clamped to what the hand can do).
   double closure_for_aperture(double aperture_m) const;

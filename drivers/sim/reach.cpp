@@ -110,6 +110,7 @@ void ReachTrial::plan(const SubjectStyle& style) {
   bow_ = approach_ * (-style.approach_m) + Vec3{0, 0, style.lift_m};
 
   rest_closure_ = style.rest_closure;
+  wrap_ = std::clamp(style.wrap, 0.0, 1.0);
   rest_aperture_ = hand_.aperture_at(rest_closure_);
   aperture_.rest_m = rest_aperture_;
   aperture_.grasp_m = std::clamp(width_m_, hand_.min_aperture_m(), hand_.max_aperture_m());
@@ -180,8 +181,13 @@ GroundTruth ReachTrial::at_with_seed(Nanos t_ns, const core::ArmAngles& seed) co
   }
   const bool at_rest = g.phase == Phase::rest || g.phase == Phase::rest_after;
   g.closure = at_rest ? rest_closure_ : hand_.closure_for_aperture(g.aperture_m);
-  g.glove_raw = hand_.raw_at(g.closure);
-  g.hand_rad = hand_.handshape_at(g.closure);
+  // The ulnar fingers wrap round the object over the closing part of the reach, hold, and let go on the return.
+  const double p = aperture_.peak_fraction;
+  if (g.phase == Phase::reach && tau > p) g.wrap = wrap_ * min_jerk((tau - p) / (1.0 - p));
+  if (g.phase == Phase::hold) g.wrap = wrap_;
+  if (g.phase == Phase::ret) g.wrap = wrap_ * (1.0 - min_jerk(tau));
+  g.glove_raw = hand_.raw_at(g.closure, g.wrap);
+  g.hand_rad = hand_.handshape_at(g.closure, g.wrap);
   g.keypoints = core::hand_keypoints(g.hand_rad, subject_.arm.hand_m, g.pose.forearm);
   g.cf = hand_.model().convergence_factor(g.hand_rad);
   return g;

@@ -38,6 +38,8 @@ struct SubjectStyle {
   double pronation_deg = 30.0;     // forearm pronation at the grasp (minus 0.3 × the approach angle)
   double wrist_flexion_deg = -10.0;
   double rest_closure = 0.45;      // relaxed hand at rest (0 = flat, 1 = fist)
+  double wrap = 0.8;               // how far the middle, ring and little fingers close round the object at contact
+                                   // (0 = a pure pinch; see GraspHand::raw_at)
 };
 
 struct TrialSpec {
@@ -58,7 +60,8 @@ struct GroundTruth {
   core::ArmPose pose;            // FK of `arm`: shoulder, elbow, wrist, frames
   core::Vec3 planned_wrist_m;    // the planned (minimum-jerk) wrist position IK solved for
   double swivel_rad = 0.0;
-  double closure = 0.0;          // 0 = flat hand, 1 = fist
+  double closure = 0.0;          // 0 = flat hand, 1 = fist (thumb, index, abduction)
+  double wrap = 0.0;             // extra closure of the middle, ring and little fingers
   double aperture_m = 0.0;       // thumb tip ↔ index tip
   GloveRaw glove_raw{};          // continuous raw glove values (glove.sensors of them)
   core::Handshape hand_rad{};    // 22 angles (the calibration applied to glove_raw)
@@ -100,7 +103,7 @@ class ReachTrial {
   core::ArmAngles rest_angles_;
   core::Vec3 rest_wrist_, grasp_wrist_, approach_, bow_;
   double rest_swivel_ = 0.0, grasp_swivel_ = 0.0, grasp_pronation_ = 0.0, grasp_wrist_flexion_ = 0.0;
-  double width_m_ = 0.0, rest_closure_ = 0.0, rest_aperture_ = 0.0;
+  double width_m_ = 0.0, rest_closure_ = 0.0, rest_aperture_ = 0.0, wrap_ = 0.0;
   ApertureProfile aperture_;
   core::Nanos knot_ns_ = 10 * core::kNsPerMs;
   std::vector<core::ArmAngles> knots_;  // IK solutions every knot_ns_ (seeds for at())
