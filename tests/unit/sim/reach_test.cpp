@@ -184,3 +184,27 @@ TEST(ReachTrial, RejectsAnglesOutsideTheProtocolAndUnreachableObjects) {
 
 }  // namespace
 }  // namespace graspd::drivers::sim
+
+namespace graspd::drivers::sim {
+namespace {
+
+TEST(ReachTrial, WrappingFingersLowerCfAtTheHoldWithoutChangingTheAperture) {
+  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
+  ASSERT_TRUE(s.ok());
+  SubjectStyle pinch;
+  pinch.wrap = 0.0;
+  SubjectStyle wrap;
+  wrap.wrap = 0.9;
+  TrialSpec spec;
+  auto a = ReachTrial::create(*s, pinch, spec), b = ReachTrial::create(*s, wrap, spec);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const core::Nanos hold = a->reach_end_ns() + 50 * core::kNsPerMs;
+  const GroundTruth ga = a->at(hold), gb = b->at(hold);
+  EXPECT_LT(gb.cf, ga.cf - 0.2);
+  EXPECT_NEAR(core::distance(gb.keypoints.fingertips[0], gb.keypoints.fingertips[1]),
+              core::distance(ga.keypoints.fingertips[0], ga.keypoints.fingertips[1]), 1e-9);
+  EXPECT_EQ(b->at(0).wrap, 0.0) << "the hand is relaxed at rest";
+}
+
+}  // namespace
+}  // namespace graspd::drivers::sim
