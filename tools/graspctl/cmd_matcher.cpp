@@ -43,19 +43,18 @@ ProgressFn terminal_progress(const std::string& what) {
 void run_build(BuildArgs& a) {
   if (!a.clips_dir.empty() && !a.tags.empty()) fail("tree build", "give either CLIPS_DIR or --tags, not both", 2);
   if (a.clips_dir.empty() && a.tags.empty()) fail("tree build", "give CLIPS_DIR or --tags FILE", 2);
-  if (!a.clips_dir.empty()) {
-    fail("tree build", a.clips_dir + ": not supported yet: needs clip files (recorder); use --tags FILE", 3);
-  }
   if (a.weights.size() != 3) fail("tree build", "--weights takes three numbers: velocity,pole,forearm", 2);
   a.params.interval = a.interval;
   a.params.weights = {a.weights[0], a.weights[1], a.weights[2]};
-  if (stderr_is_terminal()) std::fprintf(stderr, "reading %s\n", a.tags.c_str());
-  auto tags = read_tags_file(a.tags);
+  const std::string& source = a.clips_dir.empty() ? a.tags : a.clips_dir;
+  if (stderr_is_terminal()) std::fprintf(stderr, "reading %s\n", source.c_str());
+  std::size_t clips = 0;
+  auto tags = a.clips_dir.empty() ? read_tags_file(a.tags) : tags_from_clips(a.clips_dir, a.interval, &clips);
   if (!tags) fail("tree build", tags.error().message);
   const std::size_t n = tags->size();
   const auto t0 = std::chrono::steady_clock::now();
   auto tree = MoveTree::build(std::move(tags.value()), a.params, terminal_progress("building KD indexes"));
-  if (!tree) fail("tree build", a.tags + ": " + tree.error().message);
+  if (!tree) fail("tree build", source + ": " + tree.error().message);
   if (auto st = tree->save(a.output); !st) fail("tree build", st.error().message);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (stderr_is_terminal()) {
@@ -67,7 +66,7 @@ void run_build(BuildArgs& a) {
 void add_tree_build(CLI::App& tree) {
   auto a = std::make_shared<BuildArgs>();
   auto* cmd = tree.add_subcommand("build", "Build a move tree file from clips or from tag lines (JSON lines)");
-  cmd->add_option("clips_dir", a->clips_dir, "Directory of clip files (not supported yet: needs the recorder)");
+  cmd->add_option("clips_dir", a->clips_dir, "Directory of recorder clips (*.clip), tagged every --interval frames");
   cmd->add_option("--tags", a->tags, "Tag interchange file (JSON lines, one tag a line)");
   cmd->add_option("-o,--output", a->output, "Tree file to write")->required();
   cmd->add_option("--interval", a->interval, "Frames between tags when tagging clips (recorded in the tree)")

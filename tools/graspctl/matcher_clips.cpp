@@ -1,0 +1,77 @@
+// Reading a directory of recorder clips into the tagger's frames (the matcher itself depends on core only).
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
+#include "matcher/tagger.hpp"
+#include "recorder/clip_reader.hpp"
+#include "tools/graspctl/matcher_cli.hpp"
+
+namespace graspd::tools {
+
+namespace {
+
+bool vec3_at(const google::protobuf::RepeatedField<double>& v, int i, core::Vec3& out) {
+  if (v.size() < 3 * (i + 1)) return false;
+  out = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+  return true;
+}
+
+// One clip's frames; a stale frame (no arm state) ends a run: tags need this frame and the next one whole.
+core::Result<std::vector<matcher::Tag>> tags_of_clip(const std::filesystem::path& path, std::uint32_t interval) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return core::make_error(path.string() + ": cannot open for reading");
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::optional<matcher::ClipFrame>> frames;
+  recorder::ScanVisitors visit;
+  visit.on_frame = [&frames](const v1::ClipFrame& f, std::uint64_t) {
+    matcher::ClipFrame c;
+    bool ok = !f.stale() && vec3_at(f.shoulder(), 0, c.arm.shoulder_m) && vec3_at(f.elbow(), 0, c.arm.elbow_m) &&
+              vec3_at(f.wrist(), 0, c.arm.wrist_m);
+    c.cf = f.cf();
+    c.hand.angles_rad.assign(f.hand_rad().begin(), f.hand_rad().end());
+    std::array<core::Vec3, matcher::kKeypoints> k;
+    bool kp = true;
+    for (int i = 0; i < 5; ++i) kp = kp && vec3_at(f.fingertips(), i, k[i]);
+    for (int i = 0; i < 3; ++i) kp = kp && vec3_at(f.palm(), i, k[5 + i]);
+    if (kp) c.hand.keypoints_m = k;
+    frames.push_back(ok ? std::optional<matcher::ClipFrame>(std::move(c)) : std::nullopt);
+  };
+  const recorder::ClipScan scan = recorder::scan_clip(bytes, visit);
+  if (!scan.header) return core::make_error(path.string() + ": not a clip (no valid header)");
+  std::string id = scan.header->trial_id();
+  if (id.empty()) id = scan.header->clip_name();
+  if (id.empty()) id = path.stem().string();
+  std::vector<matcher::Tag> tags;
+  for (std::size_t i = 0; i + 1 < frames.size(); i += std::max<std::uint32_t>(interval, 1)) {
+    if (!frames[i] || !frames[i + 1]) continue;
+    const matcher::ClipFrame& f = *frames[i];
+    tags.push_back({id, static_cast<std::int64_t>(i), matcher::arm_components(f.arm, frames[i + 1]->arm), f.cf, f.hand});
+  }
+  return tags;
+}
+
+}  // namespace
+
+core::Result<std::vector<matcher::Tag>> tags_from_clips(const std::string& dir, std::uint32_t interval,
+                                                        std::size_t* clips) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) return core::make_error(dir + ": not a directory");
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    if (e.is_regular_file() && e.path().extension() == ".clip") files.push_back(e.path());
+  }
+  if (ec) return core::make_error(dir + ": " + ec.message());
+  if (files.empty()) return core::make_error(dir + ": no .clip files");
+  std::sort(files.begin(), files.end());
+  std::vector<matcher::Tag> all;
+  for (const auto& f : files) {
+    auto t = tags_of_clip(f, interval);
+    if (!t) return t.error();
+    all.insert(all.end(), std::make_move_iterator(t->begin()), std::make_move_iterator(t->end()));
+  }
+  *clips = files.size();
+  return all;
+}
+
+}  // namespace graspd::tools
