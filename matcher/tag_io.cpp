@@ -58,12 +58,16 @@ auto guarded(std::string_view line, F&& f) -> core::Result<decltype(f(std::declv
     j = json::parse(line);
   } catch (const json::parse_error& e) {
     return core::make_error("not JSON (byte " + std::to_string(e.byte) + ")");
+  } catch (const json::exception& e) {  // e.g. a number that overflows a double: out_of_range.406
+    return core::make_error(std::string("not usable JSON: ") + e.what());
   }
   if (!j.is_object()) return core::make_error("expected a JSON object");
   try {
     return f(j);
   } catch (const FieldError& e) {
     return core::make_error("field \"" + e.field + "\": " + e.what);
+  } catch (const json::exception& e) {
+    return core::make_error(std::string("bad value: ") + e.what());
   }
 }
 

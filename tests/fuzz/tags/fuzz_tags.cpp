@@ -3,11 +3,6 @@
 // (checked with __builtin_trap): no exception escapes; what parses formats to a line that parses back equal, and
 // formatting that again gives the same line; errors are non-empty (read_tags' name the source and the line).
 //
-// KNOWN BUG (found by this target, 2026-12-13): a number that overflows a double (e.g. `"cf":1e999`) makes
-// nlohmann::json::parse throw out_of_range.406, which matcher/tag_io.cpp's guarded() does not catch (it catches
-// parse_error only), so parse_tag_line / read_tags / parse_query_line / parse_answer_line terminate the process.
-// Until that is fixed, inputs with such a line are skipped so that scripts/fuzz.sh stays green; build with
-// -DGRASPD_FUZZ_TAGS_SKIP_KNOWN_BUG=0 to see it. Remove the skip when the bug is fixed.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -20,10 +15,6 @@
 #include <nlohmann/json.hpp>
 
 #include "matcher/tag_io.hpp"
-
-#ifndef GRASPD_FUZZ_TAGS_SKIP_KNOWN_BUG
-#define GRASPD_FUZZ_TAGS_SKIP_KNOWN_BUG 1
-#endif
 
 namespace mt = graspd::matcher;
 
@@ -82,35 +73,11 @@ void fuzz_answer(std::string_view line) {
           back->zone == a->zone && back->fallback == a->fallback);
   require(mt::format_answer_line(*back) == text);
 }
-
-// True when parsing `json_text` throws something other than parse_error (the known bug).
-bool throws_other(std::string_view json_text) {
-  try {
-    (void)nlohmann::ordered_json::parse(json_text);
-  } catch (const nlohmann::ordered_json::parse_error&) {
-  } catch (const nlohmann::ordered_json::exception&) {
-    return true;
-  }
-  return false;
-}
-
-// The known bug for the whole text (the one-line readers) or any of its lines (read_tags).
-bool hits_known_bug(std::string_view text) {
-  if (throws_other(text)) return true;
-  for (std::size_t pos = 0; pos <= text.size();) {
-    const std::size_t nl = std::min(text.find('\n', pos), text.size());
-    if (throws_other(text.substr(pos, nl - pos))) return true;
-    pos = nl + 1;
-  }
-  return false;
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const std::string_view text(reinterpret_cast<const char*>(data) + 1, size - 1);
-  if (GRASPD_FUZZ_TAGS_SKIP_KNOWN_BUG && hits_known_bug(text)) return 0;
   switch (data[0] % 4) {
     case 0: fuzz_stream(text); break;
     case 1: {

@@ -87,6 +87,19 @@ TEST(TagInterchange, ErrorsNameTheLineAndTheField) {
   EXPECT_NE(parse_tag_line("{not json").error().message.find("not JSON"), std::string::npos);
 }
 
+// Found by fuzz_tags: a number that overflows a double made nlohmann throw out_of_range, which escaped.
+TEST(TagInterchange, NumbersThatOverflowADoubleAreAnErrorNotACrash) {
+  const auto tag = parse_tag_line(
+      R"({"clip":"c","frame":0,"arm":{"velocity":[1,0,0],"pole":[0,1,0],"forearm":[0,0,1]},"cf":1e999,"hand":[0]})");
+  ASSERT_FALSE(tag.ok());
+  EXPECT_FALSE(tag.error().message.empty());
+  EXPECT_FALSE(parse_query_line("6e660").ok());
+  std::istringstream in("{\"clip\":\"c\",\"frame\":1e999}\n");
+  const auto tags = read_tags(in, "overflow.jsonl");
+  ASSERT_FALSE(tags.ok());
+  EXPECT_NE(tags.error().message.find("line 1"), std::string::npos) << tags.error().message;
+}
+
 TEST(TagInterchange, TagsRoundTripThroughTextAndTheTree) {
   SyntheticParams p;
   p.keypoints = true;
