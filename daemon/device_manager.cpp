@@ -1,0 +1,307 @@
+// The device manager: device lookup (path, udev symlink, USB → tty), one reader thread per device with
+// reconnects, and the DeviceStatus events that tell clients what happened.
+#include "daemon/device_manager.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "drivers/cyberglove/driver.hpp"
+#include "drivers/gypsy/driver.hpp"
+#include "drivers/transport/serial.hpp"
+#include "drivers/transport/usb.hpp"
+
+namespace graspd::daemon {
+
+namespace fs = std::filesystem;
+namespace cg = drivers::cyberglove;
+namespace gy = drivers::gypsy;
+namespace tp = drivers::transport;
+using core::Nanos;
+using graspd::v1::DeviceState;
+
+struct DeviceManager::Runner {
+  DeviceConfig config;
+  std::thread thread;
+  graspd::v1::DeviceStatus status;  // guarded by DeviceManager::mutex_
+  bool ever_connected = false;
+};
+
+core::Result<std::string> usb_tty_for_port(const std::string& sysfs_root, const std::string& dev_root,
+                                           const std::string& port_path) {
+  const fs::path devices = fs::path(sysfs_root) / "bus/usb/devices";
+  std::error_code ec;
+  std::vector<std::string> found;
+  for (const auto& entry : fs::directory_iterator(devices, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(port_path + ":", 0) != 0) continue;  // the device's interfaces: "1-2.3:1.0"
+    for (const auto& sub : fs::directory_iterator(entry.path(), ec)) {
+      const std::string s = sub.path().filename().string();
+      if (s.rfind("ttyUSB", 0) == 0) found.push_back(s);
+      if (s == "tty") {
+        for (const auto& t : fs::directory_iterator(sub.path(), ec)) found.push_back(t.path().filename().string());
+      }
+    }
+  }
+  if (ec && found.empty()) return core::make_error("sysfs " + devices.string() + ": " + ec.message());
+  if (found.empty()) return core::make_error("USB device at port " + port_path + " has no tty under " + devices.string());
+  std::sort(found.begin(), found.end());
+  return (fs::path(dev_root) / found.front()).string();
+}
+
+core::Result<std::string> resolve_device_path(const DeviceConfig& d, const DeviceManagerOptions& options) {
+  if (!d.path.empty()) return d.path;
+  if (!d.udev_symlink.empty()) {
+    const fs::path p = fs::path(options.dev_root) / d.udev_symlink;
+    std::error_code ec;
+    if (!fs::exists(p, ec)) return core::make_error("device " + d.name + ": udev symlink " + p.string() + " is absent");
+    return p.string();
+  }
+  if (d.usb_vid && d.usb_pid) {
+    auto backend = tp::make_libusb_backend();
+    if (!backend) return core::make_error("device " + d.name + ": libusb: " + backend.error().message);
+    tp::UsbMatch match;
+    match.vendor_id = d.usb_vid;
+    match.product_id = d.usb_pid;
+    if (!d.usb_serial.empty()) match.serial_number = d.usb_serial;
+    tp::UsbEnumerator enumerator(**backend);
+    auto info = enumerator.find_one(match);
+    if (!info) return core::make_error("device " + d.name + ": " + info.error().message);
+    auto tty = usb_tty_for_port(options.sysfs_root, options.dev_root, info->port_path);
+    if (!tty) return core::make_error("device " + d.name + ": " + tty.error().message);
+    return *tty;
+  }
+  return core::make_error("device " + d.name + ": none of path, udev_symlink, usb_vid/usb_pid is set");
+}
+
+DeviceManager::DeviceManager(std::vector<DeviceConfig> devices, DeviceCallbacks callbacks, DeviceManagerOptions options)
+    : devices_(std::move(devices)), callbacks_(std::move(callbacks)), options_(std::move(options)) {}
+
+DeviceManager::~DeviceManager() { stop(); }
+
+core::Status DeviceManager::start() {
+  for (const DeviceConfig& d : devices_) {
+    if (d.kind != "cyberglove" && d.kind != "gypsy") {
+      return core::make_error("devices." + d.name + ".kind: '" + d.kind + "' is not cyberglove or gypsy");
+    }
+    if (d.kind == "gypsy" && !d.can_interface.empty()) {
+      return core::make_error("devices." + d.name + ".can_interface: the daemon reads the exoskeleton over serial "
+                              "only in this build");
+    }
+  }
+  stopping_.store(false);
+  for (const DeviceConfig& d : devices_) {
+    auto r = std::make_unique<Runner>();
+    r->config = d;
+    r->status.set_device(d.name);
+    r->status.set_kind(d.kind);
+    r->status.set_path(d.selector());
+    r->status.set_state(graspd::v1::DEVICE_STATE_OFFLINE);
+    runners_.push_back(std::move(r));
+  }
+  for (auto& r : runners_) {
+    Runner* raw = r.get();
+    raw->thread = std::thread([this, raw] {
+      if (options_.realtime_priority > 0) {
+        sched_param sp{};
+        sp.sched_priority = options_.realtime_priority;
+        (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+      }
+      if (raw->config.kind == "cyberglove") {
+        run_glove(*raw);
+      } else {
+        run_exo(*raw);
+      }
+    });
+  }
+  return core::Ok{};
+}
+
+void DeviceManager::stop() {
+  stopping_.store(true);
+  for (auto& r : runners_) {
+    if (r->thread.joinable()) r->thread.join();
+  }
+}
+
+std::vector<graspd::v1::DeviceStatus> DeviceManager::statuses() const {
+  std::lock_guard lock(mutex_);
+  std::vector<graspd::v1::DeviceStatus> out;
+  for (const auto& r : runners_) out.push_back(r->status);
+  return out;
+}
+
+bool DeviceManager::sleep_for(Nanos ns) const {
+  const Nanos end = core::monotonic_now_ns() + ns;
+  while (!stopping_.load()) {
+    const Nanos left = end - core::monotonic_now_ns();
+    if (left <= 0) return true;
+    std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<Nanos>(left, 20 * core::kNsPerMs)));
+  }
+  return false;
+}
+
+void DeviceManager::report(Runner& r, DeviceState state, const std::string& message) {
+  graspd::v1::DeviceStatus copy;
+  {
+    std::lock_guard lock(mutex_);
+    const bool changed = r.status.state() != state;
+    r.status.set_state(state);
+    r.status.set_message(message);
+    r.status.set_t_ns(core::monotonic_now_ns());
+    if (state == graspd::v1::DEVICE_STATE_CONNECTED) r.ever_connected = true;
+    copy = r.status;
+    if (changed) spdlog::info("device {} ({}): {}: {}", r.config.name, r.status.path(), graspd::v1::DeviceState_Name(state), message);
+  }
+  if (callbacks_.on_status) callbacks_.on_status(copy);
+}
+
+namespace {
+
+// Opens the device's current path (re-resolved at every attempt, so a symlink or USB tty that moved is followed).
+auto serial_opener(const DeviceConfig& d, const DeviceManagerOptions& o, std::string* last_path) {
+  return [d, o, last_path]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
+    auto path = resolve_device_path(d, o);
+    if (!path) return path.error();
+    *last_path = *path;
+    tp::SerialConfig sc;
+    sc.baud = static_cast<int>(d.baud);
+    auto port = tp::SerialPort::open(*path, sc);
+    if (!port) return core::make_error("device " + d.name + ": open " + *path + ": " + port.error().message);
+    return std::unique_ptr<tp::ByteTransport>(std::move(*port));
+  };
+}
+
+}  // namespace
+
+void DeviceManager::run_glove(Runner& r) {
+  std::string path;
+  bool lost_reported = false;
+  cg::DriverConfig dc;
+  dc.backoff_initial_ns = 100 * core::kNsPerMs;
+  dc.backoff_max_ns = 400 * core::kNsPerMs;
+  dc.max_reconnect_attempts = 3;
+  dc.sleep = [this, &r, &lost_reported](Nanos ns) {
+    if (!lost_reported) {
+      report(r, graspd::v1::DEVICE_STATE_LOST, "stopped streaming (silence, EOF or the port vanished)");
+      lost_reported = true;
+    }
+    report(r, graspd::v1::DEVICE_STATE_RECONNECTING, "reopening and handshaking again");
+    (void)sleep_for(ns);
+  };
+  while (!stopping_.load()) {
+    cg::Driver driver(serial_opener(r.config, options_, &path), dc);
+    if (auto st = driver.start(); !st) {
+      report(r, r.ever_connected ? graspd::v1::DEVICE_STATE_RECONNECTING : graspd::v1::DEVICE_STATE_OFFLINE,
+             st.error().message);
+      if (!sleep_for(options_.retry_ns)) break;
+      continue;
+    }
+    {
+      std::lock_guard lock(mutex_);
+      r.status.set_path(path);
+    }
+    lost_reported = false;
+    report(r, graspd::v1::DEVICE_STATE_CONNECTED, "handshake ok on " + path);
+    std::uint64_t reconnects = driver.health().reconnects;
+    Nanos next_health = core::monotonic_now_ns() + options_.health_period_ns;
+    while (!stopping_.load()) {
+      auto s = driver.next_sample(20 * core::kNsPerMs);
+      if (!s) {
+        report(r, graspd::v1::DEVICE_STATE_LOST, s.error().message);
+        break;
+      }
+      const auto& h = driver.health();
+      {
+        std::lock_guard lock(mutex_);
+        auto* dh = r.status.mutable_health();
+        dh->set_rate_hz(h.rate_hz);
+        dh->set_samples(h.records);
+        dh->set_resyncs(h.resyncs);
+        dh->set_discarded_bytes(h.discarded_bytes);
+        dh->set_errors(h.errors + h.bad_records);
+        dh->set_reconnects(h.reconnects);
+      }
+      if (h.reconnects != reconnects) {
+        reconnects = h.reconnects;
+        lost_reported = false;
+        report(r, graspd::v1::DEVICE_STATE_CONNECTED, "reconnected on " + path);
+      }
+      if (s->has_value()) {
+        const cg::GloveSample& g = **s;
+        core::GloveSample c;
+        c.host_ns = g.host_ns;
+        c.device_ns = g.device_ns;
+        c.ticks = g.ticks;
+        if (g.record.status) c.status = g.record.status_byte;
+        c.sensors = static_cast<std::uint8_t>(std::min<std::size_t>(g.record.count, core::kMaxGloveSensors));
+        std::copy_n(g.record.raw.begin(), c.sensors, c.raw.begin());
+        if (callbacks_.on_glove) callbacks_.on_glove(c);
+      }
+      if (const Nanos now = core::monotonic_now_ns(); now >= next_health) {
+        next_health = now + options_.health_period_ns;
+        report(r, graspd::v1::DEVICE_STATE_CONNECTED, "streaming");
+      }
+    }
+    driver.stop();
+    if (!stopping_.load() && !sleep_for(options_.retry_ns)) break;
+  }
+}
+
+void DeviceManager::run_exo(Runner& r) {
+  std::string path;
+  gy::DriverConfig dc;
+  dc.backoff_initial_ns = 100 * core::kNsPerMs;
+  dc.backoff_max_ns = 400 * core::kNsPerMs;
+  auto driver = gy::Driver::serial(r.config.name, serial_opener(r.config, options_, &path), dc);
+  gy::LinkState last = gy::LinkState::closed;
+  Nanos next_health = core::monotonic_now_ns() + options_.health_period_ns;
+  const auto sink = [this](const core::ExoSample& s) {
+    if (callbacks_.on_exo) callbacks_.on_exo(s);
+  };
+  while (!stopping_.load()) {
+    driver->poll_once(sink);
+    const gy::Health& h = driver->health();
+    {
+      std::lock_guard lock(mutex_);
+      auto* dh = r.status.mutable_health();
+      dh->set_rate_hz(h.rate_hz);
+      dh->set_samples(h.frames);
+      dh->set_resyncs(h.resyncs);
+      dh->set_discarded_bytes(h.discarded_bytes);
+      dh->set_errors(h.bad_frames + h.open_failures);
+      dh->set_gaps(h.gaps);
+      dh->set_reconnects(h.reconnects);
+      if (!path.empty()) r.status.set_path(path);
+    }
+    const Nanos now = core::monotonic_now_ns();
+    if (h.state != last) {
+      const gy::LinkState was = last;
+      last = h.state;
+      switch (h.state) {
+        case gy::LinkState::streaming: report(r, graspd::v1::DEVICE_STATE_CONNECTED, "frames arriving on " + path); break;
+        case gy::LinkState::silent: report(r, graspd::v1::DEVICE_STATE_LOST, "silent: no frame"); break;
+        case gy::LinkState::closed:
+          if (was == gy::LinkState::streaming || was == gy::LinkState::silent) {
+            report(r, graspd::v1::DEVICE_STATE_LOST, h.last_error.empty() ? "port closed" : h.last_error);
+          }
+          if (r.ever_connected) report(r, graspd::v1::DEVICE_STATE_RECONNECTING, "waiting to reopen");
+          break;
+        case gy::LinkState::opened:
+          if (r.ever_connected) report(r, graspd::v1::DEVICE_STATE_RECONNECTING, "reopened " + path + ", no frame yet");
+          break;
+      }
+    } else if (h.state == gy::LinkState::streaming && now >= next_health) {
+      next_health = now + options_.health_period_ns;
+      report(r, graspd::v1::DEVICE_STATE_CONNECTED, "streaming");
+    }
+  }
+  driver->close();
+}
+
+}  // namespace graspd::daemon

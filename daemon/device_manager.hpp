@@ -1,0 +1,75 @@
+// The device manager: opens the glove and the exoskeleton named by graspd.toml (a path, a udev symlink, or a USB
+// VID:PID + serial resolved to its tty through libusb and sysfs), runs each driver on a thread of its own, and
+// keeps it running across unplugs: a device that disappears is reported LOST, retried (RECONNECTING) and reported
+// CONNECTED again when it comes back, with no restart. Samples and DeviceStatus events go to callbacks.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/result.hpp"
+#include "core/samples.hpp"
+#include "core/time.hpp"
+#include "daemon/config.hpp"
+#include "graspd/v1/graspd.pb.h"
+
+namespace graspd::daemon {
+
+struct DeviceCallbacks {
+  std::function<void(const core::GloveSample&)> on_glove;   // called on the glove's thread
+  std::function<void(const core::ExoSample&)> on_exo;       // called on the exoskeleton's thread
+  std::function<void(const graspd::v1::DeviceStatus&)> on_status;  // any device thread
+};
+
+struct DeviceManagerOptions {
+  core::Nanos retry_ns = 250 * core::kNsPerMs;        // between attempts to find / open a device that is absent
+  core::Nanos health_period_ns = core::kNsPerSec;     // a CONNECTED status with fresh counters this often
+  std::string dev_root = "/dev";                      // udev_symlink is relative to this
+  std::string sysfs_root = "/sys";                    // USB device → tty lookup
+  int realtime_priority = 0;                          // SCHED_FIFO for the reader threads (0 = leave alone)
+};
+
+// The tty of a USB device found by sysfs: <sysfs_root>/bus/usb/devices/<port_path>:*/{ttyUSB*,tty/ttyACM*}.
+core::Result<std::string> usb_tty_for_port(const std::string& sysfs_root, const std::string& dev_root,
+                                           const std::string& port_path);
+
+// The path to open for a device now: path as is, dev_root/udev_symlink, or the USB device's tty (libusb
+// enumeration by VID:PID and serial, then sysfs). Errors name the device and the step.
+core::Result<std::string> resolve_device_path(const DeviceConfig& device, const DeviceManagerOptions& options);
+
+class DeviceManager {
+ public:
+  DeviceManager(std::vector<DeviceConfig> devices, DeviceCallbacks callbacks, DeviceManagerOptions options = {});
+  ~DeviceManager();
+  DeviceManager(const DeviceManager&) = delete;
+  DeviceManager& operator=(const DeviceManager&) = delete;
+
+  // Starts one thread per configured device (cyberglove | gypsy; others fail naming the key). Never blocks on
+  // a device: an absent device is retried on its thread.
+  core::Status start();
+  void stop();  // joins the threads; devices are closed (the glove is told to stop streaming)
+
+  // The last status of every device (configuration order).
+  std::vector<graspd::v1::DeviceStatus> statuses() const;
+
+ private:
+  struct Runner;
+  void run_glove(Runner& r);
+  void run_exo(Runner& r);
+  void report(Runner& r, graspd::v1::DeviceState state, const std::string& message);
+  bool sleep_for(core::Nanos ns) const;  // false when stopping
+
+  std::vector<DeviceConfig> devices_;
+  DeviceCallbacks callbacks_;
+  DeviceManagerOptions options_;
+  std::vector<std::unique_ptr<Runner>> runners_;
+  std::atomic<bool> stopping_{false};
+  mutable std::mutex mutex_;
+};
+
+}  // namespace graspd::daemon
