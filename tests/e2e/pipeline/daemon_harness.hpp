@@ -1,0 +1,66 @@
+// An in-process graspd for the end-to-end tests: the real Server (a Unix socket in a temporary directory), the
+// Pipeline and the DeviceManager, reading a SimRig's two ptys through udev-style symlinks that a test re-points
+// to "replug" a device; plus helpers to build a tree with graspctl and to collect events with the Client.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/subject.hpp"
+#include "daemon/client.hpp"
+#include "daemon/control.hpp"
+#include "daemon/device_manager.hpp"
+#include "daemon/pipeline.hpp"
+#include "daemon/server.hpp"
+#include "drivers/sim/rig.hpp"
+
+namespace graspd::e2e {
+
+// The simulated subject on two ptys, running on its own thread until stopped (destroying it closes the ptys:
+// an unplug).
+class RunningRig {
+ public:
+  RunningRig(const core::Subject& subject, std::uint64_t seed);
+  ~RunningRig();
+  const std::string& glove_path() const { return rig_->glove_path(); }
+  const std::string& exo_path() const { return rig_->exo_path(); }
+  const drivers::sim::TrialSequence& sequence() const { return rig_->sequence(); }
+
+ private:
+  std::unique_ptr<drivers::sim::SimRig> rig_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+class Daemon {
+ public:
+  Daemon(const std::filesystem::path& dir, const core::Subject& subject, daemon::PipelineOptions options);
+  ~Daemon();
+  void plug(const RunningRig& rig);  // points the symlinks at the rig's ptys
+  std::string address() const { return "unix:" + socket_.string(); }
+  daemon::Pipeline& pipeline() { return *pipeline_; }
+
+ private:
+  std::filesystem::path dir_, socket_;
+  daemon::ControlRouter router_;
+  std::unique_ptr<daemon::Server> server_;
+  std::unique_ptr<daemon::Pipeline> pipeline_;
+  std::unique_ptr<daemon::DeviceManager> devices_;
+};
+
+core::Subject fixture_subject(const std::string& name);
+std::filesystem::path fresh_dir(const std::string& name);
+std::string graspctl();
+// Runs a shell command; returns its stdout. Fails the test (and returns "") when it exits non-zero.
+std::string run(const std::string& command);
+// Builds a tree from `graspctl sim dataset` tags (deterministic), once per test binary.
+std::string simulated_tree();
+
+// Subscribes and returns the client. Events are read by the caller.
+daemon::Client subscribe(const std::string& address, const std::vector<graspd::v1::Stream>& streams);
+
+}  // namespace graspd::e2e

@@ -1,0 +1,203 @@
+// graspd end to end over ptys and a Unix socket: the simulated subject's emulated glove and exoskeleton → the
+// device manager → fusion → the live matcher → subscribers. Predictions equal `graspctl match` on the queries
+// rebuilt from the fused frames the daemon published; an unplugged device is reported and reconnected in 2 s.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "daemon_harness.hpp"
+#include "matcher/tag_io.hpp"
+
+namespace graspd::e2e {
+namespace {
+
+namespace v1 = graspd::v1;
+using core::Nanos;
+
+// The simulated object's box. The end effector is the wrist, which stops about 0.12 m from the centre of the
+// 6 cm object, so a box of the object's size would leave every frame in zone far; the tests tell the daemon a
+// box big enough that the reach crosses far, near and inside, so all three are compared.
+matcher::ObjectBox object_of(const RunningRig&) {
+  const auto& o = drivers::sim::TrialSpec{}.object;
+  return {o.center_m, {0.26, 0.26, 0.30}};
+}
+
+void set_object_and_tree(const std::string& address, const matcher::ObjectBox& box, const std::string& tree) {
+  auto c = daemon::Client::connect(address);
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  v1::ClientMessage set;
+  set.mutable_set_object()->set_name("box");
+  auto* ce = set.mutable_set_object()->mutable_center();
+  ce->set_x(box.center_m.x), ce->set_y(box.center_m.y), ce->set_z(box.center_m.z);
+  auto* sz = set.mutable_set_object()->mutable_size();
+  sz->set_x(box.size_m.x), sz->set_y(box.size_m.y), sz->set_z(box.size_m.z);
+  auto r = c->request(set);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_TRUE(r->reply().ok()) << r->reply().error().message();
+  v1::ClientMessage load;
+  load.mutable_load_tree()->set_path(tree);
+  r = c->request(load);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_TRUE(r->reply().ok()) << r->reply().error().message();
+}
+
+struct Collected {
+  std::vector<v1::Prediction> predictions;
+  std::vector<v1::FusedFrame> frames;
+  std::vector<v1::DeviceStatus> statuses;
+  std::vector<Nanos> received_ns;  // per prediction
+};
+
+// Reads until `done` says so or the deadline passes.
+template <class Done>
+void collect(daemon::Client& c, Collected& out, Nanos budget_ns, Done done) {
+  const Nanos end = core::monotonic_now_ns() + budget_ns;
+  while (core::monotonic_now_ns() < end && !done(out)) {
+    auto m = c.read(50 * core::kNsPerMs);
+    if (!m) {
+      ASSERT_EQ(m.error().code, ETIMEDOUT) << m.error().message;
+      continue;
+    }
+    if (m->has_prediction()) {
+      out.predictions.push_back(m->prediction());
+      out.received_ns.push_back(core::monotonic_now_ns());
+    }
+    if (m->has_fused_frame()) out.frames.push_back(m->fused_frame());
+    if (m->has_device_status()) out.statuses.push_back(m->device_status());
+  }
+}
+
+Nanos percentile(std::vector<Nanos> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+}
+
+TEST(PipelineE2E, PredictionsEqualGraspctlMatchOnThePublishedFrames) {
+  const std::string tree = simulated_tree();
+  ASSERT_FALSE(tree.empty());
+  const auto dir = fresh_dir("match");
+  const core::Subject subject = fixture_subject("S01.toml");
+  daemon::PipelineOptions options;
+  options.live.switch_margin = -1.0;  // no hysteresis: every prediction is the query's answer
+  Daemon d(dir, subject, options);
+  RunningRig rig(subject, 11);
+  d.plug(rig);
+  const matcher::ObjectBox box = object_of(rig);
+  daemon::Client sub = subscribe(d.address(), {v1::STREAM_PREDICTIONS, v1::STREAM_FUSED_FRAMES});
+  set_object_and_tree(d.address(), box, tree);
+  Collected got;
+  collect(sub, got, 20 * core::kNsPerSec, [](const Collected& c) { return c.predictions.size() >= 300; });
+  ASSERT_GE(got.predictions.size(), 300u) << "frames: " << got.frames.size();
+
+  // The query of each prediction from the fused frame of the same time and the one published before it.
+  std::map<Nanos, std::size_t> frame_at;
+  for (std::size_t i = 0; i < got.frames.size(); ++i) {
+    ASSERT_EQ(got.frames[i].dropped_before(), 0u);
+    frame_at[got.frames[i].t_ns()] = i;
+  }
+  const auto queries = dir / "queries.jsonl";
+  std::ofstream q(queries);
+  std::size_t checked = 0;
+  std::vector<const v1::Prediction*> asked;
+  for (const v1::Prediction& p : got.predictions) {
+    auto it = frame_at.find(p.t_ns());
+    if (it == frame_at.end() || it->second == 0) continue;  // its frame came before the subscription
+    const v1::FusedFrame& f = got.frames[it->second];
+    q << matcher::format_query_line(daemon::fused_frame_query(&got.frames[it->second - 1], f, box)) << "\n";
+    asked.push_back(&p);
+  }
+  q.close();
+  ASSERT_GE(asked.size(), 250u);
+  std::istringstream answers(run(graspctl() + " match --tree " + tree + " " + queries.string()));
+  std::string line;
+  std::map<std::string, int> zones;
+  for (const v1::Prediction* p : asked) {
+    ASSERT_TRUE(std::getline(answers, line)) << "graspctl match gave fewer answers than queries";
+    auto a = matcher::parse_answer_line(line);
+    ASSERT_TRUE(a.ok()) << a.error().message;
+    EXPECT_EQ(p->tag().clip(), a->clip) << "prediction " << p->sequence();
+    EXPECT_EQ(p->tag().frame(), a->frame) << "prediction " << p->sequence();
+    EXPECT_NEAR(p->distance(), a->distance, 1e-9 * std::max(1.0, a->distance));
+    EXPECT_EQ(p->fallback(), a->fallback);
+    EXPECT_EQ(static_cast<int>(p->zone()) - 1, static_cast<int>(a->zone));
+    ++zones[std::string(matcher::zone_name(a->zone))];
+    ++checked;
+  }
+  EXPECT_EQ(checked, asked.size());
+  double closest = 1e9;
+  for (const auto& f : got.frames) {
+    if (f.stale()) continue;
+    const core::Vec3 w{f.wrist().x(), f.wrist().y(), f.wrist().z()};
+    closest = std::min(closest, core::norm(w - box.center_m));
+  }
+  EXPECT_GE(zones.size(), 2u) << "the subject's reaches should cross zones; closest wrist " << closest << " m";
+
+  std::vector<Nanos> lat;
+  for (const auto& p : got.predictions) lat.push_back(p.latency_ns());
+  std::printf("graspd pipeline latency (glove sample arrival -> prediction published) over %zu predictions: "
+              "p50 %.3f ms, p99 %.3f ms\n",
+              lat.size(), percentile(lat, 0.5) / 1e6, percentile(lat, 0.99) / 1e6);
+}
+
+TEST(PipelineE2E, UnpluggedDevicesAreReportedAndReconnectWithinTwoSeconds) {
+  const std::string tree = simulated_tree();
+  ASSERT_FALSE(tree.empty());
+  const auto dir = fresh_dir("replug");
+  const core::Subject subject = fixture_subject("S01.toml");
+  Daemon d(dir, subject, {});
+  auto rig = std::make_unique<RunningRig>(subject, 3);
+  d.plug(*rig);
+  daemon::Client sub = subscribe(d.address(), {v1::STREAM_PREDICTIONS, v1::STREAM_DEVICE_STATUS});
+  set_object_and_tree(d.address(), object_of(*rig), tree);
+  auto state_of = [](const Collected& c, const std::string& dev) {
+    for (auto it = c.statuses.rbegin(); it != c.statuses.rend(); ++it) {
+      if (it->device() == dev) return it->state();
+    }
+    return v1::DEVICE_STATE_UNSPECIFIED;
+  };
+  auto both = [&](v1::DeviceState s) {
+    return [&, s](const Collected& c) { return state_of(c, "glove") == s && state_of(c, "exo") == s; };
+  };
+  Collected before;
+  collect(sub, before, 10 * core::kNsPerSec, [&](const Collected& c) {
+    return both(v1::DEVICE_STATE_CONNECTED)(c) && c.predictions.size() >= 20;
+  });
+  ASSERT_GE(before.predictions.size(), 20u);
+
+  rig.reset();  // unplug: both ptys close
+  Collected unplugged;
+  collect(sub, unplugged, 5 * core::kNsPerSec, [&](const Collected& c) {
+    bool glove_lost = false, exo_lost = false;
+    for (const auto& s : c.statuses) {
+      glove_lost |= s.device() == "glove" && s.state() == v1::DEVICE_STATE_LOST;
+      exo_lost |= s.device() == "exo" && s.state() == v1::DEVICE_STATE_LOST;
+    }
+    return glove_lost && exo_lost;
+  });
+  for (const char* dev : {"glove", "exo"}) {
+    EXPECT_TRUE(std::any_of(unplugged.statuses.begin(), unplugged.statuses.end(), [&](const v1::DeviceStatus& s) {
+      return s.device() == dev && s.state() == v1::DEVICE_STATE_LOST;
+    })) << dev << " was not reported lost";
+  }
+
+  rig = std::make_unique<RunningRig>(subject, 4);  // replug (new ptys, the symlinks follow as udev's would)
+  d.plug(*rig);
+  const Nanos replugged = core::monotonic_now_ns();
+  Collected after;
+  collect(sub, after, 5 * core::kNsPerSec, both(v1::DEVICE_STATE_CONNECTED));
+  const Nanos took = core::monotonic_now_ns() - replugged;
+  ASSERT_TRUE(both(v1::DEVICE_STATE_CONNECTED)(after)) << "not reconnected within 5 s";
+  EXPECT_LE(took, 2 * core::kNsPerSec) << "reconnect took " << took / 1e6 << " ms";
+  std::printf("reconnected %.0f ms after the replug\n", took / 1e6);
+  Collected resumed;
+  collect(sub, resumed, 5 * core::kNsPerSec, [](const Collected& c) { return c.predictions.size() >= 20; });
+  EXPECT_GE(resumed.predictions.size(), 20u) << "predictions did not resume";
+}
+
+}  // namespace
+}  // namespace graspd::e2e
