@@ -33,6 +33,21 @@ drivers::sim::TrialSequence looping_session(const core::Subject& subject, std::u
 }
 }  // namespace
 
+void TimingSink::publish(const v1::Prediction& p) {
+  {
+    std::lock_guard lock(mutex_);
+    published_[p.sequence()] = core::monotonic_now_ns();
+  }
+  inner_->publish(p);
+}
+
+std::optional<core::Nanos> TimingSink::published_ns(std::uint64_t sequence) const {
+  std::lock_guard lock(mutex_);
+  auto it = published_.find(sequence);
+  if (it == published_.end()) return std::nullopt;
+  return it->second;
+}
+
 RunningRig::RunningRig(const core::Subject& subject, std::uint64_t seed) {
   drivers::sim::RigOptions o;
   o.seed = seed;
@@ -67,7 +82,8 @@ Daemon::Daemon(const fs::path& dir, const core::Subject& subject, daemon::Pipeli
   so.socket_activation = false;
   server_ = std::make_unique<daemon::Server>(c, router_, so);
   if (auto st = server_->start(); !st) throw std::runtime_error("server: " + st.error().message);
-  auto p = daemon::Pipeline::create(*server_, subject, options);
+  timing_.attach(server_.get());
+  auto p = daemon::Pipeline::create(timing_, subject, options);
   if (!p) throw std::runtime_error(p.error().message);
   pipeline_ = std::move(*p);
   router_.attach(pipeline_.get());

@@ -5,7 +5,10 @@
 
 #include <atomic>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -36,6 +39,23 @@ class RunningRig {
   std::thread thread_;
 };
 
+// Forwards to the server, noting when each prediction was published (by sequence), so that a test can add the
+// server-to-subscriber time to the prediction's own arrival-to-publish latency.
+class TimingSink final : public daemon::EventSink {
+ public:
+  void attach(daemon::EventSink* inner) { inner_ = inner; }
+  void publish(const graspd::v1::Prediction& p) override;
+  void publish(const graspd::v1::FusedFrame& f) override { inner_->publish(f); }
+  void publish(const graspd::v1::DeviceStatus& s) override { inner_->publish(s); }
+  void publish(const graspd::v1::SessionEvent& e) override { inner_->publish(e); }
+  std::optional<core::Nanos> published_ns(std::uint64_t sequence) const;
+
+ private:
+  daemon::EventSink* inner_ = nullptr;
+  mutable std::mutex mutex_;
+  std::map<std::uint64_t, core::Nanos> published_;
+};
+
 class Daemon {
  public:
   Daemon(const std::filesystem::path& dir, const core::Subject& subject, daemon::PipelineOptions options);
@@ -43,10 +63,12 @@ class Daemon {
   void plug(const RunningRig& rig);  // points the symlinks at the rig's ptys
   std::string address() const { return "unix:" + socket_.string(); }
   daemon::Pipeline& pipeline() { return *pipeline_; }
+  const TimingSink& timing() const { return timing_; }
 
  private:
   std::filesystem::path dir_, socket_;
   daemon::ControlRouter router_;
+  TimingSink timing_;
   std::unique_ptr<daemon::Server> server_;
   std::unique_ptr<daemon::Pipeline> pipeline_;
   std::unique_ptr<daemon::DeviceManager> devices_;

@@ -137,11 +137,19 @@ TEST(PipelineE2E, PredictionsEqualGraspctlMatchOnThePublishedFrames) {
   }
   EXPECT_GE(zones.size(), 2u) << "the subject's reaches should cross zones; closest wrist " << closest << " m";
 
-  std::vector<Nanos> lat;
-  for (const auto& p : got.predictions) lat.push_back(p.latency_ns());
-  std::printf("graspd pipeline latency (glove sample arrival -> prediction published) over %zu predictions: "
-              "p50 %.3f ms, p99 %.3f ms\n",
-              lat.size(), percentile(lat, 0.5) / 1e6, percentile(lat, 0.99) / 1e6);
+  std::vector<Nanos> lat, end_to_end;
+  for (std::size_t i = 0; i < got.predictions.size(); ++i) {
+    const v1::Prediction& p = got.predictions[i];
+    lat.push_back(p.latency_ns());
+    auto published = d.timing().published_ns(p.sequence());
+    ASSERT_TRUE(published.has_value());
+    end_to_end.push_back(got.received_ns[i] - *published + p.latency_ns());
+    EXPECT_GT(p.latency_ns(), 0);
+  }
+  std::printf("glove record arrival -> prediction published: p50 %.3f ms, p99 %.3f ms; arrival -> received by a "
+              "subscriber: p50 %.3f ms, p99 %.3f ms (%zu predictions, 1 subscriber)\n",
+              percentile(lat, 0.5) / 1e6, percentile(lat, 0.99) / 1e6, percentile(end_to_end, 0.5) / 1e6,
+              percentile(end_to_end, 0.99) / 1e6, lat.size());
 }
 
 TEST(PipelineE2E, UnpluggedDevicesAreReportedAndReconnectWithinTwoSeconds) {
