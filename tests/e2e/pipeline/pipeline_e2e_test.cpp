@@ -77,24 +77,34 @@ Nanos percentile(std::vector<Nanos> v, double q) {
   return v.empty() ? 0 : v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
-TEST(PipelineE2E, PredictionsEqualGraspctlMatchOnThePublishedFrames) {
+// graspd on the simulated subject with `options`; the predictions received and, for each, `graspctl match`'s
+// answer to the query rebuilt from the fused frames the daemon published (this frame and the one before it).
+struct Compared {
+  Collected got;
+  std::vector<const v1::Prediction*> asked;
+  std::vector<matcher::AnswerLine> answers;
+  std::vector<Nanos> published_ns;  // per received prediction
+};
+
+void run_against_match(const daemon::PipelineOptions& options, const std::string& name, Compared& out) {
   const std::string tree = simulated_tree();
   ASSERT_FALSE(tree.empty());
-  const auto dir = fresh_dir("match");
+  const auto dir = fresh_dir(name);
   const core::Subject subject = fixture_subject("S01.toml");
-  daemon::PipelineOptions options;
-  options.live.switch_margin = -1.0;  // no hysteresis: every prediction is the query's answer
   Daemon d(dir, subject, options);
   RunningRig rig(subject, 11);
   d.plug(rig);
   const matcher::ObjectBox box = object_of(rig);
   daemon::Client sub = subscribe(d.address(), {v1::STREAM_PREDICTIONS, v1::STREAM_FUSED_FRAMES});
   set_object_and_tree(d.address(), box, tree);
-  Collected got;
+  Collected& got = out.got;
   collect(sub, got, 20 * core::kNsPerSec, [](const Collected& c) { return c.predictions.size() >= 300; });
   ASSERT_GE(got.predictions.size(), 300u) << "frames: " << got.frames.size();
-
-  // The query of each prediction from the fused frame of the same time and the one published before it.
+  for (const v1::Prediction& p : got.predictions) {
+    auto published = d.timing().published_ns(p.sequence());
+    ASSERT_TRUE(published.has_value());
+    out.published_ns.push_back(*published);
+  }
   std::map<Nanos, std::size_t> frame_at;
   for (std::size_t i = 0; i < got.frames.size(); ++i) {
     ASSERT_EQ(got.frames[i].dropped_before(), 0u);
@@ -102,54 +112,82 @@ TEST(PipelineE2E, PredictionsEqualGraspctlMatchOnThePublishedFrames) {
   }
   const auto queries = dir / "queries.jsonl";
   std::ofstream q(queries);
-  std::size_t checked = 0;
-  std::vector<const v1::Prediction*> asked;
   for (const v1::Prediction& p : got.predictions) {
     auto it = frame_at.find(p.t_ns());
     if (it == frame_at.end() || it->second == 0) continue;  // its frame came before the subscription
     const v1::FusedFrame& f = got.frames[it->second];
     q << matcher::format_query_line(daemon::fused_frame_query(&got.frames[it->second - 1], f, box)) << "\n";
-    asked.push_back(&p);
+    out.asked.push_back(&p);
   }
   q.close();
-  ASSERT_GE(asked.size(), 250u);
+  ASSERT_GE(out.asked.size(), 250u);
   std::istringstream answers(run(graspctl() + " match --tree " + tree + " " + queries.string()));
   std::string line;
-  std::map<std::string, int> zones;
-  for (const v1::Prediction* p : asked) {
-    ASSERT_TRUE(std::getline(answers, line)) << "graspctl match gave fewer answers than queries";
+  while (std::getline(answers, line)) {
     auto a = matcher::parse_answer_line(line);
     ASSERT_TRUE(a.ok()) << a.error().message;
-    EXPECT_EQ(p->tag().clip(), a->clip) << "prediction " << p->sequence();
-    EXPECT_EQ(p->tag().frame(), a->frame) << "prediction " << p->sequence();
-    EXPECT_NEAR(p->distance(), a->distance, 1e-9 * std::max(1.0, a->distance));
-    EXPECT_EQ(p->fallback(), a->fallback);
-    EXPECT_EQ(static_cast<int>(p->zone()) - 1, static_cast<int>(a->zone));
-    ++zones[std::string(matcher::zone_name(a->zone))];
-    ++checked;
+    out.answers.push_back(*a);
   }
-  EXPECT_EQ(checked, asked.size());
-  double closest = 1e9;
-  for (const auto& f : got.frames) {
-    if (f.stale()) continue;
-    const core::Vec3 w{f.wrist().x(), f.wrist().y(), f.wrist().z()};
-    closest = std::min(closest, core::norm(w - box.center_m));
+  ASSERT_EQ(out.answers.size(), out.asked.size()) << "graspctl match: one answer per query";
+}
+
+TEST(PipelineE2E, PredictionsEqualGraspctlMatchOnThePublishedFrames) {
+  daemon::PipelineOptions options;
+  options.live.switch_margin = -1.0;  // no hysteresis: every prediction is the query's answer
+  Compared c;
+  run_against_match(options, "match", c);
+  if (HasFatalFailure()) return;
+  std::map<std::string, int> zones;
+  for (std::size_t i = 0; i < c.asked.size(); ++i) {
+    const v1::Prediction* p = c.asked[i];
+    const matcher::AnswerLine& a = c.answers[i];
+    EXPECT_EQ(p->tag().clip(), a.clip) << "prediction " << p->sequence();
+    EXPECT_EQ(p->tag().frame(), a.frame) << "prediction " << p->sequence();
+    EXPECT_NEAR(p->distance(), a.distance, 1e-9 * std::max(1.0, a.distance));
+    EXPECT_EQ(p->fallback(), a.fallback);
+    EXPECT_EQ(static_cast<int>(p->zone()) - 1, static_cast<int>(a.zone));
+    ++zones[std::string(matcher::zone_name(a.zone))];
   }
-  EXPECT_GE(zones.size(), 2u) << "the subject's reaches should cross zones; closest wrist " << closest << " m";
+  EXPECT_GE(zones.size(), 2u) << "the subject's reaches should cross zones";
 
   std::vector<Nanos> lat, end_to_end;
-  for (std::size_t i = 0; i < got.predictions.size(); ++i) {
-    const v1::Prediction& p = got.predictions[i];
+  for (std::size_t i = 0; i < c.got.predictions.size(); ++i) {
+    const v1::Prediction& p = c.got.predictions[i];
     lat.push_back(p.latency_ns());
-    auto published = d.timing().published_ns(p.sequence());
-    ASSERT_TRUE(published.has_value());
-    end_to_end.push_back(got.received_ns[i] - *published + p.latency_ns());
+    end_to_end.push_back(c.got.received_ns[i] - c.published_ns[i] + p.latency_ns());
     EXPECT_GT(p.latency_ns(), 0);
   }
   std::printf("glove record arrival -> prediction published: p50 %.3f ms, p99 %.3f ms; arrival -> received by a "
               "subscriber: p50 %.3f ms, p99 %.3f ms (%zu predictions, 1 subscriber)\n",
               percentile(lat, 0.5) / 1e6, percentile(lat, 0.99) / 1e6, percentile(end_to_end, 0.5) / 1e6,
               percentile(end_to_end, 0.99) / 1e6, lat.size());
+}
+
+// With the default hysteresis the daemon may keep its tag while another is nearer by less than the margin: every
+// prediction is in the answer's zone, within the margin of its distance, and the choice changes no more often.
+TEST(PipelineE2E, WithHysteresisPredictionsStayWithinTheMarginOfGraspctlMatch) {
+  daemon::PipelineOptions options;
+  const double margin = options.live.switch_margin;
+  ASSERT_GT(margin, 0.0);
+  Compared c;
+  run_against_match(options, "hysteresis", c);
+  if (HasFatalFailure()) return;
+  std::size_t kept = 0, changes = 0, answer_changes = 0;
+  for (std::size_t i = 0; i < c.asked.size(); ++i) {
+    const v1::Prediction* p = c.asked[i];
+    const matcher::AnswerLine& a = c.answers[i];
+    EXPECT_EQ(static_cast<int>(p->zone()) - 1, static_cast<int>(a.zone));
+    EXPECT_LE(p->distance(), a.distance + margin + 1e-12) << "prediction " << p->sequence();
+    EXPECT_GE(p->distance(), a.distance - 1e-12) << "the answer is the nearest";
+    kept += (p->tag().clip() != a.clip || p->tag().frame() != a.frame);
+    if (i > 0) {
+      changes += (p->tag().clip() != c.asked[i - 1]->tag().clip() || p->tag().frame() != c.asked[i - 1]->tag().frame());
+      answer_changes += (a.clip != c.answers[i - 1].clip || a.frame != c.answers[i - 1].frame);
+    }
+  }
+  EXPECT_LE(changes, answer_changes);
+  std::printf("hysteresis kept an earlier tag on %zu of %zu frames; choice changes %zu vs %zu without\n", kept,
+              c.asked.size(), changes, answer_changes);
 }
 
 TEST(PipelineE2E, UnpluggedDevicesAreReportedAndReconnectWithinTwoSeconds) {
