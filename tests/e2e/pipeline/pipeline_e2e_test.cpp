@@ -247,3 +247,47 @@ TEST(PipelineE2E, UnpluggedDevicesAreReportedAndReconnectWithinTwoSeconds) {
 
 }  // namespace
 }  // namespace graspd::e2e
+
+namespace graspd::e2e {
+namespace {
+
+std::size_t count_lines_with(const std::string& text, const std::string& needle) {
+  std::istringstream in(text);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) n += line.find(needle) != std::string::npos;
+  return n;
+}
+
+// graspctl object set, tree load, status and watch (JSON lines and plain lines) against the running daemon.
+TEST(GraspctlDaemonCommands, SetTheObjectLoadTheTreeAndWatchPredictions) {
+  const std::string tree = simulated_tree();
+  ASSERT_FALSE(tree.empty());
+  const auto dir = fresh_dir("graspctl");
+  const core::Subject subject = fixture_subject("S01.toml");
+  Daemon d(dir, subject, {});
+  RunningRig rig(subject, 5);
+  d.plug(rig);
+  const std::string sock = " --socket " + (dir / "graspd.sock").string();
+  const std::string before = run(graspctl() + " watch --seconds 0.5" + sock);
+  EXPECT_EQ(count_lines_with(before, "zone "), 0u) << "no tree and no object: no predictions";
+  EXPECT_NE(run(graspctl() + " object set --name cup --center 0.12,-0.40,1.15 --size 0.26,0.26,0.30" + sock)
+                .find("object cup set"),
+            std::string::npos);
+  const std::string loaded = run(graspctl() + " tree load" + sock + " " + tree);
+  EXPECT_NE(loaded.find(d.pipeline().tree_version()), std::string::npos) << loaded;
+  const std::string json = run(graspctl() + " watch --json --seconds 1.5" + sock);
+  EXPECT_GE(count_lines_with(json, R"({"prediction":)"), 60u) << json.substr(0, 400);
+  const std::string plain = run(graspctl() + " watch --seconds 1" + sock);
+  EXPECT_GE(count_lines_with(plain, "latency"), 40u) << plain.substr(0, 400);
+  const std::string status = run(graspctl() + " status --json" + sock);
+  EXPECT_NE(status.find(R"("object_name":"cup")"), std::string::npos) << status;
+  EXPECT_NE(status.find(d.pipeline().tree_version()), std::string::npos) << status;
+  EXPECT_EQ(count_lines_with(run(graspctl() + " status" + sock), "connected"), 2u);
+  // A tree that does not exist is refused with the path named, and the loaded one stays.
+  const std::string refused = run(graspctl() + " tree load" + sock + " /nonexistent.gmt 2>&1 || true");
+  EXPECT_NE(refused.find("/nonexistent.gmt"), std::string::npos) << refused;
+  EXPECT_FALSE(d.pipeline().tree_version().empty());
+}
+
+}  // namespace
+}  // namespace graspd::e2e
