@@ -32,6 +32,7 @@ core::Result<std::unique_ptr<ClipWriter>> ClipWriter::open(FileSystem& fs, const
   std::unique_ptr<ClipWriter> w(new ClipWriter(fs, std::move(*sink), dir, name, options));
   append_preamble(w->buffer_);
   w->last_sync_ns_ = now_ns;
+  w->last_write_ns_ = now_ns;
   core::Status st = w->append(ChunkType::header, header, header.start_host_ns(), now_ns);
   if (st) st = w->flush(true, now_ns);
   if (st) {
@@ -95,7 +96,9 @@ core::Status ClipWriter::after_append(ChunkType type, std::uint64_t offset, core
     case ChunkType::footer: break;
   }
   if (now_ns - last_sync_ns_ >= options_.sync_interval_ns) return flush(true, now_ns);
-  if (buffer_.size() >= options_.buffer_bytes) return flush(false, now_ns);
+  if (buffer_.size() >= options_.buffer_bytes || now_ns - last_write_ns_ >= options_.write_interval_ns) {
+    return flush(false, now_ns);
+  }
   return core::ok_status();
 }
 
@@ -119,8 +122,10 @@ core::Status ClipWriter::append_event(const v1::TrialEvent& event, core::Nanos n
 
 core::Status ClipWriter::tick(core::Nanos now_ns) {
   if (error_) return *error_;
-  if (finished_ || now_ns - last_sync_ns_ < options_.sync_interval_ns) return core::ok_status();
-  return flush(true, now_ns);
+  if (finished_) return core::ok_status();
+  if (now_ns - last_sync_ns_ >= options_.sync_interval_ns) return flush(true, now_ns);
+  if (now_ns - last_write_ns_ >= options_.write_interval_ns) return flush(false, now_ns);
+  return core::ok_status();
 }
 
 core::Status ClipWriter::flush(bool sync, core::Nanos now_ns) {
@@ -131,6 +136,7 @@ core::Status ClipWriter::flush(bool sync, core::Nanos now_ns) {
     buffer_.clear();
     committed_ = footer_;
   }
+  last_write_ns_ = now_ns;
   if (sync) {
     const core::Status st = sink_->sync();
     if (!st) return fail(st.error());

@@ -1,5 +1,5 @@
 // ClipWriter: one trial's clip, crash-safe. Writes <dir>/<name>.clip.partial, hands bytes to the kernel and
-// fsyncs at least every sync_interval_ns of recording time (time is an argument), and on finish() writes the
+// fsyncs at least every sync_interval_ns of recording time (bytes reach the kernel every write_interval_ns) (time is an argument), and on finish() writes the
 // footer, fsyncs, renames to <name>.clip and fsyncs the directory. A write error (ENOSPC, EIO) is sticky: the
 // trial is failed, every later call returns the same error, and the partial file is cut back to its last whole
 // chunk so it still reads (and recovers) cleanly.
@@ -20,7 +20,10 @@
 namespace graspd::recorder {
 
 struct ClipWriterOptions {
-  core::Nanos sync_interval_ns = 100 * core::kNsPerMs;  // fsync at least this often (the crash-loss bound)
+  core::Nanos sync_interval_ns = 100 * core::kNsPerMs;  // fsync at least this often (the power-loss bound)
+  // Buffered bytes go to the kernel at least this often. A killed process loses only what was still buffered
+  // (the page cache survives it), so this is the kill -9 loss bound; it must not exceed sync_interval_ns.
+  core::Nanos write_interval_ns = 10 * core::kNsPerMs;
   std::size_t buffer_bytes = 256 * 1024;                // handed to the kernel early when the buffer fills
   std::uint64_t frame_index_stride = 256;               // every Nth frame goes into the footer's seek index
 };
@@ -73,6 +76,7 @@ class ClipWriter {
   std::uint64_t file_bytes_ = 0;       // bytes handed to the kernel, all whole chunks
   std::uint64_t synced_bytes_ = 0;
   core::Nanos last_sync_ns_ = 0;
+  core::Nanos last_write_ns_ = 0;
   std::uint64_t syncs_ = 0;
   bool have_time_ = false;
   bool finished_ = false;
