@@ -2,7 +2,7 @@
 if(TARGET graspd_sim AND TARGET graspd_fusion)
   graspd_test(sim_e2e_tests
     SOURCES sim_pipeline_test.cpp
-    DEPS graspd::sim graspd::fusion graspd::cyberglove graspd::gypsy graspd::transport graspd::core TIMEOUT 90)
+    DEPS graspd::sim graspd::fusion graspd::cyberglove graspd::gypsy graspd::transport graspd::core TIMEOUT 90 SERIAL)
 endif()
 if(TARGET graspctl AND TARGET graspd_sim)
   graspd_test(sim_graspctl_tests SOURCES graspctl_sim_test.cpp DEPS graspd::core TIMEOUT 60)
