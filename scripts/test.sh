@@ -5,7 +5,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 jobs=$(nproc)
-cmake -S . -B build/test -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASPD_WERROR=ON -DGRASPD_BENCH=ON
+# -O2 with assertions on and no debug info: the build is most of the run on 2 cores.
+cmake -S . -B build/test -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 \
+  -DGRASPD_WERROR=ON -DGRASPD_BENCH=ON
 cmake --build build/test -j "$jobs"
 bash scripts/fuzz.sh "${GRASPD_FUZZ_SECONDS:-20}"
 ctest --test-dir build/test --output-on-failure -j "$jobs" --timeout 300
