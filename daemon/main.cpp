@@ -2,6 +2,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include <CLI/CLI.hpp>
 #include <asio.hpp>
@@ -10,6 +11,8 @@
 
 #include "core/version.hpp"
 #include "daemon/config.hpp"
+#include "daemon/control.hpp"
+#include "daemon/pipeline_host.hpp"
 #include "daemon/server.hpp"
 #include "daemon/systemd_glue.hpp"
 
@@ -29,12 +32,36 @@ void print_config(const daemon::Config& c) {
   for (const auto& d : c.devices) std::cout << "device " << d.name << " (" << d.kind << ") = " << d.selector() << "\n";
 }
 
-int serve(const daemon::Config& config) {
-  daemon::NoPipelineControlHandler control;
+struct PipelineFlags {
+  double switch_margin = 0.05;
+  double blend_ms = 150.0;
+  double threshold = -1.0;
+  double fuse_delay_ms = 0.0;
+};
+
+int serve(const daemon::Config& config, const PipelineFlags& flags) {
+  daemon::ControlRouter control;
   daemon::Server server(config, control);
   if (auto s = server.start(); !s) {
     spdlog::critical("{}", s.error().message);
     return 1;
+  }
+  // The device pipeline runs when the configuration names a subject; without one graspd serves the protocol only.
+  std::unique_ptr<daemon::PipelineHost> pipeline;
+  std::string mode = "no device pipeline (files.subject is not set)";
+  if (!config.subject_path.empty()) {
+    daemon::PipelineOptions po;
+    po.live.switch_margin = flags.switch_margin;
+    po.live.blend_time_ns = static_cast<core::Nanos>(flags.blend_ms * 1e6);
+    po.live.threshold = flags.threshold;
+    po.fuser.max_delay_ns = static_cast<core::Nanos>(flags.fuse_delay_ms * 1e6);
+    auto host = daemon::PipelineHost::start(config, server, control, po);
+    if (!host) {
+      spdlog::critical("{}", host.error().message);
+      return 1;
+    }
+    pipeline = std::move(*host);
+    mode = "device pipeline running on " + std::to_string(config.devices.size()) + " device(s)";
   }
   asio::signal_set signals(server.io(), SIGINT, SIGTERM);
   signals.async_wait([&server](const asio::error_code& ec, int sig) {
@@ -46,11 +73,12 @@ int serve(const daemon::Config& config) {
   if (auto iv = daemon::watchdog_interval_ns()) server.enable_watchdog(*iv);
   std::string where;
   for (const auto& l : server.listening_on()) where += (where.empty() ? "" : ", ") + l;
-  if (auto r = daemon::sd_notify("READY=1\nSTATUS=serving on " + where + "; no device pipeline attached"); !r) {
+  if (auto r = daemon::sd_notify("READY=1\nSTATUS=serving on " + where + "; " + mode); !r) {
     spdlog::warn("{}", r.error().message);
   }
-  spdlog::info("graspd {} serving on {}; no device pipeline is attached in this build", core::kVersion, where);
+  spdlog::info("graspd {} serving on {}; {}", core::kVersion, where, mode);
   server.run();
+  pipeline.reset();  // devices stop before the server goes
   return 0;
 }
 
@@ -60,9 +88,11 @@ int main(int argc, char** argv) {
   CLI::App app{
       "graspd: the grasp capture daemon. Serves the graspd.v1 protocol (protocol/graspd/v1/graspd.proto) on a Unix "
       "socket and on TCP, or on the sockets systemd passes (graspd.socket), with sd_notify READY/STATUS/WATCHDOG.\n"
-      "This build serves the protocol only: the device pipeline (drivers -> fusion -> matcher -> recorder) is not "
-      "wired in yet, so clients get Hello with the configured devices as OFFLINE, no predictions, and control "
-      "requests are answered NOT_AVAILABLE."};
+      "With files.subject set, the device pipeline runs: the configured glove and exoskeleton are opened (and "
+      "reopened when they come back after an unplug), fused, and matched against the loaded move tree (files.tree, "
+      "or LoadTree / `graspctl tree load`) for the current object (SetObject / `graspctl object set`); predictions, "
+      "fused frames and device status go to subscribers. The recorder's session requests are answered "
+      "NOT_AVAILABLE in this build. Without files.subject, only the protocol is served."};
   std::string config_path = daemon::kDefaultConfigPath;
   std::string log_level;
   bool check = false;
@@ -70,6 +100,17 @@ int main(int argc, char** argv) {
                  "configuration file (see graspd.toml.example); when the default is absent, the defaults apply")->capture_default_str();
   app.add_option("--log-level", log_level, "overrides server.log_level: trace|debug|info|warn|error|critical|off");
   app.add_flag("--check-config", check, "load and validate the configuration, print it, and exit");
+  PipelineFlags flags;
+  app.add_option("--switch-margin", flags.switch_margin,
+                 "live matcher hysteresis: a new tag must be nearer by this arm distance (negative = off)")
+      ->capture_default_str();
+  app.add_option("--blend-ms", flags.blend_ms, "live matcher: time to cover 95% of a change of handshape")
+      ->capture_default_str()->check(CLI::Range(0.0, 10000.0));
+  app.add_option("--threshold", flags.threshold, "arm threshold tau of the matcher (negative = the tree's default)")
+      ->capture_default_str();
+  app.add_option("--fuse-delay-ms", flags.fuse_delay_ms,
+                 "how long a glove sample may wait for the exoskeleton so the arm is interpolated, not extrapolated")
+      ->capture_default_str()->check(CLI::Range(0.0, 100.0));
   app.set_version_flag("--version", std::string("graspd ") + graspd::core::kVersion);
   CLI11_PARSE(app, argc, argv);
 
@@ -97,5 +138,5 @@ int main(int argc, char** argv) {
     print_config(config);
     return 0;
   }
-  return serve(config);
+  return serve(config, flags);
 }

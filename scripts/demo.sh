@@ -1,21 +1,76 @@
 #!/usr/bin/env bash
-# The README's demo: set-up, build, then a CyberGlove emulator on a pty with the real driver reading it in
-# `graspctl monitor` (live per-sensor bars, rate and health) for DEMO_SECONDS (default 15), then a clean stop.
-# Usage: bash scripts/demo.sh      (as root on a fresh Debian 12)
+# The README's demo: set-up, build, then graspd on emulated devices driven by the simulated subject (a CyberGlove
+# and a Gypsy exoskeleton on ptys), with a move tree built at demo time from simulated sessions (deterministic:
+# `graspctl sim dataset --seed 7` + `graspctl tree build`), the tree loaded and the object set over graspd's
+# socket, and live predictions in `graspctl watch` for DEMO_SECONDS (default 20); then everything stops cleanly.
+# Usage: bash scripts/demo.sh      (as root on a fresh Debian 12; DEMO_BUILD_DIR overrides build/demo)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+root=$(pwd)
 bash scripts/setup.sh
-cmake -S . -B build/demo -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASPD_TESTS=OFF -DGRASPD_BENCH=OFF >/dev/null
-cmake --build build/demo --target graspctl -j "$(nproc)"
-graspctl=build/demo/tools/graspctl/graspctl
-seconds=${DEMO_SECONDS:-15}
+build=${DEMO_BUILD_DIR:-build/demo}
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASPD_TESTS=OFF -DGRASPD_BENCH=OFF >/dev/null
+cmake --build "$build" --target graspctl graspd -j "${DEMO_JOBS:-2}"
+graspctl=$root/$build/tools/graspctl/graspctl
+graspd=$root/$build/daemon/graspd
+seconds=${DEMO_SECONDS:-20}
+subject=$root/tests/fixtures/subjects/S01.toml
 
-out=$(mktemp)
-"$graspctl" emulate cyberglove --pty --sensors 22 --rate 100 >"$out" &
-emu=$!
-trap 'kill "$emu" 2>/dev/null || true; wait "$emu" 2>/dev/null || true; rm -f "$out"' EXIT
-for _ in $(seq 50); do [ -s "$out" ] && break; sleep 0.1; done
-port=$(head -n 1 "$out")
-[ -n "$port" ] || { echo "demo: the emulator printed no pty path" >&2; exit 1; }
-echo "demo: emulated CyberGlove on $port; monitoring for ${seconds}s"
-"$graspctl" monitor --device cyberglove --port "$port" --seconds "$seconds"
+work=$(mktemp -d /tmp/graspd-demo.XXXXXX)
+pids=()
+cleanup() {
+  local rc=$?
+  for ((i = ${#pids[@]} - 1; i >= 0; i--)); do kill -TERM "${pids[i]}" 2>/dev/null || true; done
+  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+  rm -rf "$work"
+  exit "$rc"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+echo "demo: building a move tree from simulated sessions (2 subjects x 4 angles x 2 attempts, seed 7)"
+"$graspctl" sim dataset --subjects 2 --attempts 2 --seed 7 --out "$work/data" >/dev/null
+"$graspctl" tree build --tags "$work/data/tags.jsonl" -o "$work/tree.gmt" >/dev/null
+
+"$graspctl" emulate subject --subject "$subject" --loop >"$work/ptys" 2>"$work/emulator.log" &
+pids+=($!)
+for _ in $(seq 100); do [ "$(grep -c . "$work/ptys" 2>/dev/null)" -ge 2 ] && break; sleep 0.05; done
+glove=$(awk '$1 == "glove" {print $2}' "$work/ptys")
+exo=$(awk '$1 == "exo" {print $2}' "$work/ptys")
+[ -n "$glove" ] && [ -n "$exo" ] || { echo "demo: the emulator printed no pty paths" >&2; cat "$work/emulator.log" >&2; exit 1; }
+echo "demo: simulated subject on glove $glove, exo $exo"
+
+sock=$work/graspd.sock
+cat >"$work/graspd.toml" <<TOML
+[server]
+name = "graspd-demo"
+[listen.unix]
+path = "$sock"
+group = ""
+[listen.tcp]
+enabled = false
+[files]
+subject = "$subject"
+clips_dir = "$work/clips"
+[[device]]
+name = "glove"
+kind = "cyberglove"
+path = "$glove"
+[[device]]
+name = "exo"
+kind = "gypsy"
+path = "$exo"
+TOML
+"$graspd" --config "$work/graspd.toml" 2>"$work/graspd.log" &
+pids+=($!)
+for _ in $(seq 100); do [ -S "$sock" ] && break; sleep 0.05; done
+[ -S "$sock" ] || { echo "demo: graspd did not start" >&2; cat "$work/graspd.log" >&2; exit 1; }
+
+"$graspctl" tree load --socket "$sock" "$work/tree.gmt"
+# The object the simulated subject reaches for, as a box big enough round it that the wrist (the end effector)
+# passes through the far, near and inside zones.
+"$graspctl" object set --socket "$sock" --name demo-box --center 0.12,-0.40,1.15 --size 0.26,0.26,0.30
+"$graspctl" status --socket "$sock"
+echo "demo: live predictions for ${seconds}s"
+"$graspctl" watch --socket "$sock" --seconds "$seconds"
+echo "demo: done; stopping graspd and the emulator"
