@@ -56,6 +56,7 @@ std::string last_line(const std::string& text) {
 
 TEST(GraspctlGypsy, EmulatorOnAPtyIsReadByTheLiveDriver) {
   const std::string emu_out = tmp() + ".emu";
+  std::remove(emu_out.c_str());  // a previous run's file would name a pty that no longer exists
   // The emulator runs in the background; its first stdout line is the pty's slave path.
   ASSERT_EQ(std::system(("timeout 20 " + kGraspctl + " emulate gypsy --pty --channels 7 --seconds 3 >" + emu_out +
                          " 2>/dev/null &").c_str()), 0);
