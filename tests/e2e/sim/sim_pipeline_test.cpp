@@ -157,6 +157,20 @@ struct Errors {
   }
 };
 
+// p99.5 − p0.5 of the judged glove samples' arrival delays (host arrival − true sampling instant): the emulated jitter's width plus
+// whatever the host's scheduling added.
+double arrival_spread_ns(const drivers::sim::SimRig& rig, const Captured& c, Nanos from_ns) {
+  std::vector<double> delay;
+  for (const auto& g : c.glove) {
+    const Nanos sampled = rig.glove_sample_time(*g.device_ns);
+    if (sampled >= from_ns) delay.push_back(static_cast<double>(g.host_ns - (rig.t0_ns() + sampled)));
+  }
+  if (delay.size() < 10) return 0.0;
+  std::sort(delay.begin(), delay.end());
+  const auto at = [&](double q) { return delay[static_cast<std::size_t>(q * static_cast<double>(delay.size() - 1))]; };
+  return at(0.995) - at(0.005);
+}
+
 // The first trial lets the clock fits settle; every glove sample of the later ones is judged.
 void expect_pipeline_matches_truth(const char* subject_file, const std::vector<int>& angles) {
   const core::Subject subject = load(subject_file);
@@ -219,6 +233,16 @@ void expect_pipeline_matches_truth(const char* subject_file, const std::vector<i
   ASSERT_GT(judged, 400u);
   EXPECT_LE(Errors::max_of(e.wrist_m), 5e-3);
   EXPECT_LE(Errors::max_of(e.cf), 0.02);
+  // The 1 ms alignment bound holds for the emulated ±jitter; late wake-ups of a loaded host add one-sided delay
+  // no clock fit can remove. When the arrivals' spread shows more than 1 ms of it, the bound cannot be judged on
+  // this machine: say so with the figures (the offline twin, OfflineStreams.*, judges the fit without the host).
+  const double host_noise_ms = arrival_spread_ns(**rig, c, settle_ns) / 1e6 - 2.0 * static_cast<double>(options.jitter_ns) / 1e6;
+  std::printf("  arrival spread beyond the emulated jitter: %.3f ms\n", host_noise_ms);
+  if (host_noise_ms > 1.0) {
+    GTEST_SKIP() << "host scheduling added " << host_noise_ms << " ms of arrival spread beyond the emulated ±"
+                 << options.jitter_ns / 1e6 << " ms: the 1 ms time-alignment bound cannot be judged here (measured "
+                 << Errors::max_of(e.time_ns) / 1e6 << " ms)";
+  }
   EXPECT_LE(Errors::max_of(e.time_ns), 1e6);
 }
 
