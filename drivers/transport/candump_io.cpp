@@ -34,18 +34,10 @@ IoResult CandumpReplay::read_frame(CanFrame& out, core::Nanos timeout_ns) {
     return r;
   }
   const CandumpEntry& e = entries_[next_];
-  if (options_.pacing == ReplayPacing::timed) {
-    const core::Nanos rel = e.time_ns - entries_.front().time_ns;
-    const core::Nanos due = start_ns_ + static_cast<core::Nanos>(static_cast<double>(rel) / options_.speed);
-    const core::Nanos wait = due - clock_.now_ns();
-    if (wait > 0) {
-      const core::Nanos budget = timeout_ns < 0 ? wait : std::min(wait, timeout_ns);
-      if (budget > 0) sleeper_(budget);
-      if (due > clock_.now_ns()) {
-        r.status = IoStatus::timeout;
-        return r;
-      }
-    }
+  if (options_.pacing == ReplayPacing::timed &&
+      !wait_until_due(clock_, sleeper_, options_, start_ns_, e.time_ns - entries_.front().time_ns, timeout_ns)) {
+    r.status = IoStatus::timeout;
+    return r;
   }
   out = e.frame;
   out.host_ns = options_.host_base_ns + e.time_ns;

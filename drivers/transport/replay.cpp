@@ -60,17 +60,10 @@ IoResult ReplayTransport::read_some(std::span<std::uint8_t> into, core::Nanos ti
     r.status = IoStatus::timeout;
     return r;
   }
-  if (options_.pacing == ReplayPacing::timed) {
-    const auto due = start_ns_ + static_cast<core::Nanos>(static_cast<double>(chunk.t_ns) / options_.speed);
-    const core::Nanos wait = due - clock_.now_ns();
-    if (wait > 0) {
-      const core::Nanos budget = timeout_ns < 0 ? wait : std::min(wait, timeout_ns);
-      if (budget > 0) sleeper_(budget);
-      if (due > clock_.now_ns()) {
-        r.status = IoStatus::timeout;
-        return r;
-      }
-    }
+  if (options_.pacing == ReplayPacing::timed &&
+      !wait_until_due(clock_, sleeper_, options_, start_ns_, chunk.t_ns, timeout_ns)) {
+    r.status = IoStatus::timeout;
+    return r;
   }
   const std::size_t n = std::min(into.size(), chunk.bytes.size() - offset_);
   std::copy_n(chunk.bytes.begin() + static_cast<std::ptrdiff_t>(offset_), n, into.begin());

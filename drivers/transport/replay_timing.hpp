@@ -14,6 +14,13 @@ enum class ReplayPacing { fast, timed };
 using Sleeper = std::function<void(core::Nanos ns)>;
 Sleeper thread_sleeper();
 
+struct ReplayOptions;
+
+// Timed pacing of one recorded item: sleeps (through `sleep`, at most timeout_ns when that is >= 0) until
+// start_ns + rel_ns / speed. True when the item is due; false when the timeout ran out first.
+bool wait_until_due(const core::Clock& clock, const Sleeper& sleep, const ReplayOptions& options, core::Nanos start_ns,
+                    core::Nanos rel_ns, core::Nanos timeout_ns);
+
 struct ReplayOptions {
   ReplayPacing pacing = ReplayPacing::fast;
   double speed = 1.0;            // timed: 2.0 plays twice as fast; must be > 0
