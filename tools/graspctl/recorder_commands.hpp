@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "recorder/clip_reader.hpp"
+
 namespace graspd::tools::recorder_cli {
 
 struct ListArgs {
@@ -41,6 +43,14 @@ int clip_list(const ListArgs& args);
 int clip_info(const InfoArgs& args);
 int clip_verify(const VerifyArgs& args);    // 0 all good and final, 1 a bad chunk, 2 unfinished (no footer)
 int clip_recover(const RecoverArgs& args);
+// A clip's scan and its fused frames, for the commands that use the frames (export, plot). Prints the error and
+// returns nullopt when the file has no readable header; warns when it stops at a bad chunk.
+struct ClipFrames {
+  graspd::recorder::ClipScan scan;
+  std::vector<graspd::v1::ClipFrame> frames;
+};
+std::optional<ClipFrames> load_clip_frames(const std::string& file, const char* command);  // recorder_load.cpp
+
 int clip_export(const ExportArgs& args);    // recorder_export.cpp
 int clip_plot(const PlotArgs& args);        // recorder_plot.cpp
 

@@ -13,25 +13,9 @@ namespace graspd::tools::recorder_cli {
 namespace rec = graspd::recorder;
 
 int clip_export(const ExportArgs& args) {
-  auto data = rec::read_whole_file(args.file);
-  if (!data) {
-    std::cerr << "graspctl clip export: " << data.error().message << "\n";
-    return 1;
-  }
-  std::vector<v1::ClipFrame> frames;
-  rec::ScanVisitors visit;
-  visit.on_frame = [&](const v1::ClipFrame& f, std::uint64_t) { frames.push_back(f); };
-  const rec::ClipScan scan = rec::scan_clip(*data, visit);
-  if (!scan.header) {
-    std::cerr << fmt::format("graspctl clip export: {}: not a readable clip ({})\n", args.file,
-                             scan.first_bad ? scan.first_bad->reason : "no header");
-    return 1;
-  }
-  if (scan.first_bad) {
-    std::cerr << fmt::format("graspctl clip export: {}: warning: stopped at the bad chunk at offset {} ({}); "
-                             "exporting the {} frames before it\n",
-                             args.file, scan.first_bad->offset, scan.first_bad->reason, frames.size());
-  }
+  auto loaded = load_clip_frames(args.file, "clip export");
+  if (!loaded) return 1;
+  const std::vector<v1::ClipFrame>& frames = loaded->frames;
   std::ofstream file;
   if (args.output != "-") {
     file.open(args.output, std::ios::binary | std::ios::trunc);

@@ -8,7 +8,7 @@ if(TARGET graspd_recorder)
   set(RECORDER_CLI ${PROJECT_SOURCE_DIR}/tools/graspctl)
   graspd_test(recorder_e2e_tests
     SOURCES kill_recover_test.cpp clip_cli_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/recorder/clip_fixtures.cpp
-            ${RECORDER_CLI}/recorder_clip.cpp ${RECORDER_CLI}/recorder_export.cpp ${RECORDER_CLI}/recorder_plot.cpp
+            ${RECORDER_CLI}/recorder_clip.cpp ${RECORDER_CLI}/recorder_export.cpp ${RECORDER_CLI}/recorder_plot.cpp ${RECORDER_CLI}/recorder_load.cpp
     DEPS graspd::recorder TIMEOUT 120)
   target_compile_definitions(recorder_e2e_tests PRIVATE
     RECORDER_CRASH_WRITER="$<TARGET_FILE:recorder_crash_writer>")
