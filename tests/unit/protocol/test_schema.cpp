@@ -38,6 +38,14 @@ TEST(Schema, EnvelopeFieldNumbersAreStable) {
   EXPECT_EQ(field_number(c, "authenticate"), 11);
   EXPECT_EQ(field_number(c, "get_status"), 12);
   EXPECT_EQ(field_number(c, "session_status"), 21);
+  EXPECT_EQ(field_number(c, "session_resume"), 22);
+  EXPECT_EQ(field_number(c, "session_note"), 23);
+  const auto* st = v1::SessionStart::descriptor();
+  EXPECT_EQ(field_number(st, "attempts"), 4);
+  EXPECT_EQ(field_number(st, "object_center"), 5);
+  EXPECT_EQ(field_number(st, "auto_trigger"), 10);
+  EXPECT_EQ(field_number(v1::SessionStatus::descriptor(), "session_dir"), 11);
+  EXPECT_EQ(field_number(v1::SessionEvent::descriptor(), "trial_id"), 11);
   const auto* p = v1::Prediction::descriptor();
   EXPECT_EQ(field_number(p, "t_ns"), 1);
   EXPECT_EQ(field_number(p, "sequence"), 2);
