@@ -1,5 +1,5 @@
-// `graspctl clip list|info|verify|recover|export|plot`: inspect, check, repair and export recorded clips.
-// (`graspctl session ...` and `clip replay` need the live device pipeline and come later.)
+// `graspctl clip list|info|verify|recover|replay|export|plot`: inspect, check, repair, replay and export recorded
+// clips; and `graspctl session ...` (cmd_session.cpp), the guided recording sessions that write them.
 #include <memory>
 
 #include "tools/graspctl/commands.hpp"
@@ -81,12 +81,14 @@ void add_plot(CLI::App& clip) {
 }  // namespace
 
 void add_recorder_commands(CLI::App& app) {
-  auto* clip = app.add_subcommand("clip", "Recorded clips: list, info, verify, recover, export, plot");
+  add_session_commands(app);
+  auto* clip = app.add_subcommand("clip", "Recorded clips: list, info, verify, recover, replay, export, plot");
   clip->require_subcommand(1);
   add_list(*clip);
   add_info(*clip);
   add_verify(*clip);
   add_recover(*clip);
+  add_clip_replay(*clip);
   add_export(*clip);
   add_plot(*clip);
 }

@@ -8,6 +8,15 @@
 
 #include "recorder/clip_reader.hpp"
 
+namespace CLI {
+class App;
+}
+
+namespace graspd::tools {
+void add_session_commands(CLI::App& app);  // graspctl session ... (cmd_session.cpp)
+void add_clip_replay(CLI::App& clip);      // graspctl clip replay (recorder_replay.cpp)
+}  // namespace graspd::tools
+
 namespace graspd::tools::recorder_cli {
 
 struct ListArgs {
