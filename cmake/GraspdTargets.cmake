@@ -50,3 +50,14 @@ function(graspd_test name)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
+
+# add_subdirectory() for every child folder of the current source folder that has a CMakeLists.txt, so a new
+# test area is picked up by creating it (tests/unit/<area>/, tests/e2e/<area>/, ...).
+function(graspd_add_child_folders)
+  file(GLOB children LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+  foreach(child ${children})
+    if(IS_DIRECTORY ${child} AND EXISTS ${child}/CMakeLists.txt)
+      add_subdirectory(${child})
+    endif()
+  endforeach()
+endfunction()
