@@ -36,6 +36,37 @@ bool parse_trial(const json& j, ManifestTrial& t, std::string& err, const std::s
          get_key(j, "duration_ns", t.duration_ns, err, where) && get_key(j, "message", t.message, err, where);
 }
 
+json format_plan(const ManifestPlan& p) {
+  return {{"subject_toml", p.subject_toml}, {"object_center_m", p.object_center_m},
+          {"object_size_m", p.object_size_m}, {"angles_deg", p.angles_deg}, {"attempts", p.attempts},
+          {"shuffle", p.shuffle}, {"seed", p.seed}, {"auto_trigger", p.auto_trigger},
+          {"onset_speed_mps", p.onset_speed_mps}, {"offset_speed_mps", p.offset_speed_mps}};
+}
+
+bool parse_plan(const json& j, ManifestPlan& p, std::string& err) {
+  const std::string where = "session manifest: plan";
+  if (!j.is_object()) {
+    err = where + ": not an object";
+    return false;
+  }
+  return get_key(j, "subject_toml", p.subject_toml, err, where) &&
+         get_key(j, "object_center_m", p.object_center_m, err, where) &&
+         get_key(j, "object_size_m", p.object_size_m, err, where) &&
+         get_key(j, "angles_deg", p.angles_deg, err, where) && get_key(j, "attempts", p.attempts, err, where) &&
+         get_key(j, "shuffle", p.shuffle, err, where) && get_key(j, "seed", p.seed, err, where) &&
+         get_key(j, "auto_trigger", p.auto_trigger, err, where) &&
+         get_key(j, "onset_speed_mps", p.onset_speed_mps, err, where) &&
+         get_key(j, "offset_speed_mps", p.offset_speed_mps, err, where);
+}
+
+// The optional keys of a guided session: "state" and "plan".
+bool parse_session_keys(const json& doc, SessionManifest& m, std::string& err) {
+  if (doc.contains("state") && !get_key(doc, "state", m.state, err, "session manifest")) return false;
+  if (!doc.contains("plan")) return true;
+  m.plan.emplace();
+  return parse_plan(doc.at("plan"), *m.plan, err);
+}
+
 }  // namespace
 
 ManifestTrial* SessionManifest::find(std::string_view trial_id) {
@@ -64,8 +95,10 @@ std::string format_manifest(const SessionManifest& m) {
                       {"attempt", t.attempt}, {"status", t.status}, {"frames", t.frames},
                       {"duration_ns", t.duration_ns}, {"message", t.message}});
   }
-  const json doc = {{"format", kManifestFormat}, {"session_id", m.session_id}, {"subject_id", m.subject_id},
-                    {"object_name", m.object_name}, {"trials", trials}};
+  json doc = {{"format", kManifestFormat}, {"session_id", m.session_id}, {"subject_id", m.subject_id},
+              {"object_name", m.object_name}, {"trials", trials}};
+  if (!m.state.empty()) doc["state"] = m.state;
+  if (m.plan) doc["plan"] = format_plan(*m.plan);
   return doc.dump(2) + "\n";
 }
 
@@ -92,6 +125,7 @@ core::Result<SessionManifest> parse_manifest(std::string_view text) {
     if (!parse_trial(trials[i], t, err, fmt::format("session manifest: trials[{}]", i))) return core::make_error(err);
     m.trials.push_back(std::move(t));
   }
+  if (!parse_session_keys(doc, m, err)) return core::make_error(err);
   return m;
 }
 

@@ -28,11 +28,28 @@ struct ManifestTrial {
   std::string message;       // why incomplete / failed, or the operator's note
 };
 
+// What a guided session needs to resume without its command line (key "plan"; optional: absent in manifests
+// written by `graspctl sim dataset`).
+struct ManifestPlan {
+  std::string subject_toml;               // the subject file's text
+  std::vector<double> object_center_m;    // 3
+  std::vector<double> object_size_m;      // 3
+  std::vector<int> angles_deg;
+  std::uint32_t attempts = 0;
+  bool shuffle = false;
+  std::uint64_t seed = 0;
+  bool auto_trigger = false;
+  double onset_speed_mps = 0.0;
+  double offset_speed_mps = 0.0;
+};
+
 struct SessionManifest {
   std::string session_id;
   std::string subject_id;
   std::string object_name;
-  std::vector<ManifestTrial> trials;
+  std::vector<ManifestTrial> trials;       // every planned trial, in recording order (pending ones too)
+  std::string state;                       // key "state", optional: active | suspended | finished | aborted
+  std::optional<ManifestPlan> plan;
 
   ManifestTrial* find(std::string_view trial_id);
   const ManifestTrial* find(std::string_view trial_id) const;
