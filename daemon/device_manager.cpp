@@ -14,6 +14,7 @@
 #include "drivers/cyberglove/driver.hpp"
 #include "drivers/gypsy/driver.hpp"
 #include "drivers/transport/serial.hpp"
+#include "drivers/transport/tap.hpp"
 #include "drivers/transport/usb.hpp"
 
 namespace graspd::daemon {
@@ -163,9 +164,27 @@ void DeviceManager::report(Runner& r, DeviceState state, const std::string& mess
 
 namespace {
 
+// Hands the tapped chunks of one device to on_raw, naming the device (empty when nobody listens).
+tp::TapCallback raw_tap(const DeviceConfig& d, const DeviceCallbacks& callbacks) {
+  if (!callbacks.on_raw) return nullptr;
+  return [on_raw = callbacks.on_raw, name = d.name, kind = d.kind](const tp::TapChunk& c) {
+    RawChunk raw;
+    raw.device = name;
+    raw.kind = kind;
+    raw.direction = c.direction;
+    raw.bytes = c.bytes;
+    raw.host_ns = c.host_ns;
+    raw.is_can = c.is_can;
+    raw.can_id = c.can_id;
+    raw.can_extended = c.can_extended;
+    on_raw(raw);
+  };
+}
+
 // Opens the device's current path (re-resolved at every attempt, so a symlink or USB tty that moved is followed).
-auto serial_opener(const DeviceConfig& d, const DeviceManagerOptions& o, std::string* last_path) {
-  return [d, o, last_path]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
+auto serial_opener(const DeviceConfig& d, const DeviceManagerOptions& o, std::string* last_path,
+                   tp::TapCallback tap) {
+  return [d, o, last_path, tap]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
     auto path = resolve_device_path(d, o);
     if (!path) return path.error();
     *last_path = *path;
@@ -173,7 +192,8 @@ auto serial_opener(const DeviceConfig& d, const DeviceManagerOptions& o, std::st
     sc.baud = static_cast<int>(d.baud);
     auto port = tp::SerialPort::open(*path, sc);
     if (!port) return core::make_error("device " + d.name + ": open " + *path + ": " + port.error().message);
-    return std::unique_ptr<tp::ByteTransport>(std::move(*port));
+    if (!tap) return std::unique_ptr<tp::ByteTransport>(std::move(*port));
+    return std::unique_ptr<tp::ByteTransport>(std::make_unique<tp::TapByteTransport>(std::move(*port), tap));
   };
 }
 
@@ -195,7 +215,7 @@ void DeviceManager::run_glove(Runner& r) {
     (void)sleep_for(ns);
   };
   while (!stopping_.load()) {
-    cg::Driver driver(serial_opener(r.config, options_, &path), dc);
+    cg::Driver driver(serial_opener(r.config, options_, &path, raw_tap(r.config, callbacks_)), dc);
     if (auto st = driver.start(); !st) {
       report(r, r.ever_connected ? graspd::v1::DEVICE_STATE_RECONNECTING : graspd::v1::DEVICE_STATE_OFFLINE,
              st.error().message);
@@ -258,7 +278,7 @@ void DeviceManager::run_exo(Runner& r) {
   gy::DriverConfig dc;
   dc.backoff_initial_ns = 100 * core::kNsPerMs;
   dc.backoff_max_ns = 400 * core::kNsPerMs;
-  auto driver = gy::Driver::serial(r.config.name, serial_opener(r.config, options_, &path), dc);
+  auto driver = gy::Driver::serial(r.config.name, serial_opener(r.config, options_, &path, raw_tap(r.config, callbacks_)), dc);
   gy::LinkState last = gy::LinkState::closed;
   Nanos next_health = core::monotonic_now_ns() + options_.health_period_ns;
   const auto sink = [this](const core::ExoSample& s) {

@@ -8,7 +8,9 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <span>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -16,14 +18,29 @@
 #include "core/samples.hpp"
 #include "core/time.hpp"
 #include "daemon/config.hpp"
+#include "drivers/transport/capture.hpp"
 #include "graspd/v1/graspd.pb.h"
 
 namespace graspd::daemon {
+
+// One chunk of a device's wire traffic, either way, as the transport moved it (the start-up exchange included).
+// The views are valid only during the callback.
+struct RawChunk {
+  std::string_view device;                     // the device's name in graspd.toml ("glove")
+  std::string_view kind;                       // cyberglove | gypsy
+  drivers::transport::Direction direction = drivers::transport::Direction::from_device;
+  std::span<const std::uint8_t> bytes;         // serial: the bytes; CAN: the frame's data
+  core::Nanos host_ns = 0;                     // read: arrival; write: when the write returned
+  bool is_can = false;                         // CAN: can_id / can_extended are set
+  std::uint32_t can_id = 0;
+  bool can_extended = false;
+};
 
 struct DeviceCallbacks {
   std::function<void(const core::GloveSample&)> on_glove;   // called on the glove's thread
   std::function<void(const core::ExoSample&)> on_exo;       // called on the exoskeleton's thread
   std::function<void(const graspd::v1::DeviceStatus&)> on_status;  // any device thread
+  std::function<void(const RawChunk&)> on_raw;              // the device's own thread, inside the read / write
 };
 
 struct DeviceManagerOptions {
