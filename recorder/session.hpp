@@ -132,6 +132,8 @@ class SessionRecorder {
   mutable std::mutex mutex_;
   SessionEventSink on_event_;
   void emit(std::vector<v1::SessionEvent> events);  // outside the lock
+  template <class F>
+  core::Status run(F&& command);  // command(Impl&) under the lock, then its events
 };
 
 }  // namespace graspd::recorder
