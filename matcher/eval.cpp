@@ -1,0 +1,237 @@
+// Leave-one-out evaluation: folds, training tags, the three methods over each held-out clip, the metrics.
+#include "matcher/eval.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <set>
+
+#include "core/rotation.hpp"
+#include "matcher/baseline.hpp"
+#include "matcher/eval_pose.hpp"
+
+namespace graspd::matcher {
+
+std::string_view holdout_name(Holdout h) { return h == Holdout::trial ? "trial" : "subject"; }
+
+std::optional<Holdout> holdout_from_name(std::string_view name) {
+  if (name == "trial") return Holdout::trial;
+  if (name == "subject") return Holdout::subject;
+  return std::nullopt;
+}
+
+std::string_view method_name(Method m) {
+  switch (m) {
+    case Method::move_tree: return "move-tree";
+    case Method::nearest: return "nearest-neighbour";
+    case Method::distance: return "distance-only";
+  }
+  return "move-tree";
+}
+
+std::vector<Fold> make_folds(std::span<const EvalClip> clips, Holdout holdout) {
+  std::vector<Fold> folds;
+  if (holdout == Holdout::trial) {
+    for (std::size_t i = 0; i < clips.size(); ++i) {
+      Fold f;
+      f.held_out = {i};
+      for (std::size_t j = 0; j < clips.size(); ++j) {
+        if (j != i) f.training.push_back(j);
+      }
+      folds.push_back(std::move(f));
+    }
+    return folds;
+  }
+  std::set<std::string> subjects;
+  for (const EvalClip& c : clips) subjects.insert(c.subject);
+  for (const std::string& s : subjects) {
+    Fold f;
+    for (std::size_t j = 0; j < clips.size(); ++j) (clips[j].subject == s ? f.held_out : f.training).push_back(j);
+    folds.push_back(std::move(f));
+  }
+  return folds;
+}
+
+std::vector<Tag> fold_tags(std::span<const EvalClip> clips, const Fold& fold, std::uint32_t interval,
+                           std::vector<double>* distance_m) {
+  std::vector<Tag> tags;
+  if (distance_m) distance_m->clear();
+  const std::size_t step = std::max<std::uint32_t>(interval, 1);
+  for (std::size_t c : fold.training) {
+    const EvalClip& clip = clips[c];
+    for (std::size_t i = 0; i + 1 < clip.frames.size(); i += step) {
+      const EvalFrame& f = clip.frames[i];
+      if (f.stale || clip.frames[i + 1].stale) continue;
+      Tag t{clip.id, static_cast<std::int64_t>(i), arm_components(f.arm, clip.frames[i + 1].arm), f.cf,
+            Handshape{f.angles_rad, std::nullopt}};
+      tags.push_back(std::move(t));
+      if (distance_m) distance_m->push_back(box_distance(f.arm.wrist_m, clip.object));
+    }
+  }
+  return tags;
+}
+
+FrameError frame_error(std::span<const double> predicted_rad, const EvalFrame& recorded, const EvalSubject& subject,
+                       const core::WristFrame& wrist) {
+  FrameError e;
+  const std::size_t n = std::min(predicted_rad.size(), recorded.angles_rad.size());
+  for (std::size_t j = 0; j < n; ++j) e.joint_angle_deg += std::abs(predicted_rad[j] - recorded.angles_rad[j]);
+  e.joint_angle_deg = n ? core::rad_to_deg(e.joint_angle_deg / static_cast<double>(n)) : 0.0;
+  const core::Handshape shape = core::expand_to_22(predicted_rad);
+  const core::HandKeypoints k = core::hand_keypoints(shape, subject.model.hand_m(), wrist);
+  for (std::size_t i = 0; i < core::kFingers; ++i) e.fingertip_mm += core::distance(k.fingertips[i], recorded.keypoints_m[i]);
+  e.fingertip_mm = 1000.0 * e.fingertip_mm / static_cast<double>(core::kFingers);
+  e.cf_error = std::abs(subject.model.convergence_factor(shape) - recorded.cf);
+  return e;
+}
+
+namespace {
+
+struct Sums {
+  std::size_t frames = 0, changes = 0;
+  double angle = 0, tip = 0, cf = 0, seconds = 0;
+  void add(const FrameError& e, bool changed, double dt_s) {
+    ++frames;
+    angle += e.joint_angle_deg;
+    tip += e.fingertip_mm;
+    cf += e.cf_error;
+    seconds += dt_s;
+    changes += changed ? 1 : 0;
+  }
+  Metrics mean(bool has_choice) const {
+    Metrics m;
+    m.frames = frames;
+    m.seconds = seconds;
+    m.changes = changes;
+    if (frames == 0) return m;
+    const double n = static_cast<double>(frames);
+    m.joint_angle_deg = angle / n;
+    m.fingertip_mm = tip / n;
+    m.cf_error = cf / n;
+    if (has_choice && seconds > 0) m.flicker_per_s = static_cast<double>(changes) / seconds;
+    return m;
+  }
+};
+
+// [method][zone], zone kZoneCount = all frames.
+using Table = std::array<std::array<Sums, kZoneCount + 1>, kMethodCount>;
+
+struct FoldModels {
+  std::shared_ptr<const MoveTree> tree, nearest;
+  DistanceHand distance;
+};
+
+struct Totals {
+  Table table;
+  std::size_t unscored = 0;
+  double fit_rms_max = 0.0;
+};
+
+void add(Totals& t, Method m, Zone z, const FrameError& e, bool changed, double dt_s) {
+  t.table[static_cast<int>(m)][static_cast<int>(z)].add(e, changed, dt_s);
+  t.table[static_cast<int>(m)][kZoneCount].add(e, changed, dt_s);
+}
+
+// The held-out clip in time order through the three methods, as graspd's pipeline feeds its live matcher.
+void run_clip(const EvalClip& clip, const EvalSubject& subject, const FoldModels& models, const EvalOptions& o,
+              Totals& totals) {
+  LiveMatcher tree(models.tree, o.live), nearest(models.nearest, o.live);
+  const EvalFrame* previous = nullptr;
+  std::optional<core::Nanos> last_ns;
+  for (const EvalFrame& f : clip.frames) {
+    if (f.stale) {
+      ++totals.unscored;
+      previous = &f;
+      continue;
+    }
+    LiveInput in;
+    in.arm = arm_components_live(previous && !previous->stale ? previous->arm : f.arm, f.arm);
+    in.effector_m = f.arm.wrist_m;
+    in.object = clip.object;
+    in.time_ns = f.t_ns;
+    const Prediction a = tree.update(in), b = nearest.update(in);
+    const Zone zone = classify_zone(f.arm.wrist_m, clip.object, o.tree.zones);
+    const FittedWrist wrist = fit_recorded_wrist(f.angles_rad, f.keypoints_m, subject.model.hand_m(), subject.hand);
+    totals.fit_rms_max = std::max(totals.fit_rms_max, wrist.rms_m);
+    const double dt_s = last_ns ? static_cast<double>(f.t_ns - *last_ns) * 1e-9 : 0.0;
+    last_ns = f.t_ns;
+    add(totals, Method::move_tree, zone, frame_error(a.blended.angles_rad, f, subject, wrist.frame), a.switched, dt_s);
+    add(totals, Method::nearest, zone, frame_error(b.blended.angles_rad, f, subject, wrist.frame), b.switched, dt_s);
+    const std::vector<double> hand = models.distance.at(box_distance(f.arm.wrist_m, clip.object));
+    add(totals, Method::distance, zone, frame_error(hand, f, subject, wrist.frame), false, dt_s);
+    previous = &f;
+  }
+}
+
+core::Result<FoldModels> fold_models(std::span<const EvalClip> clips, const Fold& fold, const EvalOptions& o,
+                                     std::size_t* tags_out) {
+  std::vector<double> distance;
+  std::vector<Tag> tags = fold_tags(clips, fold, o.interval, &distance);
+  const std::string name = "fold holding out " + clips[fold.held_out.front()].id +
+                           (o.holdout == Holdout::subject ? " (subject " + clips[fold.held_out.front()].subject + ")" : "");
+  if (tags.empty()) return core::make_error(name + ": the training clips give no tags");
+  *tags_out = tags.size();
+  auto dh = DistanceHand::fit(tags, distance, o.baseline_fraction);
+  if (!dh) return core::make_error(name + ": " + dh.error().message);
+  TreeParams params = o.tree;
+  params.interval = o.interval;
+  auto nearest = MoveTree::build(tags, nearest_neighbour_params(params));
+  if (!nearest) return core::make_error(name + ": " + nearest.error().message);
+  auto tree = MoveTree::build(std::move(tags), params);
+  if (!tree) return core::make_error(name + ": " + tree.error().message);
+  return FoldModels{std::make_shared<const MoveTree>(std::move(*tree)),
+                    std::make_shared<const MoveTree>(std::move(*nearest)), std::move(*dh)};
+}
+
+core::Status check_inputs(std::span<const EvalClip> clips, const EvalSubjects& subjects, Holdout holdout) {
+  if (clips.size() < 2) return core::make_error("eval: leave-one-out needs at least two clips");
+  std::set<std::string> ids;
+  for (const EvalClip& c : clips) {
+    if (subjects.find(c.subject) == subjects.end()) {
+      return core::make_error("eval: clip " + c.id + ": no hand model for subject " + c.subject);
+    }
+    ids.insert(c.subject);
+  }
+  if (holdout == Holdout::subject && ids.size() < 2) {
+    return core::make_error("eval: --holdout subject needs clips of at least two subjects");
+  }
+  return core::Ok{};
+}
+
+}  // namespace
+
+core::Result<EvalReport> evaluate(std::span<const EvalClip> clips, const EvalSubjects& subjects,
+                                  const EvalOptions& options, const ProgressFn& progress) {
+  if (auto st = check_inputs(clips, subjects, options.holdout); !st) return st.error();
+  const std::vector<Fold> folds = make_folds(clips, options.holdout);
+  Totals totals;
+  double tags_sum = 0.0;
+  for (std::size_t k = 0; k < folds.size(); ++k) {
+    std::size_t tags = 0;
+    auto models = fold_models(clips, folds[k], options, &tags);
+    if (!models) return models.error();
+    tags_sum += static_cast<double>(tags);
+    for (std::size_t c : folds[k].held_out) run_clip(clips[c], subjects.find(clips[c].subject)->second, *models, options, totals);
+    if (progress) progress(k + 1, folds.size());
+  }
+  EvalReport r;
+  r.holdout = options.holdout;
+  r.clips = clips.size();
+  std::set<std::string> ids;
+  for (const EvalClip& c : clips) ids.insert(c.subject);
+  r.subjects = ids.size();
+  r.folds = folds.size();
+  r.frames = totals.table[0][kZoneCount].frames;
+  r.unscored_frames = totals.unscored;
+  r.training_tags_mean = tags_sum / static_cast<double>(folds.size());
+  r.wrist_fit_rms_max_m = totals.fit_rms_max;
+  for (int m = 0; m < kMethodCount; ++m) {
+    const bool has_choice = static_cast<Method>(m) != Method::distance;
+    r.methods[m].method = static_cast<Method>(m);
+    r.methods[m].all = totals.table[m][kZoneCount].mean(has_choice);
+    for (int z = 0; z < kZoneCount; ++z) r.methods[m].zones[z] = totals.table[m][z].mean(has_choice);
+  }
+  return r;
+}
+
+}  // namespace graspd::matcher

@@ -1,0 +1,121 @@
+// Leave-one-out evaluation of the live matcher (issue 5 "Is it any good?"): for each held-out trial, a tree from
+// the other clips (or the other subjects' clips), the live matcher following the held-out arm motion, and its
+// blended handshape against the recorded one, beside the two baselines of matcher/baseline.hpp on the same frames.
+// Pure: clips come in as values; no files, no clock.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/hand_model.hpp"
+#include "core/result.hpp"
+#include "core/time.hpp"
+#include "matcher/live_matcher.hpp"
+#include "matcher/move_tree.hpp"
+
+namespace graspd::matcher {
+
+// One recorded (fused) frame.
+struct EvalFrame {
+  core::Nanos t_ns = 0;
+  bool stale = false;  // no arm state: neither tagged nor scored (the daemon predicts nothing for it)
+  ArmPositions arm;    // lab-frame shoulder, elbow, wrist
+  std::array<core::Vec3, kKeypoints> keypoints_m{};  // recorded 5 fingertips then 3 palm points, lab frame
+  std::vector<double> angles_rad;                    // the glove's joint angles, sensor order
+  double cf = 0.0;
+};
+
+struct EvalClip {
+  std::string id;       // the clip (trial) id, unique in the data set: the tags' clip
+  std::string subject;  // subject id: the unit of holdout=subject
+  ObjectBox object;     // the clip header's object box
+  std::vector<EvalFrame> frames;  // time order
+};
+
+// The hand of one subject: its model (calibration, hand length) and side.
+struct EvalSubject {
+  core::HandModel model;
+  core::Hand hand = core::Hand::right;
+};
+using EvalSubjects = std::map<std::string, EvalSubject, std::less<>>;
+
+enum class Holdout { trial, subject };
+std::string_view holdout_name(Holdout h);
+std::optional<Holdout> holdout_from_name(std::string_view name);
+
+struct EvalOptions {
+  Holdout holdout = Holdout::trial;
+  std::uint32_t interval = 10;     // frames between tags of the training clips
+  TreeParams tree;                 // bands, zones, weights, default threshold (interval is set from the above)
+  LiveParams live;                 // threshold, blend time, switch margin: as graspd runs it
+  double baseline_fraction = 0.1;  // share of training tags that defines baseline (b)'s open and closed hands
+};
+
+enum class Method { move_tree = 0, nearest = 1, distance = 2 };
+inline constexpr int kMethodCount = 3;
+std::string_view method_name(Method m);  // move-tree | nearest-neighbour | distance-only
+
+// Frame-by-frame means over the scored frames.
+struct Metrics {
+  std::size_t frames = 0;
+  double joint_angle_deg = 0.0;  // mean over frames of the mean |predicted − recorded| over the glove's joints
+  double fingertip_mm = 0.0;     // mean over frames of the mean distance over the 5 fingertips
+  double cf_error = 0.0;         // mean |cf(predicted) − recorded cf|
+  double seconds = 0.0;          // time covered by the scored frames
+  std::size_t changes = 0;       // frames where the chosen tag (clip, frame) changed
+  std::optional<double> flicker_per_s;  // changes / seconds; none for a method without a chosen tag
+};
+
+struct MethodReport {
+  Method method = Method::move_tree;
+  Metrics all;
+  std::array<Metrics, kZoneCount> zones;  // by the recorded frame's zone (far, near, inside)
+};
+
+struct EvalReport {
+  Holdout holdout = Holdout::trial;
+  std::size_t clips = 0, subjects = 0, folds = 0;
+  std::size_t frames = 0, unscored_frames = 0;  // scored; stale (not scored)
+  double training_tags_mean = 0.0;              // tags per fold's tree
+  double wrist_fit_rms_max_m = 0.0;             // worst residual of the recorded wrist pose fit (eval_pose.hpp)
+  std::array<MethodReport, kMethodCount> methods;
+};
+
+// A fold: the clips held out together and the clips their tree is built from (indices into the clip list).
+struct Fold {
+  std::vector<std::size_t> held_out;
+  std::vector<std::size_t> training;
+};
+// holdout=trial: one fold per clip, training = every other clip. holdout=subject: one fold per subject (subject id
+// order), held out = its clips, training = the other subjects' clips.
+std::vector<Fold> make_folds(std::span<const EvalClip> clips, Holdout holdout);
+
+// The training tags of a fold (every `interval` frames whose frame and next frame are not stale, as `tree build`
+// tags clips) and each tag's effector-to-box distance (for baseline b).
+std::vector<Tag> fold_tags(std::span<const EvalClip> clips, const Fold& fold, std::uint32_t interval,
+                           std::vector<double>* distance_m = nullptr);
+
+// The per-frame errors of one predicted handshape against a recorded frame.
+struct FrameError {
+  double joint_angle_deg = 0.0;
+  double fingertip_mm = 0.0;
+  double cf_error = 0.0;
+};
+// `wrist` is the recorded frame's fitted wrist (fit_recorded_wrist): the predicted angles are placed there through
+// the subject's hand model.
+FrameError frame_error(std::span<const double> predicted_rad, const EvalFrame& recorded, const EvalSubject& subject,
+                       const core::WristFrame& wrist);
+
+// Errors: fewer than two clips, or than two subjects for holdout=subject; a clip whose subject is not in
+// `subjects`; a tree that does not build (naming the fold).
+core::Result<EvalReport> evaluate(std::span<const EvalClip> clips, const EvalSubjects& subjects,
+                                  const EvalOptions& options, const ProgressFn& progress = {});
+
+}  // namespace graspd::matcher
