@@ -29,31 +29,51 @@ core::Result<GraspHand> GraspHand::create(const core::Subject& subject) {
   return hand;
 }
 
-namespace {
-// Flexion sensors of the middle, ring and little fingers in wire order (cyberglove-protocol.md "Sensor order").
-bool is_wrapping_finger(std::size_t sensor, std::size_t sensors) {
-  if (sensors == 22) return (sensor >= 7 && sensor <= 9) || (sensor >= 11 && sensor <= 13) || (sensor >= 15 && sensor <= 17);
-  return sensor == 6 || sensor == 7 || sensor == 9 || sensor == 10 || sensor == 12 || sensor == 13;
-}
-}  // namespace
-
-GloveRaw GraspHand::raw_at(double closure, double wrap) const {
+GloveRaw GraspHand::raw_at(double closure) const {
   GloveRaw raw{};
   for (std::size_t i = 0; i < glove_.sensors; ++i) {
-    const double c = is_wrapping_finger(i, glove_.sensors) ? closure + wrap * (1.0 - closure) : closure;
-    raw[i] = glove_.flat_raw[i] + c * (glove_.fist_raw[i] - glove_.flat_raw[i]);
+    raw[i] = glove_.flat_raw[i] + closure * (glove_.fist_raw[i] - glove_.flat_raw[i]);
   }
   return raw;
 }
 
-core::Handshape GraspHand::handshape_at(double closure, double wrap) const {
-  const GloveRaw raw = raw_at(closure, wrap);
+core::Handshape GraspHand::handshape_at(double closure) const {
+  const GloveRaw raw = raw_at(closure);
   return model_.handshape(std::span<const double>(raw.data(), glove_.sensors));
 }
 
 double GraspHand::aperture_at(double closure) const {
   const core::HandKeypoints k = core::hand_keypoints_local(handshape_at(closure), model_.hand_m());
   return core::distance(k.fingertips[0], k.fingertips[1]);
+}
+
+double GraspHand::power_closure(double depth_m, double from_closure) const {
+  const double tissue_m = kTissue * model_.hand_m(), radius_m = 0.5 * std::max(depth_m, 0.0);
+  auto gap_m = [&](double closure) {  // mean fingertip distance beyond the object's surface (< 0: inside it)
+    const core::HandKeypoints k = core::hand_keypoints_local(handshape_at(closure), model_.hand_m());
+    // Axis along x, on the palm side (y > 0) of the palm, level with the index and little-finger knuckles.
+    const double axis_y = tissue_m + radius_m, axis_z = 0.5 * (k.palm[0].z + k.palm[1].z);
+    double sum = 0.0;
+    for (std::size_t f = 1; f < core::kFingers; ++f) {
+      sum += std::hypot(k.fingertips[f].y - axis_y, k.fingertips[f].z - axis_z) - radius_m - tissue_m;
+    }
+    return sum / static_cast<double>(core::kFingers - 1);
+  };
+  const double c0 = std::clamp(from_closure, 0.0, 1.0);
+  constexpr int kSteps = 200;
+  if (gap_m(c0) <= 0.0) return c0;
+  double prev = c0;
+  for (int i = 1; i <= kSteps; ++i) {  // the first closure at which the fingers touch, refined by bisection
+    const double c = c0 + (1.0 - c0) * i / kSteps;
+    if (gap_m(c) > 0.0) { prev = c; continue; }
+    double lo = prev, hi = c;
+    for (int j = 0; j < 30; ++j) {
+      const double mid = 0.5 * (lo + hi);
+      (gap_m(mid) > 0.0 ? lo : hi) = mid;
+    }
+    return hi;
+  }
+  return 1.0;
 }
 
 double GraspHand::closure_for_aperture(double aperture_m) const {

@@ -1,6 +1,8 @@
 // The simulated hand: one closure parameter moves every glove sensor from the subject's flat-hand pose
 // (closure 0) toward the fist (closure 1) in raw-count space; the grip aperture (thumb tip to index tip, from
-// core's hand model) is tabulated against it so a wanted aperture can be turned back into a closure.
+// core's hand model) is tabulated against it so a wanted aperture can be turned back into a closure, and the
+// power grasp's closure (the fingers wrapped round an object held against the palm) is found from the object's
+// size with the same hand model.
 #pragma once
 
 #include <array>
@@ -20,12 +22,16 @@ class GraspHand {
   // Fails when the subject's hand model cannot be made (flat and fist give the same spread).
   static core::Result<GraspHand> create(const core::Subject& subject);
 
-  // flat_raw + closure × (fist_raw − flat_raw); the flexion sensors of the middle, ring and little fingers close
-  // further, by `wrap` of what is left toward the fist (they wrap round the object in a grasp; the thumb, the
-  // index and every abduction sensor keep `closure`, so the grip aperture is unchanged).
-  GloveRaw raw_at(double closure, double wrap = 0.0) const;
-  core::Handshape handshape_at(double closure, double wrap = 0.0) const;  // raw_at through the calibration
+  // flat_raw + closure × (fist_raw − flat_raw), every sensor.
+  GloveRaw raw_at(double closure) const;
+  core::Handshape handshape_at(double closure) const;  // raw_at through the calibration
   double aperture_at(double closure) const;           // thumb tip ↔ index tip, metres
+  // Power grasp of an object whose extent from the palm to its far side is depth_m: the object lies across the
+  // palm (touching it, its axis radial, level with the knuckles) and the hand closes from `from_closure` until
+  // the index…little fingertips (mean distance) reach its surface, or to the fist if they never do (an object
+  // thinner than the channel a fist encloses). Soft tissue kTissue × hand length on palm and fingertips.
+  double power_closure(double depth_m, double from_closure = 0.0) const;
+  static constexpr double kTissue = 0.05;
   // The closure in [0, closure_of_min_aperture] whose aperture is `aperture_m` (clamped to what the hand can do).
   double closure_for_aperture(double aperture_m) const;
   double max_aperture_m() const { return table_.front(); }

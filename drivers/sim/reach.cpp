@@ -96,6 +96,7 @@ void ReachTrial::plan(const SubjectStyle& style) {
   const Vec3 across{-approach_.y, approach_.x, 0.0};
   const Vec3& size = spec_.object.size_m;
   const double depth = std::fabs(approach_.x) * size.x + std::fabs(approach_.y) * size.y;
+  depth_m_ = depth;
   width_m_ = std::fabs(across.x) * size.x + std::fabs(across.y) * size.y;
   const Vec3 jitter{rng.uniform(-0.004, 0.004), rng.uniform(-0.004, 0.004), rng.uniform(-0.004, 0.004)};
   grasp_wrist_ = spec_.object.center_m - approach_ * (0.5 * depth + 0.45 * subject_.arm.hand_m) + jitter;
@@ -110,13 +111,15 @@ void ReachTrial::plan(const SubjectStyle& style) {
   bow_ = approach_ * (-style.approach_m) + Vec3{0, 0, style.lift_m};
 
   rest_closure_ = style.rest_closure;
-  wrap_ = std::clamp(style.wrap, 0.0, 1.0);
   rest_aperture_ = hand_.aperture_at(rest_closure_);
   aperture_.rest_m = rest_aperture_;
   aperture_.grasp_m = std::clamp(width_m_, hand_.min_aperture_m(), hand_.max_aperture_m());
   aperture_.peak_m = std::min(hand_.max_aperture_m(), width_m_ + style.peak_margin_m * rng.uniform(0.85, 1.15));
   aperture_.peak_m = std::max(aperture_.peak_m, std::max(aperture_.grasp_m, aperture_.rest_m));
   aperture_.peak_fraction = std::clamp(style.peak_fraction + rng.uniform(-0.03, 0.03), 0.55, 0.75);
+  contact_closure_ = hand_.closure_for_aperture(aperture_.grasp_m);
+  enclose_ns_ = std::min(seconds_to_ns(std::max(style.enclose_s, 0.0)), hold_ns_ / 2);
+  hold_closure_ = enclose_ns_ > 0 ? hand_.power_closure(depth_m_, contact_closure_) : contact_closure_;
 }
 
 Phase ReachTrial::phase_at(Nanos t_ns, double& tau, double& s) const {
@@ -173,21 +176,22 @@ GroundTruth ReachTrial::at_with_seed(Nanos t_ns, const core::ArmAngles& seed) co
   g.arm = solve_arm_ik(subject_.arm, subject_.hand, g.planned_wrist_m, g.swivel_rad, q).angles;
   g.pose = core::arm_forward_kinematics(subject_.arm, subject_.hand, g.arm);
 
+  const Nanos hold_t = g.t_ns - (rest_ns_ + reach_ns_);
   switch (g.phase) {
-    case Phase::rest: case Phase::rest_after: g.aperture_m = rest_aperture_; break;
-    case Phase::reach: g.aperture_m = aperture_.at(tau); break;
-    case Phase::hold: g.aperture_m = aperture_.grasp_m; break;
-    case Phase::ret: g.aperture_m = aperture_.grasp_m + (rest_aperture_ - aperture_.grasp_m) * min_jerk(tau); break;
+    case Phase::rest: case Phase::rest_after: g.closure = rest_closure_; break;
+    case Phase::reach: g.closure = hand_.closure_for_aperture(aperture_.at(tau)); break;
+    case Phase::hold:
+      g.enclose = enclose_ns_ > 0 ? min_jerk(static_cast<double>(hold_t) / static_cast<double>(enclose_ns_)) : 1.0;
+      g.closure = contact_closure_ + (hold_closure_ - contact_closure_) * g.enclose;
+      break;
+    case Phase::ret:
+      g.enclose = 1.0 - min_jerk(tau);
+      g.closure = hold_closure_ + (rest_closure_ - hold_closure_) * min_jerk(tau);
+      break;
   }
-  const bool at_rest = g.phase == Phase::rest || g.phase == Phase::rest_after;
-  g.closure = at_rest ? rest_closure_ : hand_.closure_for_aperture(g.aperture_m);
-  // The ulnar fingers wrap round the object over the closing part of the reach, hold, and let go on the return.
-  const double p = aperture_.peak_fraction;
-  if (g.phase == Phase::reach && tau > p) g.wrap = wrap_ * min_jerk((tau - p) / (1.0 - p));
-  if (g.phase == Phase::hold) g.wrap = wrap_;
-  if (g.phase == Phase::ret) g.wrap = wrap_ * (1.0 - min_jerk(tau));
-  g.glove_raw = hand_.raw_at(g.closure, g.wrap);
-  g.hand_rad = hand_.handshape_at(g.closure, g.wrap);
+  g.aperture_m = g.phase == Phase::reach ? aperture_.at(tau) : hand_.aperture_at(g.closure);
+  g.glove_raw = hand_.raw_at(g.closure);
+  g.hand_rad = hand_.handshape_at(g.closure);
   g.keypoints = core::hand_keypoints(g.hand_rad, subject_.arm.hand_m, g.pose.forearm);
   g.cf = hand_.model().convergence_factor(g.hand_rad);
   return g;

@@ -1,6 +1,8 @@
 // One reach-and-grasp trial of a simulated subject: rest → minimum-jerk reach to a grasp pose beside the object
 // (approach direction rotated by the trial's angle about the object's Z axis) with the elbow swivelling and the
-// hand opening then closing onto the object's width → hold → return → rest. Pure: ground truth is a function of
+// hand opening then closing onto the object's width (the thumb and index touch it at the end of the reach) →
+// hold, the fingers first wrapping round the object into a power grasp (how far depends on its size) → return →
+// rest. Pure: ground truth is a function of
 // time since the trial's start. Joint angles come from IK on core's forward kinematics, so the exoskeleton
 // channels, run back through FK, reproduce the planned wrist path.
 #pragma once
@@ -38,8 +40,8 @@ struct SubjectStyle {
   double pronation_deg = 30.0;     // forearm pronation at the grasp (minus 0.3 × the approach angle)
   double wrist_flexion_deg = -10.0;
   double rest_closure = 0.45;      // relaxed hand at rest (0 = flat, 1 = fist)
-  double wrap = 0.8;               // how far the middle, ring and little fingers close round the object at contact
-                                   // (0 = a pure pinch; see GraspHand::raw_at)
+  double enclose_s = 0.15;         // after contact, the fingers wrap round the object over this (power grasp;
+                                   // 0 = a pure pinch: the hand holds the contact closure)
 };
 
 struct TrialSpec {
@@ -60,8 +62,8 @@ struct GroundTruth {
   core::ArmPose pose;            // FK of `arm`: shoulder, elbow, wrist, frames
   core::Vec3 planned_wrist_m;    // the planned (minimum-jerk) wrist position IK solved for
   double swivel_rad = 0.0;
-  double closure = 0.0;          // 0 = flat hand, 1 = fist (thumb, index, abduction)
-  double wrap = 0.0;             // extra closure of the middle, ring and little fingers
+  double closure = 0.0;          // 0 = flat hand, 1 = fist (every glove sensor)
+  double enclose = 0.0;          // 0 … 1: how far the hand has gone from contact to the power grasp
   double aperture_m = 0.0;       // thumb tip ↔ index tip
   GloveRaw glove_raw{};          // continuous raw glove values (glove.sensors of them)
   core::Handshape hand_rad{};    // 22 angles (the calibration applied to glove_raw)
@@ -81,7 +83,10 @@ class ReachTrial {
   core::Vec3 approach_direction() const { return approach_; }  // unit, horizontal: the way the hand moves in
   core::Vec3 rest_wrist() const { return rest_wrist_; }
   core::Vec3 grasp_wrist() const { return grasp_wrist_; }
-  double grasp_width_m() const { return width_m_; }
+  double grasp_width_m() const { return width_m_; }     // thumb ↔ index at contact: the object across the approach
+  double grasp_depth_m() const { return depth_m_; }     // the object along the approach: what the fingers wrap
+  double contact_closure() const { return contact_closure_; }
+  double hold_closure() const { return hold_closure_; }  // the power grasp (= contact closure for a pinch)
   const ApertureProfile& aperture_profile() const { return aperture_; }
   core::Nanos reach_start_ns() const { return rest_ns_; }
   core::Nanos reach_end_ns() const { return rest_ns_ + reach_ns_; }
@@ -103,7 +108,9 @@ class ReachTrial {
   core::ArmAngles rest_angles_;
   core::Vec3 rest_wrist_, grasp_wrist_, approach_, bow_;
   double rest_swivel_ = 0.0, grasp_swivel_ = 0.0, grasp_pronation_ = 0.0, grasp_wrist_flexion_ = 0.0;
-  double width_m_ = 0.0, rest_closure_ = 0.0, rest_aperture_ = 0.0, wrap_ = 0.0;
+  double width_m_ = 0.0, depth_m_ = 0.0, rest_closure_ = 0.0, rest_aperture_ = 0.0;
+  double contact_closure_ = 0.0, hold_closure_ = 0.0;
+  core::Nanos enclose_ns_ = 0;
   ApertureProfile aperture_;
   core::Nanos knot_ns_ = 10 * core::kNsPerMs;
   std::vector<core::ArmAngles> knots_;  // IK solutions every knot_ns_ (seeds for at())

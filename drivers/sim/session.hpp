@@ -24,6 +24,12 @@ struct DeviceClockModel {
 // The lab protocol: 4 angles (0, 30, 60, 90) × `attempts` each, angle-major, each attempt with its own seed.
 std::vector<TrialSpec> protocol_trials(const GraspObject& object, int attempts, std::uint64_t seed);
 
+// The simulated protocol's default objects (box extents dx, dy, dz, metres), thin to large: a 2.5 cm handle (its
+// power grasp closes to a fist-like cf < 0.1), a 6 cm box and a 9 cm box (the hand stays open wider).
+std::vector<core::Vec3> default_object_sizes();
+// Trial i grasps an object of sizes[i % sizes.size()] (same centre): the protocol cycles its objects.
+void cycle_object_sizes(std::vector<TrialSpec>& specs, const std::vector<core::Vec3>& sizes);
+
 struct SessionSample {
   GroundTruth truth;
   std::size_t trial = 0;            // index into trials()

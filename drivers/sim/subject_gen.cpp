@@ -83,7 +83,7 @@ core::Result<SimulatedSubject> make_simulated_subject(int index, std::uint64_t s
   st.pronation_deg = rng.uniform(20, 40);
   st.wrist_flexion_deg = rng.uniform(-15, -5);
   st.rest_closure = rng.uniform(0.35, 0.5);
-  st.wrap = rng.uniform(0.7, 0.95);
+  st.enclose_s = rng.uniform(0.12, 0.20);
   s.object = object_for(subj);
   return s;
 }

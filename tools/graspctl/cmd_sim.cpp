@@ -79,6 +79,7 @@ int run_emulate_subject(const EmulateArgs& a) {
       specs.push_back(s);
     }
   }
+  if (a.size.empty()) sim::cycle_object_sizes(specs, sim::default_object_sizes());
   if (specs.empty()) fail("emulate subject: --angle: only 0, 30, 60 and 90 are protocol angles", 2);
   auto seq = sim::TrialSequence::create(*subject, sim::SubjectStyle{}, specs, a.loop);
   if (!seq) fail("emulate subject: " + a.subject + ": " + seq.error().message, 2);
@@ -110,7 +111,9 @@ void add_emulate_subject(CLI::App& emulate) {
   cmd->add_option("--object-center", a->center, "Object centre x,y,z in the lab frame, metres "
                   "(default: 0.40 m in front of the shoulder, 0.25 m below, 0.06 m toward the midline)")
       ->delimiter(',')->expected(3);
-  cmd->add_option("--object-size", a->size, "Object box extents dx,dy,dz, metres (default 0.06,0.06,0.12)")
+  cmd->add_option("--object-size", a->size,
+                  "Object box extents dx,dy,dz, metres, for every trial (default: the trials cycle through a "
+                  "0.025,0.025,0.15 handle, a 0.06,0.06,0.12 box and a 0.09,0.09,0.12 box)")
       ->delimiter(',')->expected(3);
   cmd->add_option("--angle", a->angles, "Only these approach angles (repeatable; 0, 30, 60, 90)");
   cmd->add_option("--attempts", a->attempts, "Attempts per angle in one pass")->capture_default_str()
@@ -284,6 +287,7 @@ std::size_t write_subject(const DatasetArgs& a, int index, std::ostream& tags) {
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/" + s->subject.id + ".toml") << core::format_subject(s->subject);
   std::vector<sim::TrialSpec> specs = sim::protocol_trials(s->object, a.attempts, a.seed * 1000 + index);
+  sim::cycle_object_sizes(specs, sim::default_object_sizes());
   specs.insert(specs.begin(), specs.front());
   auto seq = sim::TrialSequence::create(s->subject, s->style, specs, false);
   if (!seq) fail("sim dataset: " + seq.error().message);
@@ -343,8 +347,9 @@ void add_sim_dataset(CLI::App& app) {
   auto* cmd = simcmd->add_subcommand(
       "dataset",
       "Write simulated sessions: per subject DIR/Pnn/ with Pnn.toml (the subject file), one .clip per trial "
-      "(4 angles × --attempts; raw device bytes and fused frames, made by the devices' codecs and fusion from "
-      "the simulated subject with drifting clocks and jitter) and session.json; plus DIR/tags.jsonl (tag "
+      "(4 angles × --attempts, the trials cycling through a 2.5 cm handle, a 6 cm box and a 9 cm box; raw "
+      "device bytes and fused frames, made by the devices' codecs and fusion from the simulated subject with "
+      "drifting clocks and jitter) and session.json; plus DIR/tags.jsonl (tag "
       "interchange lines every --interval frames, for `graspctl tree build --tags`). Deterministic by --seed.");
   cmd->add_option("--subjects", a->subjects, "Number of simulated subjects")->capture_default_str()
       ->check(CLI::Range(1, 50));

@@ -1,6 +1,7 @@
 // The reach-and-grasp generator: approach directions, IK accuracy along the path, the aperture profile,
 // determinism by seed, and the device values it produces.
 #include "drivers/sim/reach.hpp"
+#include "drivers/sim/session.hpp"
 
 #include <gtest/gtest.h>
 
@@ -102,7 +103,7 @@ TEST(ReachTrial, ApertureOpensToAPeakAtTwoThirdsOfTheReachThenClosesOntoTheObjec
     const GroundTruth contact = t.at(end);
     const core::Vec3 thumb = contact.keypoints.fingertips[0], index = contact.keypoints.fingertips[1];
     EXPECT_NEAR(core::distance(thumb, index), t.grasp_width_m(), 1e-3) << angle;
-    EXPECT_NEAR(t.at(end + 100 * core::kNsPerMs).aperture_m, t.grasp_width_m(), 1e-9) << angle;
+    EXPECT_NEAR(contact.aperture_m, t.grasp_width_m(), 1e-6) << angle;  // the aperture table's interpolation
   }
   // At 30° the box's projected width differs from 0°: a 0.06 × 0.10 box.
   TrialSpec spec;
@@ -188,22 +189,78 @@ TEST(ReachTrial, RejectsAnglesOutsideTheProtocolAndUnreachableObjects) {
 namespace graspd::drivers::sim {
 namespace {
 
-TEST(ReachTrial, WrappingFingersLowerCfAtTheHoldWithoutChangingTheAperture) {
+GroundTruth held(const ReachTrial& t) { return t.at(t.reach_end_ns() + (t.duration_ns() - t.reach_end_ns()) / 8); }
+
+ReachTrial trial_for(const core::Subject& s, const core::Vec3& size, int angle, SubjectStyle style = {}) {
+  TrialSpec spec;
+  spec.object.size_m = size;
+  spec.angle_deg = angle;
+  auto t = ReachTrial::create(s, style, spec);
+  EXPECT_TRUE(t.ok()) << (t.ok() ? "" : t.error().message);
+  return std::move(*t);
+}
+
+TEST(ReachTrial, PowerGraspOfAThinHandleReachesTheInsideBandAndALargeBoxStaysOpen) {
+  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
+  ASSERT_TRUE(s.ok());
+  const std::vector<core::Vec3> sizes = default_object_sizes();
+  ASSERT_EQ(sizes.size(), 3u);
+  for (int angle : {0, 30, 60, 90}) {
+    const ReachTrial handle = trial_for(*s, sizes[0], angle), box = trial_for(*s, sizes[1], angle);
+    const ReachTrial large = trial_for(*s, sizes[2], angle);
+    const GroundTruth gh = held(handle), gb = held(box), gl = held(large);
+    ASSERT_EQ(gh.phase, Phase::hold);
+    EXPECT_LT(gh.cf, 0.1) << angle << ": the matcher's inside band";
+    EXPECT_GT(gb.cf, gh.cf + 0.2) << angle;
+    EXPECT_GT(gl.cf, gb.cf + 0.05) << angle;
+    // The fingers close past the thumb–index contact: cf at the hold is below cf at contact.
+    EXPECT_LT(gb.cf, box.at(box.reach_end_ns()).cf - 0.1) << angle;
+    EXPECT_GE(box.hold_closure(), box.contact_closure()) << angle;
+  }
+}
+
+TEST(ReachTrial, ThePowerGraspFingertipsRestOnTheObjectSurface) {
+  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
+  ASSERT_TRUE(s.ok());
+  auto hand = GraspHand::create(*s);
+  ASSERT_TRUE(hand.ok());
+  for (double depth : {0.06, 0.08, 0.10}) {
+    const double c = hand->power_closure(depth);
+    ASSERT_LT(c, 1.0) << depth;
+    const core::HandKeypoints k = core::hand_keypoints_local(hand->handshape_at(c), hand->model().hand_m());
+    const double tissue = GraspHand::kTissue * hand->model().hand_m();
+    const double axis_y = tissue + depth / 2, axis_z = (k.palm[0].z + k.palm[1].z) / 2;
+    double mean = 0.0;
+    for (std::size_t f = 1; f < core::kFingers; ++f) {
+      mean += std::hypot(k.fingertips[f].y - axis_y, k.fingertips[f].z - axis_z) / 4;
+    }
+    EXPECT_NEAR(mean, depth / 2 + tissue, 1e-4) << depth;
+    EXPECT_LT(hand->power_closure(depth + 0.01), c) << "a thicker object: a more open hand";
+  }
+  EXPECT_EQ(hand->power_closure(0.01), 1.0) << "thinner than a fist's channel: a full fist";
+}
+
+TEST(ReachTrial, EnclosingTakesTheStylesTimeAndAPinchKeepsTheContactClosure) {
   auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
   ASSERT_TRUE(s.ok());
   SubjectStyle pinch;
-  pinch.wrap = 0.0;
-  SubjectStyle wrap;
-  wrap.wrap = 0.9;
-  TrialSpec spec;
-  auto a = ReachTrial::create(*s, pinch, spec), b = ReachTrial::create(*s, wrap, spec);
-  ASSERT_TRUE(a.ok() && b.ok());
-  const core::Nanos hold = a->reach_end_ns() + 50 * core::kNsPerMs;
-  const GroundTruth ga = a->at(hold), gb = b->at(hold);
-  EXPECT_LT(gb.cf, ga.cf - 0.2);
-  EXPECT_NEAR(core::distance(gb.keypoints.fingertips[0], gb.keypoints.fingertips[1]),
-              core::distance(ga.keypoints.fingertips[0], ga.keypoints.fingertips[1]), 1e-9);
-  EXPECT_EQ(b->at(0).wrap, 0.0) << "the hand is relaxed at rest";
+  pinch.enclose_s = 0.0;
+  const ReachTrial p = trial_for(*s, {0.06, 0.06, 0.12}, 0, pinch);
+  EXPECT_NEAR(held(p).aperture_m, p.grasp_width_m(), 1e-6) << "a pinch holds thumb and index on the object";
+  EXPECT_EQ(p.hold_closure(), p.contact_closure());
+  SubjectStyle power;
+  power.enclose_s = 0.15;
+  const ReachTrial w = trial_for(*s, {0.06, 0.06, 0.12}, 0, power);
+  const core::Nanos end = w.reach_end_ns();
+  EXPECT_NEAR(w.at(end + 150 * core::kNsPerMs).closure, w.hold_closure(), 1e-9);
+  EXPECT_GT(w.at(end + 75 * core::kNsPerMs).closure, w.contact_closure());
+  EXPECT_LT(w.at(end + 75 * core::kNsPerMs).closure, w.hold_closure());
+  EXPECT_EQ(w.at(0).enclose, 0.0) << "the hand is relaxed at rest";
+  double last = 2.0;
+  for (core::Nanos t = end; t <= end + 150 * core::kNsPerMs; t += 10 * core::kNsPerMs) {
+    EXPECT_LE(w.at(t).cf, last + 1e-12) << "cf falls while the fingers wrap";
+    last = w.at(t).cf;
+  }
 }
 
 }  // namespace
