@@ -87,9 +87,19 @@ TEST(GraspctlSim, DatasetWritesSubjectFilesVerifiableClipsAndTagLines) {
   }
   std::ifstream tags(dir + "/tags.jsonl");
   std::string line;
-  int lines = 0;
-  while (std::getline(tags, line)) ++lines;
+  int lines = 0, inside_band = 0, open_hand = 0;
+  while (std::getline(tags, line)) {
+    ++lines;
+    const auto at = line.find("\"cf\":");
+    ASSERT_NE(at, std::string::npos) << line;
+    const double cf = std::stod(line.substr(at + 5));
+    inside_band += cf < 0.1 ? 1 : 0;  // the matcher's inside band
+    open_hand += cf > 0.5 ? 1 : 0;
+  }
   EXPECT_GT(lines, 8 * 25) << "a tag every 10 frames of ~3 s clips at 100 Hz";
+  // The default objects cycle through a thin handle (held in a fist-like power grasp) and wider boxes.
+  EXPECT_GE(inside_band, 4) << "holds of the handle";
+  EXPECT_GE(open_hand, 8);
   // Deterministic by seed: the same command writes the same tags.
   const std::string again = std::string(GRASPD_BINARY_DIR) + "/sim-dataset-test-2";
   std::filesystem::remove_all(again);
