@@ -17,7 +17,8 @@ constexpr core::Nanos kNever = std::numeric_limits<core::Nanos>::max();
 }
 
 SimRig::SimRig(TrialSequence sequence, RigOptions options, const core::Clock& clock)
-    : sequence_(std::move(sequence)), options_(options), clock_(clock), glove_rng_(options.seed * 2 + 1),
+    : sequence_(std::move(sequence)), options_(options), clock_(clock),
+      poses_(PoseSwitch::State{options.initial_pose.value_or(HeldPose::reach), 0}), glove_rng_(options.seed * 2 + 1),
       exo_rng_(options.seed * 2 + 2) {}
 
 core::Result<std::unique_ptr<SimRig>> SimRig::open(TrialSequence sequence, RigOptions options,
@@ -42,7 +43,8 @@ core::Result<std::unique_ptr<SimRig>> SimRig::open(TrialSequence sequence, RigOp
   gypsy::EmulatorConfig ec;
   ec.channels = static_cast<int>(subject.exo.channels());
   ec.rate_hz = options.exo_rate_hz;
-  rig->exo_source_ = std::make_unique<SessionExoSource>(rig->sequence_, options.exo_clock, false);
+  const PoseSwitch* poses = options.initial_pose ? &rig->poses_ : nullptr;
+  rig->exo_source_ = std::make_unique<SessionExoSource>(rig->sequence_, options.exo_clock, false, poses);
   rig->exo_gen_ = std::make_unique<gypsy::FrameGenerator>(ec, *rig->exo_source_);
   return rig;
 }
@@ -91,7 +93,8 @@ void SimRig::emit_glove(core::Nanos now) {
     const core::Nanos due = glove_->next_due_ns();
     std::vector<std::uint8_t> out;
     glove_->advance(due, out);
-    const std::vector<std::uint16_t> values = glove_values_at(sequence_, options_.glove_clock, due);
+    const std::vector<std::uint16_t> values =
+        glove_values_at(sequence_, options_.glove_clock, due, options_.initial_pose ? &poses_ : nullptr);
     if (replace_record_values(out, glove_->format(), values)) ++stats_.glove_records;
     write(*glove_pty_, out);
     glove_jitter_ns_ = draw_jitter(glove_rng_);
@@ -116,6 +119,10 @@ void SimRig::wait_until(core::Nanos host_ns) {
   pollfd p{glove_pty_->native_handle(), POLLIN, 0};
   const timespec ts{static_cast<time_t>(left / core::kNsPerSec), static_cast<long>(left % core::kNsPerSec)};
   ::ppoll(&p, 1, &ts, nullptr);
+}
+
+void SimRig::hold(HeldPose pose) {
+  poses_.set(pose, started_.load() ? clock_.now_ns() - t0_ns_.load() : 0);
 }
 
 bool make_thread_realtime(int priority) {

@@ -15,6 +15,7 @@
 #include "core/time.hpp"
 #include "drivers/cyberglove/emulator.hpp"
 #include "drivers/gypsy/emulator.hpp"
+#include "drivers/sim/poses.hpp"
 #include "drivers/sim/session.hpp"
 #include "drivers/sim/sources.hpp"
 #include "drivers/transport/pty.hpp"
@@ -33,6 +34,8 @@ struct RigOptions {
   // oscillator whatever else the host is doing; on a loaded host an ordinary thread wakes late by milliseconds,
   // which would add one-sided (late-only) jitter beyond jitter_ns. Needs root or CAP_SYS_NICE; falls back.
   int realtime_priority = 0;
+  // Hold calibration poses on request (SimRig::hold): the subject starts in this pose instead of its trials.
+  std::optional<HeldPose> initial_pose;
 };
 
 // Gives the calling thread SCHED_FIFO at `priority` (1..99). False (thread unchanged) when not permitted.
@@ -61,6 +64,10 @@ class SimRig {
   bool started() const { return started_.load(); }
   const TrialSequence& sequence() const { return sequence_; }
   const RigOptions& options() const { return options_; }
+  // From now on (the next record or frame) the subject holds `pose` (reach: the trials, from their start).
+  // Thread-safe. Without RigOptions::initial_pose the rig ignores it (the trials play as they always did).
+  void hold(HeldPose pose);
+  PoseSwitch::State held() const { return poses_.get(); }
   // Session time at which the glove sampled the record stamped with this device time (unwrapped ticks in ns).
   core::Nanos glove_sample_time(core::Nanos device_ns) const { return options_.glove_clock.true_ns(device_ns); }
   // Read after run() returns.
@@ -85,6 +92,7 @@ class SimRig {
   std::unique_ptr<cyberglove::GloveEmulator> glove_;
   std::unique_ptr<SessionExoSource> exo_source_;
   std::unique_ptr<gypsy::FrameGenerator> exo_gen_;
+  PoseSwitch poses_;
   SimRandom glove_rng_, exo_rng_;
   core::Nanos glove_jitter_ns_ = 0, exo_jitter_ns_ = 0;
   std::atomic<core::Nanos> t0_ns_{0};

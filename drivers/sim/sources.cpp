@@ -7,9 +7,13 @@ namespace graspd::drivers::sim {
 
 bool SessionExoSource::next(std::int64_t /*index*/, core::Nanos t_ns, gypsy::SourceFrame& out) {
   const core::Nanos t = clock_.true_ns(t_ns);
-  if (end_after_pass_ && !sequence_.loops() && t > sequence_.pass_duration_ns()) return false;
-  const SessionSample s = sequence_.at(t);
-  const std::vector<std::uint16_t> raw = exo_counts(sequence_.subject().exo, s.truth.arm);
+  const PoseSwitch::State held = poses_ ? poses_->get() : PoseSwitch::State{};
+  if (end_after_pass_ && held.pose == HeldPose::reach && !sequence_.loops() &&
+      t - held.since_ns > sequence_.pass_duration_ns()) {
+    return false;
+  }
+  const PoseSample s = pose_sample(sequence_, held.pose, held.since_ns, t);
+  const std::vector<std::uint16_t> raw = exo_counts(sequence_.subject().exo, s.arm);
   out.channels.fill(2048);
   std::copy_n(raw.begin(), std::min(raw.size(), out.channels.size()), out.channels.begin());
   out.contacts = gypsy::kFlagLeftHeel | gypsy::kFlagLeftBall | gypsy::kFlagRightHeel | gypsy::kFlagRightBall;
@@ -17,9 +21,10 @@ bool SessionExoSource::next(std::int64_t /*index*/, core::Nanos t_ns, gypsy::Sou
 }
 
 std::vector<std::uint16_t> glove_values_at(const TrialSequence& sequence, const DeviceClockModel& glove_clock,
-                                           core::Nanos device_ns) {
-  const SessionSample s = sequence.at(glove_clock.true_ns(device_ns));
-  return glove_counts(s.truth.glove_raw, sequence.subject().glove.sensors);
+                                           core::Nanos device_ns, const PoseSwitch* poses) {
+  const PoseSwitch::State held = poses ? poses->get() : PoseSwitch::State{};
+  const PoseSample s = pose_sample(sequence, held.pose, held.since_ns, glove_clock.true_ns(device_ns));
+  return glove_counts(s.glove_raw, sequence.subject().glove.sensors);
 }
 
 bool replace_record_values(std::vector<std::uint8_t>& bytes, const cyberglove::RecordFormat& format,

@@ -1,5 +1,7 @@
 // graspctl's simulated-subject commands: `emulate subject` (both emulators on ptys, driven by a reaching and
 // grasping subject) and `sim dataset` (bundled sessions: subject files, clips of fused frames, tag lines).
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +17,7 @@
 #include "core/subject.hpp"
 #include "core/version.hpp"
 #include "drivers/sim/offline.hpp"
+#include "drivers/sim/pose_input.hpp"
 #include "drivers/sim/rig.hpp"
 #include "drivers/sim/subject_gen.hpp"
 #include "fusion/fuser.hpp"
@@ -65,6 +68,7 @@ struct EmulateArgs {
   double drift_ppm = 200.0;
   double jitter_ms = 2.0;
   int priority = 0;
+  bool poses = false;
 };
 
 int run_emulate_subject(const EmulateArgs& a) {
@@ -85,11 +89,20 @@ int run_emulate_subject(const EmulateArgs& a) {
   if (!seq) fail("emulate subject: " + a.subject + ": " + seq.error().message, 2);
   sim::RigOptions options = rig_options(a.drift_ppm, a.jitter_ms, a.seed);
   options.realtime_priority = a.priority;
+  if (a.poses) options.initial_pose = sim::HeldPose::null_pose;
   auto rig = sim::SimRig::open(std::move(*seq), options);
   if (!rig) fail("emulate subject: " + rig.error().message);
   install_sim_stop_handlers();  // before the paths go out: whoever reads them may stop us at once
   std::cout << "glove " << (*rig)->glove_path() << "\n" << "exo " << (*rig)->exo_path() << std::endl;
+  std::unique_ptr<sim::PoseInputThread> input;
+  if (a.poses) {
+    sim::SimRig* r = rig->get();
+    input = std::make_unique<sim::PoseInputThread>(
+        STDIN_FILENO, [r](sim::HeldPose p) { r->hold(p); std::cout << "pose " << sim::to_string(p) << std::endl; },
+        [](const std::string& e) { std::cerr << "graspctl: emulate subject: --poses: stdin: " << e << std::endl; });
+  }
   if (auto st = (*rig)->run(g_sim_stop); !st) fail("emulate subject: " + st.error().message);
+  input.reset();
   const sim::RigStats& s = (*rig)->stats();
   std::cerr << "emulate subject: " << s.glove_records << " glove records, " << s.exo_frames << " exoskeleton frames, "
             << s.write_failures << " dropped (nobody reading)\n";
@@ -105,7 +118,10 @@ void add_emulate_subject(CLI::App& emulate) {
       "`glove /dev/pts/N` then `exo /dev/pts/M` (one line each, flushed) and streams until SIGINT/SIGTERM: the "
       "trials (0°, 30°, 60°, 90° about the object's Z axis, --attempts each) once and then rest, or over and "
       "over with --loop. The glove's clock runs −P ppm and the exoskeleton's +P ppm (--drift-ppm P); every "
-      "record or frame arrives within ±J ms of its sampling instant (--jitter-ms J).");
+      "record or frame arrives within ±J ms of its sampling instant (--jitter-ms J). With --poses the subject "
+      "instead holds the null pose and then does what stdin says, one word a line: `null` (every arm joint at "
+      "0, hand relaxed), `flat` or `fist` (arm at rest, the glove at the subject's flat_raw / fist_raw), `reach` "
+      "(the trials, from their start); each is acknowledged on stdout as `pose WORD`.");
   cmd->add_option("--subject", a->subject, "Subject file (TOML): calibration, segment lengths, channel map")
       ->required()->check(CLI::ExistingFile);
   cmd->add_option("--object-center", a->center, "Object centre x,y,z in the lab frame, metres "
@@ -120,6 +136,8 @@ void add_emulate_subject(CLI::App& emulate) {
       ->check(CLI::Range(1, 100));
   cmd->add_option("--seed", a->seed, "Seed of the trial-to-trial variation and of the jitter")->capture_default_str();
   cmd->add_flag("--loop", a->loop, "Repeat the trials until stopped (default: one pass, then rest)");
+  cmd->add_flag("--poses", a->poses, "Hold calibration poses read from stdin (null|flat|fist|reach a line); "
+                "starts in the null pose");
   cmd->add_option("--drift-ppm", a->drift_ppm, "Device clock drift P: glove −P ppm, exoskeleton +P ppm")
       ->capture_default_str();
   cmd->add_option("--jitter-ms", a->jitter_ms, "Arrival jitter J: uniform in ±J ms around the sampling instant")
