@@ -1,0 +1,116 @@
+// Offline clip replay: walk, decode per device, re-fuse, compare (see clip_replay.hpp).
+//
+// Why the default tolerance is what it is (ReplayTolerance): the glove's joint angles and cf are pure functions of
+// the raw bytes and the calibration, so they must agree to rounding (1e-9). Frame times and arm positions are not:
+// the recorder fused a whole session in one Fuser, so its device→host clock fits were warm when the clip began,
+// while a replay of one clip starts them cold. The fit is a least-squares line over ≈ 500 samples; started cold it
+// differs from the warm one by a fraction of the arrival jitter (±2 ms simulated; a USB-serial adapter batches
+// up to 16 ms but the fit averages that out). 2 ms on t_ns covers it; over 2 ms a wrist moving at ≤ 2 m/s moves
+// ≤ 4 mm, hence 5 mm on positions. A replay that decodes different bytes, drops records or uses another
+// calibration misses these by far more (a wrong sensor value moves cf and angles at once).
+#include "recorder/clip_replay.hpp"
+
+#include <algorithm>
+
+namespace graspd::recorder {
+namespace {
+
+core::Result<core::Subject> subject_from_calibration(const v1::ClipHeader& header) {
+  const v1::ClipCalibration& c = header.calibration();
+  if (c.shoulder_m_size() != 3) return core::make_error("header calibration.shoulder_m: needs 3 values");
+  if (c.exo_channel_map_size() != static_cast<int>(core::kArmAxes)) {
+    return core::make_error("header calibration.exo_channel_map: needs " + std::to_string(core::kArmAxes) + " values");
+  }
+  core::Subject s;
+  s.id = header.subject_id();
+  s.hand = c.hand() == "left" ? core::Hand::left : core::Hand::right;
+  s.arm.shoulder_m = {c.shoulder_m(0), c.shoulder_m(1), c.shoulder_m(2)};
+  s.arm.upper_arm_m = c.upper_arm_m();
+  s.arm.forearm_m = c.forearm_m();
+  s.arm.hand_m = c.hand_m();
+  for (std::size_t i = 0; i < core::kArmAxes; ++i) {
+    const int ch = c.exo_channel_map(static_cast<int>(i));
+    if (ch < 0) return core::make_error("header calibration.exo_channel_map[" + std::to_string(i) + "]: negative");
+    s.exo.channel[i] = static_cast<std::size_t>(ch);
+  }
+  s.exo.offset.assign(c.exo_offset().begin(), c.exo_offset().end());
+  s.exo.gain_deg.assign(c.exo_gain_deg().begin(), c.exo_gain_deg().end());
+  s.glove.sensors = static_cast<std::size_t>(std::max(0, c.glove_sensors()));
+  s.glove.offset.assign(c.glove_offset().begin(), c.glove_offset().end());
+  s.glove.gain_rad.assign(c.glove_gain_rad().begin(), c.glove_gain_rad().end());
+  s.glove.flat_raw.assign(c.glove_flat_raw().begin(), c.glove_flat_raw().end());
+  s.glove.fist_raw.assign(c.glove_fist_raw().begin(), c.glove_fist_raw().end());
+  if (auto st = core::validate_subject(s); !st) return core::make_error("header calibration: " + st.error().message);
+  return s;
+}
+
+// Both streams in arrival order through one Fuser, as the recorder fused them (exoskeleton first on a tie).
+std::vector<fusion::FusedFrame> fuse(fusion::Fuser& fuser, const DecodedDevices& d) {
+  std::vector<fusion::FusedFrame> frames;
+  std::size_t gi = 0, ei = 0;
+  while (gi < d.glove_samples.size() || ei < d.exo_samples.size()) {
+    const bool glove_next = ei >= d.exo_samples.size() ||
+                            (gi < d.glove_samples.size() && d.glove_samples[gi].host_ns < d.exo_samples[ei].host_ns);
+    const core::Nanos now = glove_next ? d.glove_samples[gi].host_ns : d.exo_samples[ei].host_ns;
+    if (glove_next) fuser.add_glove(d.glove_samples[gi++]);
+    else fuser.add_exo(d.exo_samples[ei++]);
+    fuser.poll(now, frames);
+  }
+  fuser.flush(frames);
+  return frames;
+}
+
+void note_devices(ClipReplay& out) {
+  for (const DeviceReplay* d : {&out.glove, &out.exo}) {
+    if (d->chunks_from == 0) {
+      out.notes.push_back("no raw chunks for " + d->name + (d->in_header ? " (the header lists it)" : "") +
+                          ": nothing of it to replay");
+    } else if (d->records == 0) {
+      out.notes.push_back(d->name + ": " + std::to_string(d->bytes_from) + " bytes but no good record (format " +
+                          d->format + ")");
+    }
+  }
+  for (const SkippedChunk& s : out.contents.skipped) {
+    out.notes.push_back("bad chunk at offset " + std::to_string(s.bad.offset) + " (" + s.bad.reason +
+                        "), carried on at offset " + std::to_string(s.resumed_at));
+  }
+}
+
+}  // namespace
+
+core::Result<core::Subject> subject_from_header(const v1::ClipHeader& header) {
+  if (header.calibration().shoulder_m_size() == 0 && !header.subject_toml().empty()) {
+    return core::parse_subject(header.subject_toml(), "header subject_toml");
+  }
+  return subject_from_calibration(header);
+}
+
+core::Result<ClipReplay> replay_clip(std::span<const std::uint8_t> file, const ReplayOptions& options) {
+  ClipReplay out;
+  out.contents = walk_clip(file);
+  if (!out.contents.not_a_clip.empty()) return core::make_error("not a clip: " + out.contents.not_a_clip);
+  if (!out.contents.header) return core::make_error("no readable header chunk: nothing says how to decode the bytes");
+  auto subject = subject_from_header(*out.contents.header);
+  if (!subject) return subject.error();
+  DecodedDevices decoded = decode_devices(out.contents);
+  out.glove = decoded.glove;
+  out.exo = decoded.exo;
+  note_devices(out);
+  if (!decoded.glove_samples.empty() && !decoded.exo_samples.empty()) {
+    fusion::FuserOptions fo;
+    fo.max_delay_ns = options.max_delay_ns;
+    fo.exo_history.max_extrapolation_ns = options.max_extrapolation_ns;
+    auto fuser = fusion::Fuser::create(*subject, fo);
+    if (!fuser) return core::make_error("header calibration: " + fuser.error().message);
+    out.frames = fuse(*fuser, decoded);
+    out.fuser_stats = fuser->stats();
+    out.refused = true;
+  } else {
+    out.notes.push_back("fusion needs samples from both devices: the stored frames are not compared");
+  }
+  out.comparison = compare_frames(out.contents.frames, out.frames, options.tolerance);
+  if (!out.refused) out.comparison.match = false;
+  return out;
+}
+
+}  // namespace graspd::recorder

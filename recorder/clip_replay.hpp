@@ -1,0 +1,82 @@
+// Offline clip replay (issue 4): a clip's raw device bytes back through the real codecs into samples with their
+// recorded host times, then through a fusion::Fuser built from the clip header's calibration, and the re-fused
+// frames compared with the frames the clip stores. Pure: bytes in, a report out. `graspctl clip replay` prints
+// it; tests use it as a fixture check ("every recorded session is a replay fixture").
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/result.hpp"
+#include "core/subject.hpp"
+#include "fusion/fuser.hpp"
+#include "recorder/clip_replay_devices.hpp"
+#include "recorder/clip_replay_walk.hpp"
+
+namespace graspd::recorder {
+
+// How far a re-fused frame may be from the stored one and still match (why these values: clip_replay.cpp).
+struct ReplayTolerance {
+  core::Nanos t_ns = 2 * core::kNsPerMs;  // frame time (the device→host clock fit restarts cold in a replay)
+  double position_m = 0.005;               // shoulder, elbow, wrist, fingertips, palm
+  double hand_rad = 1e-9;                  // the glove's joint angles: a pure function of the raw bytes
+  double cf = 1e-9;                        // convergence factor: likewise
+  // Stored frames with no re-fused frame (and the reverse) allowed at each end of the clip: records sampled
+  // before the clip's first chunk that arrived after it, or sampled before its end and arriving after it.
+  std::size_t edge_frames = 3;
+};
+
+struct ReplayOptions {
+  core::Nanos max_delay_ns = 40 * core::kNsPerMs;        // the Fuser's wait for the arm (the recorder's value)
+  core::Nanos max_extrapolation_ns = 20 * core::kNsPerMs;  // the Fuser's default
+  ReplayTolerance tolerance;
+};
+
+struct FieldDelta {
+  std::string field;          // t_ns, shoulder, elbow, wrist, fingertips, palm, hand_rad, cf
+  double max_abs = 0.0;       // ns for t_ns, metres, radians, cf units
+  std::size_t at_frame = 0;   // stored frame index where the maximum is
+};
+
+struct FrameMismatch {
+  std::size_t frame = 0;      // stored frame index
+  std::int64_t t_ns = 0;      // the stored frame's time
+  std::string field;          // what is out of tolerance (or "unpaired", "stale")
+  double delta = 0.0;
+};
+
+struct FrameComparison {
+  std::size_t stored = 0, replayed = 0, paired = 0;
+  std::size_t stored_only = 0, replayed_only = 0;    // frames without a partner (anywhere)
+  std::size_t unpaired_inside = 0;                   // ... of those, away from the clip's ends (a real loss)
+  std::size_t stale_mismatches = 0;                  // paired frames whose stale flags differ
+  std::vector<FieldDelta> fields;                    // max |Δ| per field over paired frames
+  std::optional<FrameMismatch> first_mismatch;
+  bool match = false;                                // everything within the tolerance
+};
+
+struct ClipReplay {
+  ClipContents contents;                  // what the walk read (header, raw chunks, stored frames, bad stretches)
+  DeviceReplay glove, exo;
+  std::vector<fusion::FusedFrame> frames;  // re-fused
+  fusion::FuserStats fuser_stats;
+  FrameComparison comparison;
+  std::vector<std::string> notes;         // e.g. "no raw chunks for gypsy: nothing to re-fuse"
+  bool refused = false;                    // both devices had samples and fusion ran
+};
+
+// The subject (calibration, segment lengths, channel map) the clip header carries. Errors name the header field.
+core::Result<core::Subject> subject_from_header(const v1::ClipHeader& header);
+
+// Never fails on damaged data (bad chunks are skipped and reported); fails only when there is no header or the
+// header's calibration is not a usable subject.
+core::Result<ClipReplay> replay_clip(std::span<const std::uint8_t> file, const ReplayOptions& options = {});
+
+// Pairs frames by time (nearest, within half the stored frame period) and measures every field.
+FrameComparison compare_frames(const std::vector<v1::ClipFrame>& stored, const std::vector<fusion::FusedFrame>& replayed,
+                               const ReplayTolerance& tolerance);
+
+}  // namespace graspd::recorder

@@ -1,0 +1,122 @@
+// Comparing re-fused frames with a clip's stored frames: pairing by time, max |Δ| per field, first mismatch.
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "recorder/clip_replay.hpp"
+
+namespace graspd::recorder {
+namespace {
+
+enum Field { kT, kShoulder, kElbow, kWrist, kFingertips, kPalm, kHand, kCf, kFieldCount };
+constexpr std::array<const char*, kFieldCount> kFieldNames = {"t_ns", "shoulder", "elbow", "wrist",
+                                                              "fingertips", "palm", "hand_rad", "cf"};
+
+core::Nanos median_period(const std::vector<v1::ClipFrame>& frames) {
+  std::vector<core::Nanos> d;
+  for (std::size_t i = 1; i < frames.size(); ++i) d.push_back(frames[i].t_ns() - frames[i - 1].t_ns());
+  if (d.empty()) return 10 * core::kNsPerMs;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return std::max<core::Nanos>(d[d.size() / 2], 1);
+}
+
+template <class Values>
+double max_abs_diff(const google::protobuf::RepeatedField<double>& stored, const Values& replayed) {
+  double m = 0.0;
+  const std::size_t n = std::min(static_cast<std::size_t>(stored.size()), replayed.size());
+  for (std::size_t i = 0; i < n; ++i) m = std::max(m, std::abs(stored[static_cast<int>(i)] - replayed[i]));
+  return m;
+}
+
+std::array<double, 3> flat(const core::Vec3& v) { return {v.x, v.y, v.z}; }
+template <std::size_t N>
+std::array<double, 3 * N> flat(const std::array<core::Vec3, N>& pts) {
+  std::array<double, 3 * N> out{};
+  for (std::size_t i = 0; i < N; ++i) {
+    out[3 * i] = pts[i].x, out[3 * i + 1] = pts[i].y, out[3 * i + 2] = pts[i].z;
+  }
+  return out;
+}
+
+std::array<double, kFieldCount> deltas(const v1::ClipFrame& s, const fusion::FusedFrame& r, bool positions) {
+  std::array<double, kFieldCount> d{};
+  d[kT] = static_cast<double>(std::llabs(s.t_ns() - r.t_ns));
+  if (positions) {
+    d[kShoulder] = max_abs_diff(s.shoulder(), flat(r.shoulder));
+    d[kElbow] = max_abs_diff(s.elbow(), flat(r.elbow));
+    d[kWrist] = max_abs_diff(s.wrist(), flat(r.wrist));
+    d[kFingertips] = max_abs_diff(s.fingertips(), flat(r.fingertips));
+    d[kPalm] = max_abs_diff(s.palm(), flat(r.palm));
+  }
+  d[kHand] = max_abs_diff(s.hand_rad(), r.hand_rad);
+  d[kCf] = std::abs(s.cf() - r.cf);
+  return d;
+}
+
+std::array<double, kFieldCount> limits(const ReplayTolerance& t) {
+  const double p = t.position_m;
+  return {static_cast<double>(t.t_ns), p, p, p, p, p, t.hand_rad, t.cf};
+}
+
+struct Comparer {
+  const std::vector<v1::ClipFrame>& stored;
+  const std::vector<fusion::FusedFrame>& replayed;
+  const ReplayTolerance& tol;
+  FrameComparison out;
+  std::array<FieldDelta, kFieldCount> fields{};
+
+  void mismatch(std::size_t frame, const std::string& field, double delta) {
+    if (!out.first_mismatch) out.first_mismatch = FrameMismatch{frame, stored[frame].t_ns(), field, delta};
+  }
+  bool inside(std::size_t index, std::size_t size) const {
+    return index >= tol.edge_frames && index + tol.edge_frames < size;
+  }
+  void pair(std::size_t i, std::size_t j) {
+    ++out.paired;
+    const v1::ClipFrame& s = stored[i];
+    const fusion::FusedFrame& r = replayed[j];
+    if (s.stale() != r.stale) {
+      ++out.stale_mismatches;
+      mismatch(i, "stale", 1.0);
+    }
+    const std::array<double, kFieldCount> d = deltas(s, r, !s.stale() && !r.stale);
+    const std::array<double, kFieldCount> lim = limits(tol);
+    for (std::size_t f = 0; f < kFieldCount; ++f) {
+      if (d[f] > fields[f].max_abs) fields[f] = {kFieldNames[f], d[f], i};
+      if (d[f] > lim[f]) mismatch(i, kFieldNames[f], d[f]);
+    }
+  }
+  void run() {
+    const core::Nanos window = median_period(stored) / 2;
+    std::size_t i = 0, j = 0;
+    while (i < stored.size() || j < replayed.size()) {
+      if (i < stored.size() && j < replayed.size() && std::llabs(replayed[j].t_ns - stored[i].t_ns()) <= window) {
+        pair(i++, j++);
+      } else if (i >= stored.size() || (j < replayed.size() && replayed[j].t_ns < stored[i].t_ns())) {
+        ++out.replayed_only;
+        if (inside(j, replayed.size())) ++out.unpaired_inside, mismatch(std::min(i, stored.size() - 1), "unpaired", 1.0);
+        ++j;
+      } else {
+        ++out.stored_only;
+        if (inside(i, stored.size())) ++out.unpaired_inside, mismatch(i, "unpaired", 1.0);
+        ++i;
+      }
+    }
+  }
+};
+
+}  // namespace
+
+FrameComparison compare_frames(const std::vector<v1::ClipFrame>& stored, const std::vector<fusion::FusedFrame>& replayed,
+                               const ReplayTolerance& tolerance) {
+  Comparer c{stored, replayed, tolerance, {}, {}};
+  for (std::size_t f = 0; f < kFieldCount; ++f) c.fields[f].field = kFieldNames[f];
+  c.out.stored = stored.size();
+  c.out.replayed = replayed.size();
+  if (!stored.empty()) c.run();
+  c.out.fields.assign(c.fields.begin(), c.fields.end());
+  c.out.match = !stored.empty() && !c.out.first_mismatch;
+  return c.out;
+}
+
+}  // namespace graspd::recorder

@@ -1,0 +1,236 @@
+// Replay, device side: raw chunks through the CyberGlove and Gypsy codecs (see clip_replay_devices.hpp).
+#include "recorder/clip_replay_devices.hpp"
+
+#include <algorithm>
+#include <optional>
+#include <span>
+
+#include "drivers/cyberglove/codec.hpp"
+#include "drivers/gypsy/codec.hpp"
+
+namespace graspd::recorder {
+namespace {
+
+namespace cg = drivers::cyberglove;
+namespace gy = drivers::gypsy;
+
+constexpr std::size_t kMaxBadOffsets = 16;
+
+const v1::ClipDeviceInfo* device_info(const ClipContents& clip, v1::ClipDevice device) {
+  if (!clip.header) return nullptr;
+  for (const v1::ClipDeviceInfo& d : clip.header->devices()) {
+    if (d.device() == device) return &d;
+  }
+  return nullptr;
+}
+
+std::optional<long> option_int(const v1::ClipDeviceInfo* info, const std::string& key) {
+  if (!info) return std::nullopt;
+  const auto it = info->options().find(key);
+  if (it == info->options().end()) return std::nullopt;
+  try {
+    std::size_t used = 0;
+    const long v = std::stol(it->second, &used, 0);
+    if (used == it->second.size()) return v;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+std::span<const std::uint8_t> bytes_of(const v1::RawChunk& r) {
+  return {reinterpret_cast<const std::uint8_t*>(r.data().data()), r.data().size()};
+}
+
+// Counts per direction, the device's time span, and the index after the last host→device chunk.
+std::size_t count_chunks(const ClipContents& clip, v1::ClipDevice device, DeviceReplay& d) {
+  std::size_t stream_from = 0;
+  for (std::size_t i = 0; i < clip.raw.size(); ++i) {
+    const v1::RawChunk& r = clip.raw[i].raw;
+    if (r.device() != device) continue;
+    if (r.direction() == v1::RAW_DIRECTION_TO_DEVICE) {
+      ++d.chunks_to;
+      d.bytes_to += r.data().size();
+      stream_from = i + 1;
+      continue;
+    }
+    if (d.chunks_from == 0) d.first_host_ns = r.host_ns();
+    d.last_host_ns = r.host_ns();
+    ++d.chunks_from;
+    d.bytes_from += r.data().size();
+  }
+  return stream_from;
+}
+
+void count_events(const ClipContents& clip, v1::ClipDevice device, DeviceReplay& d) {
+  for (const v1::TrialEvent& e : clip.events) {
+    const bool gap = e.kind() == v1::TRIAL_EVENT_GAP || e.kind() == v1::TRIAL_EVENT_DEVICE_LOST;
+    if (gap && e.device() == device) ++d.gap_events;
+  }
+}
+
+void note_bad(DeviceReplay& d, std::uint64_t offset, std::uint64_t before, std::uint64_t after) {
+  if (after > before && d.bad_chunk_offsets.size() < kMaxBadOffsets) d.bad_chunk_offsets.push_back(offset);
+}
+
+cg::RecordFormat glove_format(const v1::ClipDeviceInfo* info, const v1::ClipHeader* header) {
+  cg::RecordFormat f;
+  if (header && header->calibration().glove_sensors() > 0) f.sensors = header->calibration().glove_sensors();
+  if (auto n = option_int(info, "sensors")) f.sensors = static_cast<int>(*n);
+  f.timestamp = option_int(info, "timestamp").value_or(0) != 0;
+  f.status = option_int(info, "status").value_or(0) != 0;
+  f.hires = option_int(info, "hires").value_or(0) != 0;
+  if (f.hires) f.sensors = static_cast<int>(cg::kHiresSensors);
+  f.sensors = std::clamp(f.sensors, 1, static_cast<int>(cg::kMaxSensors));
+  return f;
+}
+
+core::GloveSample glove_sample(const cg::Record& r, core::Nanos host_ns, cg::TickClock& ticks) {
+  core::GloveSample s;
+  s.host_ns = host_ns;
+  s.ticks = r.ticks;
+  if (r.ticks) s.device_ns = ticks.to_ns(*r.ticks);
+  if (r.status) s.status = r.status_byte;
+  s.sensors = static_cast<std::uint8_t>(std::min<std::size_t>(r.count, core::kMaxGloveSensors));
+  std::copy_n(r.raw.begin(), s.sensors, s.raw.begin());
+  return s;
+}
+
+// Tick steps longer than 1.5 × the median step: records the glove timed but the clip does not hold.
+std::uint64_t glove_gaps(const std::vector<core::GloveSample>& samples) {
+  std::vector<core::Nanos> steps;
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    if (samples[i].device_ns && samples[i - 1].device_ns) {
+      steps.push_back(*samples[i].device_ns - *samples[i - 1].device_ns);
+    }
+  }
+  if (steps.size() < 2) return 0;
+  std::vector<core::Nanos> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const core::Nanos limit = sorted[sorted.size() / 2] * 3 / 2;
+  return static_cast<std::uint64_t>(std::count_if(steps.begin(), steps.end(), [&](core::Nanos s) { return s > limit; }));
+}
+
+void decode_glove(const ClipContents& clip, DecodedDevices& out) {
+  DeviceReplay& d = out.glove;
+  const v1::ClipDevice dev = v1::CLIP_DEVICE_CYBERGLOVE;
+  const v1::ClipDeviceInfo* info = device_info(clip, dev);
+  d.device = dev;
+  d.name = "cyberglove";
+  d.in_header = info != nullptr;
+  const std::size_t stream_from = count_chunks(clip, dev, d);
+  const cg::RecordFormat format = glove_format(info, clip.header ? &*clip.header : nullptr);
+  d.format = "sensors " + std::to_string(format.sensors) + (format.timestamp ? ", timestamp" : "") +
+             (format.status ? ", status" : "") + (format.hires ? ", hires" : "");
+  cg::Decoder dec(format);
+  dec.expect_records();
+  cg::TickClock ticks;
+  for (std::size_t i = 0; i < clip.raw.size(); ++i) {
+    const v1::RawChunk& r = clip.raw[i].raw;
+    if (r.device() != dev || r.direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
+    if (i < stream_from) {
+      d.handshake_bytes += r.data().size();
+      continue;
+    }
+    const std::uint64_t lost_before = dec.counters().discarded_bytes + dec.counters().bad_records;
+    std::span<const std::uint8_t> in = bytes_of(r);
+    while (!in.empty()) {
+      cg::Event ev;
+      in = in.subspan(dec.next(in, ev));
+      if (ev.kind == cg::EventKind::record) out.glove_samples.push_back(glove_sample(ev.record, r.host_ns(), ticks));
+    }
+    note_bad(d, clip.raw[i].offset, lost_before, dec.counters().discarded_bytes + dec.counters().bad_records);
+  }
+  dec.finish();
+  d.records = dec.counters().records;
+  d.bad_records = dec.counters().bad_records;
+  d.discarded_bytes = dec.counters().discarded_bytes;
+  d.resyncs = dec.counters().resyncs;
+  d.gaps = glove_gaps(out.glove_samples);
+  count_events(clip, dev, d);
+}
+
+core::ExoSample exo_sample(const gy::Frame& f, core::Nanos host_ns, core::CounterUnwrapper<16>& unwrap, long rate) {
+  core::ExoSample s;
+  s.host_ns = host_ns;
+  s.counter = f.counter;
+  s.device_ns = unwrap.unwrap(f.counter) * core::kNsPerSec / rate;
+  s.flags = f.flags;
+  if (f.gyro_present) s.gyro = f.gyro_centi_dps;
+  s.channels = f.channel_count;
+  std::copy_n(f.channels.begin(), std::min<std::size_t>(f.channel_count, s.raw.size()), s.raw.begin());
+  return s;
+}
+
+bool exo_is_can(const ClipContents& clip, const v1::ClipDeviceInfo* info) {
+  if (info && info->transport() == "can") return true;
+  return std::any_of(clip.raw.begin(), clip.raw.end(), [](const OffsetRaw& r) {
+    return r.raw.device() == v1::CLIP_DEVICE_GYPSY && r.raw.can_id() != 0;
+  });
+}
+
+template <class Stats>
+void exo_counts(DeviceReplay& d, const Stats& stats, const gy::CounterTracker& tracker) {
+  d.records = stats.frames;
+  d.bad_records = stats.bad_frames;
+  d.discarded_bytes = stats.discarded_bytes;
+  d.gaps = tracker.gaps;
+  d.lost_frames = tracker.lost_frames;
+}
+
+void decode_exo(const ClipContents& clip, DecodedDevices& out) {
+  DeviceReplay& d = out.exo;
+  const v1::ClipDevice dev = v1::CLIP_DEVICE_GYPSY;
+  const v1::ClipDeviceInfo* info = device_info(clip, dev);
+  d.device = dev;
+  d.name = "gypsy";
+  d.in_header = info != nullptr;
+  count_chunks(clip, dev, d);
+  const long rate = std::max(1L, option_int(info, "rate_hz").value_or(120));
+  const bool can = exo_is_can(clip, info);
+  gy::CanConfig cfg;
+  cfg.base_id = static_cast<std::uint32_t>(option_int(info, "can_base_id").value_or(gy::kDefaultCanBaseId));
+  cfg.channels = static_cast<int>(std::clamp(option_int(info, "channels").value_or(18), 1L, long{gy::kMaxChannels}));
+  d.format = can ? "can, " + std::to_string(cfg.channels) + " channels" : std::string("serial");
+  d.format += ", " + std::to_string(rate) + " Hz";
+  gy::SerialDecoder serial;
+  gy::CanReassembler reassembler(cfg);
+  core::CounterUnwrapper<16> unwrap;
+  for (const OffsetRaw& o : clip.raw) {
+    const v1::RawChunk& r = o.raw;
+    if (r.device() != dev || r.direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
+    if (can) {
+      const std::uint64_t before = reassembler.stats().bad_frames + reassembler.stats().malformed;
+      gy::CanRecord rec{r.can_id(), r.can_id() > 0x7FF, static_cast<std::uint8_t>(std::min<std::size_t>(r.data().size(), 8)), {}};
+      std::copy_n(r.data().begin(), rec.dlc, rec.data.begin());
+      gy::Frame f;
+      if (reassembler.feed(rec, f).frame) out.exo_samples.push_back(exo_sample(f, r.host_ns(), unwrap, rate));
+      note_bad(d, o.offset, before, reassembler.stats().bad_frames + reassembler.stats().malformed);
+      continue;
+    }
+    const std::uint64_t before = serial.stats().discarded_bytes;
+    serial.feed(bytes_of(r), [&](const gy::Frame& f, std::uint32_t) {
+      out.exo_samples.push_back(exo_sample(f, r.host_ns(), unwrap, rate));
+    });
+    note_bad(d, o.offset, before, serial.stats().discarded_bytes);
+  }
+  if (can) {
+    reassembler.finish();
+    exo_counts(d, reassembler.stats(), reassembler.counters());
+  } else {
+    serial.finish();
+    exo_counts(d, serial.stats(), serial.counters());
+    d.resyncs = serial.stats().resyncs;
+  }
+  count_events(clip, dev, d);
+}
+
+}  // namespace
+
+DecodedDevices decode_devices(const ClipContents& clip) {
+  DecodedDevices out;
+  decode_glove(clip, out);
+  decode_exo(clip, out);
+  return out;
+}
+
+}  // namespace graspd::recorder

@@ -1,0 +1,217 @@
+// `graspctl clip replay` as a developer runs it on a simulated session: the offline replay of a `sim dataset`
+// clip matches its stored frames; its captures (--capture-out) fuse with `graspctl fuse` to as many frames; and
+// --serve plays the clip on ptys to the real CyberGlove and Gypsy drivers, which get every recorded record
+// within the clip's duration plus a bound.
+#include <gtest/gtest.h>
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "core/time.hpp"
+#include "drivers/cyberglove/driver.hpp"
+#include "drivers/gypsy/driver.hpp"
+#include "drivers/transport/serial.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace cg = graspd::drivers::cyberglove;
+namespace gy = graspd::drivers::gypsy;
+namespace tp = graspd::drivers::transport;
+using graspd::core::Nanos;
+using graspd::core::kNsPerSec;
+using graspd::core::kNsPerMs;
+
+std::string run(const std::string& cmd, int* rc) {
+  std::string out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int status = ::pclose(p);
+  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+// One simulated session (1 subject, 1 attempt per angle), made once for every test here.
+class ClipReplayE2e : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / ("clip_replay_e2e_" + std::to_string(::getpid())));
+    int rc = -1;
+    run(std::string(GRASPCTL_PATH) + " sim dataset --subjects 1 --attempts 1 --out " + dir_->string() + " 2>&1", &rc);
+    ASSERT_EQ(rc, 0);
+    for (const auto& e : fs::recursive_directory_iterator(*dir_)) {
+      if (e.path().extension() == ".clip" && (clip_ == nullptr || e.path() < *clip_)) {
+        delete clip_;
+        clip_ = new fs::path(e.path());
+      }
+      if (e.path().extension() == ".toml") subject_ = new fs::path(e.path());
+    }
+  }
+  static void TearDownTestSuite() {
+    if (dir_) fs::remove_all(*dir_);
+    delete dir_, delete clip_, delete subject_;
+  }
+  void SetUp() override {
+    ASSERT_NE(clip_, nullptr) << "sim dataset wrote no clip";
+    ASSERT_NE(subject_, nullptr) << "sim dataset wrote no subject file";
+  }
+  static nlohmann::json replay_json(const std::string& extra = "") {
+    int rc = -1;
+    const std::string out = run(std::string(GRASPCTL_PATH) + " clip replay --json " + clip_->string() + " " + extra, &rc);
+    EXPECT_EQ(rc, 0) << out;
+    return nlohmann::json::parse(out, nullptr, false);
+  }
+  static fs::path* dir_;
+  static fs::path* clip_;
+  static fs::path* subject_;
+};
+fs::path* ClipReplayE2e::dir_ = nullptr;
+fs::path* ClipReplayE2e::clip_ = nullptr;
+fs::path* ClipReplayE2e::subject_ = nullptr;
+
+TEST_F(ClipReplayE2e, ASimulatedClipReplaysToItsStoredFrames) {
+  int rc = -1;
+  const std::string text = run(std::string(GRASPCTL_PATH) + " clip replay " + clip_->string(), &rc);
+  EXPECT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("result: match"), std::string::npos) << text;
+  const nlohmann::json j = replay_json();
+  ASSERT_FALSE(j.is_discarded());
+  EXPECT_TRUE(j["compare"]["match"].get<bool>());
+  for (const auto& d : j["devices"]) {
+    EXPECT_GT(d["records"].get<int>(), 100) << d.dump();
+    EXPECT_EQ(d["records"], d["chunks_from_device"]) << d.dump();  // one record a chunk in a sim clip
+    EXPECT_EQ(d["bad_records"].get<int>() + d["discarded_bytes"].get<int>(), 0) << d.dump();
+  }
+  EXPECT_GE(j["compare"]["paired"].get<int>(), j["compare"]["stored"].get<int>() - 6);
+}
+
+TEST_F(ClipReplayE2e, CapturesOfTheClipFuseToTheSameFrameCount) {
+  const fs::path caps = *dir_ / "caps";
+  const nlohmann::json j = replay_json("--capture-out " + caps.string());
+  ASSERT_FALSE(j.is_discarded());
+  const std::string stem = clip_->stem().string();
+  const fs::path glove = caps / (stem + ".cyberglove.cap"), exo = caps / (stem + ".gypsy.cap");
+  ASSERT_TRUE(fs::exists(glove) && fs::exists(exo));
+  int rc = -1;
+  const std::string frames = run(std::string(GRASPCTL_PATH) + " fuse --max-delay-ms 40 --subject " +
+                                     subject_->string() + " --glove " + glove.string() + " --exo " + exo.string() +
+                                     " 2>/dev/null",
+                                 &rc);
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(static_cast<int>(std::count(frames.begin(), frames.end(), '\n')), j["compare"]["replayed"].get<int>());
+}
+
+// The served ptys read by the real drivers, in this process.
+struct Served {
+  std::atomic<std::uint64_t> glove{0}, exo{0};
+  std::atomic<bool> exo_open{false}, done{false};
+};
+
+void read_exo(const std::string& path, Served& s) {
+  auto driver = gy::Driver::serial(path, [path]() -> graspd::core::Result<std::unique_ptr<tp::ByteTransport>> {
+    auto p = tp::SerialPort::open(path, tp::SerialConfig{});
+    if (!p) return p.error();
+    return std::unique_ptr<tp::ByteTransport>(std::move(p.value()));
+  });
+  while (!s.done.load()) {
+    driver->poll_once([&](const graspd::core::ExoSample&) { ++s.exo; });
+    if (driver->health().state != gy::LinkState::closed) s.exo_open.store(true);
+  }
+  driver->close();
+}
+
+void read_glove(const std::string& path, Served& s, std::string& error) {
+  cg::DriverConfig config;
+  config.max_reconnect_attempts = 0;  // the served clip ends with a hang-up: stop there
+  cg::Driver driver(
+      [path]() -> graspd::core::Result<std::unique_ptr<tp::ByteTransport>> {
+        auto p = tp::SerialPort::open(path, tp::SerialConfig{});
+        if (!p) return p.error();
+        return std::unique_ptr<tp::ByteTransport>(std::move(p.value()));
+      },
+      config);
+  if (auto st = driver.start(); !st) {
+    error = st.error().message;
+    return;
+  }
+  while (!s.done.load()) {
+    auto r = driver.next_sample(20 * kNsPerMs);
+    if (!r) break;  // gone at the end of the recording
+    if (r->has_value()) ++s.glove;
+  }
+}
+
+std::string read_line(int fd, Nanos timeout_ns) {
+  std::string text;
+  const Nanos end = graspd::core::monotonic_now_ns() + timeout_ns;
+  while (text.find('\n') == std::string::npos && graspd::core::monotonic_now_ns() < end) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;
+    char buf[256];
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n <= 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  return text;
+}
+
+TEST_F(ClipReplayE2e, ServedPtysGiveTheDriversEveryRecordOfTheClip) {
+  const nlohmann::json j = replay_json();
+  ASSERT_FALSE(j.is_discarded());
+  const int glove_records = j["devices"][0]["records"].get<int>(), exo_frames = j["devices"][1]["records"].get<int>();
+  int out[2];
+  ASSERT_EQ(::pipe(out), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::dup2(out[1], 1);
+    ::execl(GRASPCTL_PATH, "graspctl", "clip", "replay", clip_->c_str(), "--serve", "--json", nullptr);
+    ::_exit(127);
+  }
+  ::close(out[1]);
+  const nlohmann::json paths = nlohmann::json::parse(read_line(out[0], 10 * kNsPerSec), nullptr, false);
+  ASSERT_TRUE(paths.is_object() && paths.contains("glove") && paths.contains("exo")) << paths.dump();
+  Served s;
+  const Nanos t0 = graspd::core::monotonic_now_ns();
+  std::thread exo(read_exo, paths["exo"].get<std::string>(), std::ref(s));
+  while (!s.exo_open.load() && graspd::core::monotonic_now_ns() - t0 < 5 * kNsPerSec) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::string glove_error;
+  std::thread glove(read_glove, paths["glove"].get<std::string>(), std::ref(s), std::ref(glove_error));
+  glove.join();  // ends when the served glove hangs up after the last record
+  const double seconds = static_cast<double>(graspd::core::monotonic_now_ns() - t0) / 1e9;
+  int status = -1;
+  for (int i = 0; i < 300 && ::waitpid(pid, &status, WNOHANG) == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last exoskeleton frames in flight
+  s.done.store(true);
+  exo.join();
+  if (::waitpid(pid, &status, WNOHANG) == 0) {
+    ::kill(pid, SIGTERM);
+    ::waitpid(pid, &status, 0);
+  }
+  ::close(out[0]);
+  EXPECT_TRUE(glove_error.empty()) << glove_error;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_EQ(s.glove.load(), static_cast<std::uint64_t>(glove_records));
+  EXPECT_EQ(s.exo.load(), static_cast<std::uint64_t>(exo_frames));
+  const double clip_s = static_cast<double>(glove_records) / 100.0;  // 100 Hz records
+  EXPECT_LT(seconds, clip_s + 3.0) << "served for " << seconds << " s, the clip lasts " << clip_s << " s";
+}
+
+}  // namespace
