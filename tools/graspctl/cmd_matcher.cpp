@@ -1,4 +1,5 @@
-// graspctl's move-tree commands: `tree build`, `tree info`, `match` (matcher_info.cpp prints `tree info`).
+// graspctl's move-tree commands: `tree build`, `tree info`, `match`, `eval` (matcher_info.cpp prints `tree info`;
+// matcher_eval*.cpp is `eval`).
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include "matcher/tag_io.hpp"
 #include "tools/graspctl/commands.hpp"
 #include "tools/graspctl/matcher_cli.hpp"
+#include "tools/graspctl/matcher_eval.hpp"
 
 namespace graspd::tools {
 
@@ -135,6 +137,7 @@ void add_matcher_commands(CLI::App& app) {
   add_tree_build(*tree);
   add_tree_info(*tree);
   add_match(app);
+  add_eval(app);
 }
 
 }  // namespace graspd::tools

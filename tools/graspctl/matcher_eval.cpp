@@ -1,0 +1,110 @@
+// graspctl eval: leave-one-out evaluation of the live matcher on a directory of sessions, beside two baselines.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "tools/graspctl/commands.hpp"
+#include "tools/graspctl/matcher_eval.hpp"
+
+namespace graspd::tools {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& message, int code = 1) {
+  std::cerr << "graspctl eval: " << message << "\n";
+  throw CLI::RuntimeError(code);
+}
+
+struct EvalArgs {
+  std::string clips;
+  std::string holdout;
+  std::uint32_t interval = 10;
+  double threshold = 0.6;
+  double blend_ms = 150.0;
+  double switch_margin = 0.05;
+  double fraction = 0.1;
+  std::string json;
+};
+
+matcher::ProgressFn progress_line(const char* what) {
+  if (!stderr_is_terminal()) return {};
+  return [what](std::size_t done, std::size_t total) {
+    std::fprintf(stderr, "\reval: %s %zu/%zu", what, done, total);
+    if (done >= total) std::fputc('\n', stderr);
+    std::fflush(stderr);
+  };
+}
+
+void run_eval(const EvalArgs& a) {
+  const auto holdout = matcher::holdout_from_name(a.holdout);
+  if (!holdout) fail("--holdout: expected trial or subject, got '" + a.holdout + "'", 2);
+  EvalRun run;
+  run.clips_dir = a.clips;
+  matcher::EvalOptions& o = run.options;
+  o.holdout = *holdout;
+  o.interval = a.interval;
+  o.tree.default_threshold = a.threshold;
+  o.live.threshold = a.threshold;
+  o.live.blend_time_ns = static_cast<core::Nanos>(a.blend_ms * 1e6);
+  o.live.switch_margin = a.switch_margin;
+  o.baseline_fraction = a.fraction;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto data = load_eval_data(a.clips, progress_line("reading clips"));
+  if (!data) fail(data.error().message);
+  auto report = matcher::evaluate(data->clips, data->subjects, o, progress_line("folds"));
+  if (!report) fail(a.clips + ": " + report.error().message);
+  run.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << eval_table(*report, run) << std::flush;
+  if (!a.json.empty()) {
+    std::ofstream out(a.json);
+    if (!out) fail(a.json + ": cannot open for writing");
+    out << eval_json(*report, run).dump(2) << "\n";
+    if (!out) fail(a.json + ": write failed");
+  }
+}
+
+constexpr const char* kEvalHelp =
+    "Leave-one-out evaluation of the live matcher. CLIPS DIR holds recorder clips, in it or one session folder per "
+    "subject (as `graspctl sim dataset` writes them); each clip header gives the trial id, subject (its subject "
+    "file: the hand model) and object box. For each held-out trial a move tree is built from every other clip "
+    "(--holdout trial) or from the other subjects' clips only (--holdout subject), tagged every --interval frames "
+    "as `tree build` does. graspd's live matcher (threshold, hysteresis, blending) then follows the held-out "
+    "clip's frames in time order (arm components from consecutive frames, the header's object box; stale frames "
+    "are skipped) and its blended handshape is compared with the recorded one at every frame: joint-angle error "
+    "(mean |predicted - recorded| over the glove's joints, degrees), fingertip error (the predicted angles through "
+    "the subject's hand model placed at the recorded wrist pose, which is fitted to the recorded keypoints; mean "
+    "over the 5 fingertips, mm), cf error (|cf of the predicted hand - recorded cf|) and flicker (changes of the "
+    "chosen tag, clip or interval, per second). Beside it, on the same frames: nearest-neighbour = the tag "
+    "nearest on the 9-D arm feature with no cf pruning (every zone's band is the whole cf line), through the same "
+    "live matcher (same hysteresis and blending); distance-only = no tags at all: closed = the mean handshape of "
+    "the --baseline-fraction of training tags with the lowest cf, open = that of those with the highest cf, "
+    "d_closed and d_open = the mean wrist-to-box distance of the same tags, and the hand = closed + s*(open - "
+    "closed) with s = clamp((d - d_closed)/(d_open - d_closed), 0, 1) for the wrist's distance d to the object's "
+    "box. Prints one row per zone (all, far, near, inside; the recorded wrist's zone) and method; --json writes "
+    "the same as JSON. Progress on stderr when it is a terminal.";
+
+}  // namespace
+
+void add_eval(CLI::App& app) {
+  auto a = std::make_shared<EvalArgs>();
+  auto* cmd = app.add_subcommand("eval", kEvalHelp);
+  cmd->add_option("--clips", a->clips, "Directory of sessions (DIR/*.clip and DIR/*/*.clip)")->required();
+  cmd->add_option("--holdout", a->holdout, "trial: the tree from every other clip; subject: from the other "
+                  "subjects' clips only")->required()->check(CLI::IsMember({"trial", "subject"}));
+  cmd->add_option("--interval", a->interval, "Frames between tags of the training clips")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threshold", a->threshold, "Arm threshold τ")->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--blend-ms", a->blend_ms, "Blend time of the live matcher (95% of a change), ms")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--switch-margin", a->switch_margin, "Hysteresis: a new tag must be nearer by this arm distance")
+      ->capture_default_str();
+  cmd->add_option("--baseline-fraction", a->fraction, "Share of training tags that makes distance-only's open and "
+                  "closed hands")->capture_default_str()->check(CLI::Range(0.001, 0.5));
+  cmd->add_option("--json", a->json, "Also write the report as JSON to this file");
+  cmd->callback([a] { run_eval(*a); });
+}
+
+}  // namespace graspd::tools

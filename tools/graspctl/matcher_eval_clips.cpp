@@ -1,0 +1,106 @@
+// graspctl eval: a directory of sessions (recorder clips) read into the evaluation's clips and hand models.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "core/subject.hpp"
+#include "recorder/clip_reader.hpp"
+#include "tools/graspctl/matcher_eval.hpp"
+
+namespace graspd::tools {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+bool vec3_at(const google::protobuf::RepeatedField<double>& v, int i, core::Vec3& out) {
+  if (v.size() < 3 * (i + 1)) return false;
+  out = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+  return true;
+}
+
+// A frame without arm state or keypoints counts as stale: it can be neither tagged nor scored.
+matcher::EvalFrame eval_frame(const v1::ClipFrame& f) {
+  matcher::EvalFrame e;
+  e.t_ns = f.t_ns();
+  e.cf = f.cf();
+  e.angles_rad.assign(f.hand_rad().begin(), f.hand_rad().end());
+  bool ok = !f.stale() && vec3_at(f.shoulder(), 0, e.arm.shoulder_m) && vec3_at(f.elbow(), 0, e.arm.elbow_m) &&
+            vec3_at(f.wrist(), 0, e.arm.wrist_m);
+  for (int i = 0; i < 5; ++i) ok = ok && vec3_at(f.fingertips(), i, e.keypoints_m[i]);
+  for (int i = 0; i < 3; ++i) ok = ok && vec3_at(f.palm(), i, e.keypoints_m[5 + i]);
+  e.stale = !ok;
+  return e;
+}
+
+core::Status add_subject(const fs::path& path, const v1::ClipHeader& h, EvalData& data) {
+  if (data.subjects.find(h.subject_id()) != data.subjects.end()) return core::Ok{};
+  if (h.subject_toml().empty()) return core::make_error(path.string() + ": header: subject_toml is empty");
+  auto subject = core::parse_subject(h.subject_toml(), path.string() + " (header subject_toml)");
+  if (!subject) return subject.error();
+  auto model = core::HandModel::create(*subject);
+  if (!model) return core::make_error(path.string() + ": " + model.error().message);
+  data.subjects.emplace(h.subject_id(), matcher::EvalSubject{*model, subject->hand});
+  return core::Ok{};
+}
+
+core::Status read_clip(const fs::path& path, EvalData& data) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return core::make_error(path.string() + ": cannot open for reading");
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  matcher::EvalClip clip;
+  recorder::ScanVisitors visit;
+  visit.on_frame = [&clip](const v1::ClipFrame& f, std::uint64_t) { clip.frames.push_back(eval_frame(f)); };
+  const recorder::ClipScan scan = recorder::scan_clip(bytes, visit);
+  if (!scan.header) return core::make_error(path.string() + ": not a clip (no valid header)");
+  const v1::ClipHeader& h = *scan.header;
+  if (h.object_center_m_size() != 3 || h.object_size_m_size() != 3) {
+    return core::make_error(path.string() + ": header: object_center_m and object_size_m need 3 values each");
+  }
+  if (h.subject_id().empty()) return core::make_error(path.string() + ": header: subject_id is empty");
+  if (auto st = add_subject(path, h, data); !st) return st;
+  clip.id = !h.trial_id().empty() ? h.trial_id() : (!h.clip_name().empty() ? h.clip_name() : path.stem().string());
+  clip.subject = h.subject_id();
+  clip.object.center_m = {h.object_center_m(0), h.object_center_m(1), h.object_center_m(2)};
+  clip.object.size_m = {h.object_size_m(0), h.object_size_m(1), h.object_size_m(2)};
+  for (const matcher::EvalFrame& f : clip.frames) data.stale_frames += f.stale ? 1 : 0;
+  data.clips.push_back(std::move(clip));
+  return core::Ok{};
+}
+
+// DIR/*.clip and DIR/*/*.clip, sorted by path.
+core::Result<std::vector<fs::path>> clip_paths(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return core::make_error(dir + ": not a directory");
+  std::vector<fs::path> files;
+  auto collect = [&files](const fs::path& d) {
+    std::error_code e;
+    for (const auto& entry : fs::directory_iterator(d, e)) {
+      if (entry.is_regular_file() && entry.path().extension() == ".clip") files.push_back(entry.path());
+    }
+  };
+  collect(dir);
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.is_directory()) collect(entry.path());
+  }
+  if (ec) return core::make_error(dir + ": " + ec.message());
+  if (files.empty()) return core::make_error(dir + ": no .clip files in it or in its subfolders");
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+}  // namespace
+
+core::Result<EvalData> load_eval_data(const std::string& dir, const matcher::ProgressFn& progress) {
+  auto files = clip_paths(dir);
+  if (!files) return files.error();
+  EvalData data;
+  for (std::size_t i = 0; i < files->size(); ++i) {
+    if (auto st = read_clip((*files)[i], data); !st) return st.error();
+    if (progress) progress(i + 1, files->size());
+  }
+  return data;
+}
+
+}  // namespace graspd::tools
