@@ -13,6 +13,7 @@
 #include "core/result.hpp"
 #include "core/time.hpp"
 #include "drivers/cyberglove/codec.hpp"
+#include "drivers/cyberglove/timecode.hpp"
 #include "drivers/transport/transport.hpp"
 
 namespace graspd::drivers::cyberglove {
@@ -24,6 +25,8 @@ struct DriverConfig {
   bool status = true;                 // U 1
   std::optional<bool> filter;         // F b, sent only when set
   bool hires = false;                 // CyberGlove III: `1eu`, `1S`, 61-byte records
+  int hires_multiplier = 3;           // the glove's `1m` setting (not sent; 3 = 90 Hz, the usual): the time
+                                      // code's sub-frame is 1/(30·m) s
   core::Nanos stop_settle_ns = 50 * core::kNsPerMs;   // after 0x03: records in flight still arrive
   core::Nanos reply_timeout_ns = 250 * core::kNsPerMs;  // a reply takes < 1 ms on the wire; USB bridges add ~16 ms
   int status_attempts = 3;            // `?G` tries before Ctrl-R, and again after it
@@ -50,7 +53,7 @@ struct GloveInfo {
 struct GloveSample {
   core::Nanos host_ns = 0;                  // arrival (the read that completed the record)
   std::optional<std::uint32_t> ticks;
-  std::optional<core::Nanos> device_ns;     // unwrapped ticks in ns
+  std::optional<core::Nanos> device_ns;     // unwrapped ticks in ns, or the hi-res time code (timecode.hpp)
   std::optional<core::Nanos> mapped_ns;     // device_ns mapped onto the host clock (lower envelope of offsets)
   Record record;
 };
@@ -109,6 +112,7 @@ class Driver {
   GloveInfo info_;
   DriverHealth health_;
   TickClock ticks_;
+  TimecodeClock timecode_;
   std::optional<core::Nanos> offset_ns_;  // host − device, lower envelope
   bool streaming_ = false;
   std::vector<std::uint8_t> in_;

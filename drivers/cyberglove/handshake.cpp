@@ -140,7 +140,7 @@ core::Status Handshake::start_stream() {
     d_.decoder_.set_format(info.format);
     if (auto r = transact({kHiresPrefix, 'S'}, 'S', "1S (start hires stream)", d_.config_.reply_timeout_ns); !r)
       return r.error();
-    info.period_ns = core::kNsPerSec / 90;  // 30 fps × the usual multiplier 3
+    info.period_ns = core::kNsPerSec / (30 * std::max(d_.config_.hires_multiplier, 1));  // 30 fps × m
   } else {
     info.format = RecordFormat{info.reported, d_.config_.timestamp, d_.config_.status, false};
     d_.decoder_.set_format(info.format);

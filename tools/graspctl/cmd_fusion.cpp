@@ -13,6 +13,7 @@
 #include "core/samples.hpp"
 #include "core/subject.hpp"
 #include "drivers/cyberglove/codec.hpp"
+#include "drivers/cyberglove/timecode.hpp"
 #include "drivers/gypsy/codec.hpp"
 #include "drivers/transport/candump.hpp"
 #include "drivers/transport/capture.hpp"
@@ -83,9 +84,11 @@ cg::RecordFormat glove_format(const tp::Capture& cap, const std::string& path) {
 
 void glove_samples(const std::string& path, std::vector<Timed>& out) {
   const tp::Capture cap = load_capture(path, "cyberglove");
-  cg::Decoder dec(glove_format(cap, path));
+  const cg::RecordFormat format = glove_format(cap, path);
+  cg::Decoder dec(format);
   dec.expect_records();
   cg::TickClock ticks;
+  cg::TimecodeClock timecode(static_cast<int>(cap.header.get_int("multiplier").value_or(3)));
   const Nanos start = host_start(cap);
   for (const tp::CaptureChunk& chunk : cap.chunks) {
     if (chunk.dir != tp::Direction::from_device) continue;
@@ -107,6 +110,7 @@ void glove_samples(const std::string& path, std::vector<Timed>& out) {
       std::copy_n(r.raw.begin(), t.g.sensors, t.g.raw.begin());
       t.g.ticks = r.ticks;
       if (r.ticks) t.g.device_ns = ticks.to_ns(*r.ticks);
+      if (!r.ticks && format.hires) t.g.device_ns = timecode.to_ns(r.timecode);
       if (r.status) t.g.status = r.status_byte;
       out.push_back(t);
     }

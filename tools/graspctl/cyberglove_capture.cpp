@@ -74,6 +74,7 @@ void run_capture(const CaptureArgs& args) {
   header.set("timestamp", args.hires ? "0" : "1");
   header.set("status", args.hires ? "0" : "1");
   header.set("hires", args.hires ? "1" : "0");
+  if (args.hires) header.set("multiplier", std::to_string(cg::DriverConfig{}.hires_multiplier));  // time code
   auto writer = tr::CaptureWriter::open(args.output, header);
   if (!writer) fail("capture: " + writer.error().message);
   tr::CaptureWriter& w = **writer;

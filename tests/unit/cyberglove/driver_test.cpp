@@ -2,6 +2,7 @@
 // start-up sequence, a glove left streaming, a glove that never answers, eg, silence and loss -> reconnect.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -9,6 +10,7 @@
 #include "drivers/cyberglove/driver.hpp"
 #include "drivers/cyberglove/emulator.hpp"
 #include "drivers/transport/fake.hpp"
+#include "fusion/clock.hpp"
 
 namespace graspd::drivers::cyberglove {
 namespace {
@@ -203,6 +205,49 @@ TEST(CybergloveDriver, ReconnectGivesUpAfterTheConfiguredAttemptsWithBackoff) {
   EXPECT_NE(r.error().message.find("gave up after 4 reconnect attempts"), std::string::npos) << r.error().message;
   EXPECT_NE(r.error().message.find("/dev/ttyFAKE0"), std::string::npos);
   EXPECT_EQ(sleeps, (std::vector<core::Nanos>{200'000'000, 400'000'000, 800'000'000, 1'600'000'000}));
+}
+
+}  // namespace
+}  // namespace graspd::drivers::cyberglove
+
+namespace graspd::drivers::cyberglove {
+namespace {
+
+// The CyberGlove III hi-res stream has no tick timestamp; its time code is the device time, and fusion's clock
+// fitted on it removes arrival jitter that the arrival times alone keep.
+TEST(CybergloveDriver, HiresTimeCodeIsDeviceTimeAndFusionsClockDejittersWithIt) {
+  EmulatorConfig cfg;
+  cfg.hires = true;
+  FakeGlove g(cfg);
+  g.records_per_stream = 400;
+  DriverConfig dc = g.config();
+  dc.hires = true;
+  Driver d(g.opener(), dc, g.clock);
+  ASSERT_TRUE(d.start().ok());
+  EXPECT_EQ(d.info().period_ns, core::kNsPerSec / 90);
+  const auto samples = collect(d, 400, g.clock);
+  ASSERT_EQ(samples.size(), 400u);
+  const core::Nanos sub_ns = core::kNsPerSec / 90;
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    ASSERT_TRUE(samples[i].device_ns) << i;
+    EXPECT_NEAR(static_cast<double>(*samples[i].device_ns - *samples[i - 1].device_ns), sub_ns, 1.0) << i;
+  }
+  // ±2 ms of arrival jitter (deterministic) on top of the true arrival times.
+  fusion::StreamClock with_device, arrival_only;
+  std::uint64_t lcg = 12345;
+  double worst_device = 0.0, worst_arrival = 0.0;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    lcg = lcg * 6364136223846793005ULL + 1442695040888963407ULL;
+    const auto jitter = static_cast<core::Nanos>(static_cast<double>(lcg >> 11) * 0x1.0p-53 * 4e6 - 2e6);
+    const core::Nanos arrival = samples[i].host_ns + jitter;
+    const core::Nanos a = with_device.map(samples[i].device_ns, arrival);
+    const core::Nanos b = arrival_only.map(std::nullopt, arrival);
+    if (i < 200) continue;  // the fit's warm-up window
+    worst_device = std::max(worst_device, std::fabs(static_cast<double>(a - samples[i].host_ns)));
+    worst_arrival = std::max(worst_arrival, std::fabs(static_cast<double>(b - samples[i].host_ns)));
+  }
+  EXPECT_LT(worst_device, 0.5e6) << "ns: the time code's fit";
+  EXPECT_GT(worst_arrival, 1.5e6) << "ns: arrival times keep the jitter";
 }
 
 }  // namespace
