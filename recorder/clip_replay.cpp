@@ -3,11 +3,13 @@
 // Why the default tolerance is what it is (ReplayTolerance): the glove's joint angles and cf are pure functions of
 // the raw bytes and the calibration, so they must agree to rounding (1e-9). Frame times and arm positions are not:
 // the recorder fused a whole session in one Fuser, so its device→host clock fits were warm when the clip began,
-// while a replay of one clip starts them cold. The fit is a least-squares line over ≈ 500 samples; started cold it
-// differs from the warm one by a fraction of the arrival jitter (±2 ms simulated; a USB-serial adapter batches
-// up to 16 ms but the fit averages that out). 2 ms on t_ns covers it; over 2 ms a wrist moving at ≤ 2 m/s moves
-// ≤ 4 mm, hence 5 mm on positions. A replay that decodes different bytes, drops records or uses another
-// calibration misses these by far more (a wrong sensor value moves cf and angles at once).
+// while a replay of one clip starts them cold. A cold fit maps its first observations at (about) their arrival,
+// which is up to the arrival jitter J from the warm fit's line; the warm line itself is within ~J of the truth.
+// Measured on 36 `sim dataset` clips (J = ±2 ms): the largest t_ns difference is 2.0 ms, always in the first
+// frames. 4 ms = 2 J covers that with room; it is still under half the 10 ms glove period, which pairing by time
+// needs. Positions: both clocks start cold together, so their errors largely cancel; the measured maximum is
+// 0.85 mm, and 5 mm is a bound well under what a wrong byte, a dropped record or another calibration produces
+// (centimetres on the fingertips, and hand_rad / cf off at once).
 #include "recorder/clip_replay.hpp"
 
 #include <algorithm>

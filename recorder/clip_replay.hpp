@@ -20,7 +20,7 @@ namespace graspd::recorder {
 
 // How far a re-fused frame may be from the stored one and still match (why these values: clip_replay.cpp).
 struct ReplayTolerance {
-  core::Nanos t_ns = 2 * core::kNsPerMs;  // frame time (the device→host clock fit restarts cold in a replay)
+  core::Nanos t_ns = 4 * core::kNsPerMs;  // frame time (the device→host clock fit restarts cold in a replay)
   double position_m = 0.005;               // shoulder, elbow, wrist, fingertips, palm
   double hand_rad = 1e-9;                  // the glove's joint angles: a pure function of the raw bytes
   double cf = 1e-9;                        // convergence factor: likewise

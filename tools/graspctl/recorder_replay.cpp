@@ -28,7 +28,7 @@ struct ReplayArgs {
   std::string capture_out;
   double max_delay_ms = 40.0;
   double max_extrapolation_ms = 20.0;
-  double tolerance_t_ms = 2.0;
+  double tolerance_t_ms = 4.0;
   double tolerance_mm = 5.0;
   bool serve = false;
   clip_replay::ServeArgs serve_args;
@@ -123,9 +123,9 @@ void add_clip_replay(CLI::App& clip) {
       ->capture_default_str();
   cmd->add_option("--max-extrapolation-ms", a->max_extrapolation_ms, "Fuser: farthest arm extrapolation")
       ->capture_default_str();
-  cmd->add_option("--tolerance-t-ms", a->tolerance_t_ms, "Largest frame-time difference that still matches")
+  cmd->add_option("--tolerance-t-ms", a->tolerance_t_ms, "Largest frame-time difference that still matches (a replay starts the device clock fits cold: the first frames move by up to the arrival jitter)")
       ->capture_default_str();
-  cmd->add_option("--tolerance-mm", a->tolerance_mm, "Largest keypoint position difference that still matches")
+  cmd->add_option("--tolerance-mm", a->tolerance_mm, "Largest keypoint position difference that still matches (hand_rad and cf must agree to 1e-9: they depend on the bytes alone)")
       ->capture_default_str();
   cmd->add_flag("--serve", a->serve,
                 "Open one pty per recorded device, print `glove PATH` and `exo PATH` (flushed; --json: one line "
