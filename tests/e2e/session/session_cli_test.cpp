@@ -1,0 +1,249 @@
+// `graspctl session` end to end over ptys: emulated devices (`graspctl emulate subject`, or the glove and the
+// exoskeleton emulators apart) feeding `graspctl session start|resume` driven by piped commands. Two trials
+// recorded and verified; --auto records on motion onset / offset; kill -9 mid-trial, then resume recovers the
+// clip (≤ 100 ms lost) and continues; the glove emulator killed and restarted mid-trial makes that trial
+// incomplete with a GAP, the glove reconnects and the next trial is complete.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "recorder/clip_reader.hpp"
+#include "recorder/file_sink.hpp"
+#include "recorder/session_manifest.hpp"
+#include "tests/e2e/session/session_proc.hpp"
+
+namespace graspd::e2e {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr core::Nanos kSec = core::kNsPerSec;
+constexpr core::Nanos kMs = core::kNsPerMs;
+const std::string kGraspctl = GRASPCTL_PATH;
+const std::string kSubject = std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml";
+
+std::string fresh_dir(const std::string& name) {
+  const std::string d = std::string(GRASPD_BINARY_DIR) + "/session-e2e/" + name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Points link at target, replacing it atomically (as udev moves a symlink to a replugged device).
+void relink(const std::string& target, const std::string& link) {
+  const std::string tmp = link + ".tmp";
+  fs::remove(tmp);
+  fs::create_symlink(target, tmp);
+  fs::rename(tmp, link);
+}
+
+// `graspctl emulate subject --loop`: both devices on one timeline; glove and exo pty paths from its stdout.
+struct Subject {
+  Proc proc{{kGraspctl, "emulate", "subject", "--subject", kSubject, "--loop", "--jitter-ms", "0.5"}};
+  std::string glove, exo;
+  Subject() {
+    const std::string g = proc.wait_for("glove ", 10 * kSec), e = proc.wait_for("exo ", 10 * kSec);
+    if (!g.empty()) glove = g.substr(6);
+    if (!e.empty()) exo = e.substr(4);
+  }
+};
+
+// One emulator on a pty (`graspctl emulate cyberglove|gypsy --pty`); its first stdout line is the path.
+struct Emulator {
+  std::unique_ptr<Proc> proc;
+  std::string path;
+  explicit Emulator(const std::string& device) { restart(device); }
+  void restart(const std::string& device) {
+    proc = std::make_unique<Proc>(std::vector<std::string>{kGraspctl, "emulate", device, "--pty"});
+    path = proc->wait_line([](const std::string& l) { return l.rfind("/dev/", 0) == 0; }, 10 * kSec);
+  }
+};
+
+std::vector<std::string> session_args(const std::string& dir, const std::string& glove, const std::string& exo,
+                                      std::vector<std::string> extra) {
+  std::vector<std::string> a = {kGraspctl, "session", "start", "--subject", kSubject, "--object", "box",
+                                "--center", "0.40,-0.06,1.15", "--size", "0.26,0.26,0.30", "--out", dir,
+                                "--glove", glove, "--exo", exo, "--angles", "0"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+// The device's last status line says CONNECTED (status lines are printed on every state change).
+bool connected(Proc& p, const std::string& device) {
+  const core::Nanos end = core::monotonic_now_ns() + 10 * kSec;
+  while (core::monotonic_now_ns() < end) {
+    std::string last;
+    for (const auto& l : p.lines()) {
+      if (l.find("device_status") != std::string::npos && l.find("\"" + device + "\"") != std::string::npos) last = l;
+    }
+    if (last.find("DEVICE_STATE_CONNECTED") != std::string::npos) return true;
+    p.drain_for(50 * kMs);
+  }
+  return false;
+}
+
+// Starts a trial, records for ms, stops it; returns the line of the event that ended it.
+std::string record_trial(Proc& p, core::Nanos ns) {
+  p.send("start");
+  if (p.wait_for("TRIAL_STARTED", 5 * kSec).empty()) return "";
+  p.drain_for(ns);
+  p.send("stop");
+  return p.wait_line([](const std::string& l) {
+    return l.find("TRIAL_STOPPED") != std::string::npos || l.find("TRIAL_INCOMPLETE") != std::string::npos ||
+           l.find("TRIAL_FAILED") != std::string::npos;
+  }, 5 * kSec);
+}
+
+int run_rc(const std::string& cmd) { return WEXITSTATUS(std::system((cmd + " >/dev/null 2>&1").c_str())); }
+
+recorder::ClipScan scan(const std::string& path, core::Nanos* last_raw_ns = nullptr) {
+  auto data = recorder::read_whole_file(path);
+  if (!data) return {};
+  recorder::ScanVisitors v;
+  if (last_raw_ns) {
+    v.on_raw = [&](const v1::RawChunk& r, std::uint64_t) { *last_raw_ns = std::max(*last_raw_ns, r.host_ns()); };
+  }
+  return recorder::scan_clip(*data, v);
+}
+
+bool has_event(const recorder::ClipScan& c, v1::TrialEventKind kind) {
+  return std::any_of(c.events.begin(), c.events.end(), [&](const auto& e) { return e.kind() == kind; });
+}
+
+TEST(SessionCli, TwoTrialsRecordedEachClipVerifiesManifestComplete) {
+  Subject subject;
+  ASSERT_FALSE(subject.glove.empty() || subject.exo.empty()) << subject.proc.output();
+  const std::string dir = fresh_dir("two");
+  Proc s(session_args(dir, subject.glove, subject.exo, {"--attempts", "2"}));
+  ASSERT_TRUE(connected(s, "glove") && connected(s, "exo")) << s.output();
+  EXPECT_NE(record_trial(s, 1 * kSec).find("TRIAL_STOPPED"), std::string::npos) << s.output();
+  EXPECT_NE(record_trial(s, 1 * kSec).find("TRIAL_STOPPED"), std::string::npos) << s.output();
+  EXPECT_FALSE(s.wait_for("SESSION_FINISHED", 2 * kSec).empty()) << s.output();
+  s.send("quit");
+  EXPECT_EQ(s.wait_exit(5 * kSec), 0) << s.output();
+  for (const char* clip : {"S01-a00-t01.clip", "S01-a00-t02.clip"}) {
+    EXPECT_EQ(run_rc(kGraspctl + " clip verify " + dir + "/" + clip), 0) << clip;
+    const auto c = scan(dir + "/" + clip);
+    ASSERT_TRUE(c.footer) << clip;
+    EXPECT_EQ(c.footer->status(), v1::CLIP_STATUS_COMPLETE);
+    EXPECT_GT(c.footer->frame_count(), 50u) << clip;   // ~1 s of glove frames
+    EXPECT_GT(c.footer->raw_count_by_device_size(), 2);
+  }
+  auto m = recorder::load_manifest(dir);
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_EQ(m->state, "finished");
+  for (const auto& t : m->trials) EXPECT_EQ(t.status, "complete") << t.trial_id;
+  Proc status({kGraspctl, "session", "status", dir, "--json"});
+  EXPECT_FALSE(status.wait_for("\"complete\":2", 5 * kSec).empty()) << status.output();
+}
+
+TEST(SessionCli, AutoTriggerRecordsATrialFromMotionOnsetToOffset) {
+  Subject subject;
+  ASSERT_FALSE(subject.glove.empty() || subject.exo.empty()) << subject.proc.output();
+  const std::string dir = fresh_dir("auto");
+  Proc s(session_args(dir, subject.glove, subject.exo, {"--attempts", "1", "--auto"}));
+  ASSERT_TRUE(connected(s, "glove") && connected(s, "exo")) << s.output();
+  const std::string started = s.wait_for("TRIAL_STARTED", 15 * kSec);
+  ASSERT_FALSE(started.empty()) << s.output();
+  EXPECT_NE(started.find("motion onset"), std::string::npos) << started;
+  EXPECT_FALSE(s.wait_for("TRIAL_STOPPED", 15 * kSec).empty()) << s.output();
+  s.send("quit");
+  EXPECT_EQ(s.wait_exit(5 * kSec), 0) << s.output();
+  EXPECT_EQ(run_rc(kGraspctl + " clip verify " + dir + "/S01-a00-t01.clip"), 0);
+  const auto c = scan(dir + "/S01-a00-t01.clip");
+  ASSERT_TRUE(c.footer);
+  EXPECT_EQ(c.footer->status(), v1::CLIP_STATUS_COMPLETE);
+  // The pre-roll: frames from before the START event (the onset).
+  ASSERT_FALSE(c.events.empty());
+  EXPECT_EQ(c.events.front().kind(), v1::TRIAL_EVENT_START);
+  EXPECT_LT(c.first_frame_ns, c.events.front().host_ns() - 300 * kMs);
+}
+
+TEST(SessionCli, KillMidTrialThenResumeRecoversTheClipAndContinues) {
+  Subject subject;
+  ASSERT_FALSE(subject.glove.empty() || subject.exo.empty()) << subject.proc.output();
+  const std::string dir = fresh_dir("kill");
+  core::Nanos killed_ns = 0;
+  {
+    Proc s(session_args(dir, subject.glove, subject.exo, {"--attempts", "2"}));
+    ASSERT_TRUE(connected(s, "glove") && connected(s, "exo")) << s.output();
+    s.send("start");
+    ASSERT_FALSE(s.wait_for("TRIAL_STARTED", 5 * kSec).empty()) << s.output();
+    s.drain_for(1500 * kMs);
+    s.signal(SIGKILL);
+    killed_ns = core::monotonic_now_ns();
+    EXPECT_EQ(s.wait_exit(5 * kSec), 128 + SIGKILL);
+  }
+  ASSERT_TRUE(fs::exists(dir + "/S01-a00-t01.clip.partial"));
+  EXPECT_EQ(recorder::load_manifest(dir)->trials[0].status, "recording");
+
+  Proc r({kGraspctl, "session", "resume", dir, "--glove", subject.glove, "--exo", subject.exo});
+  const std::string resumed = r.wait_for("SESSION_RESUMED", 10 * kSec);
+  ASSERT_FALSE(resumed.empty()) << r.output();
+  EXPECT_NE(resumed.find("recovered"), std::string::npos) << resumed;
+  ASSERT_TRUE(connected(r, "glove") && connected(r, "exo")) << r.output();
+  EXPECT_NE(record_trial(r, 500 * kMs).find("TRIAL_STOPPED"), std::string::npos) << r.output();
+  r.send("quit");
+  EXPECT_EQ(r.wait_exit(5 * kSec), 0) << r.output();
+
+  core::Nanos last_raw_ns = 0;
+  const auto recovered = scan(dir + "/S01-a00-t01.clip", &last_raw_ns);
+  ASSERT_TRUE(recovered.footer);
+  EXPECT_EQ(recovered.footer->status(), v1::CLIP_STATUS_INCOMPLETE);
+  EXPECT_TRUE(has_event(recovered, v1::TRIAL_EVENT_RECOVERED));
+  const core::Nanos lost_ns = killed_ns - last_raw_ns;
+  EXPECT_LE(lost_ns, 100 * kMs) << "the recovered clip ends " << lost_ns / kMs << " ms before the kill";
+  std::printf("kill -9 mid-trial: the recovered clip ends %.1f ms before the kill\n", static_cast<double>(lost_ns) / 1e6);
+  EXPECT_EQ(run_rc(kGraspctl + " clip verify " + dir + "/S01-a00-t01-r2.clip"), 0);
+  auto m = recorder::load_manifest(dir);
+  EXPECT_EQ(m->trials[0].status, "complete");
+  EXPECT_EQ(m->trials[0].clip, "S01-a00-t01-r2.clip");
+  EXPECT_EQ(m->trials[1].status, "pending");
+}
+
+TEST(SessionCli, GloveLostMidTrialMakesItIncompleteWithAGapThenTheNextTrialIsComplete) {
+  const std::string dir = fresh_dir("glove-lost");
+  Emulator glove("cyberglove"), exo("gypsy");
+  ASSERT_FALSE(glove.path.empty() || exo.path.empty());
+  relink(glove.path, dir + "/glove");
+  relink(exo.path, dir + "/exo");
+  Proc s(session_args(dir + "/clips", dir + "/glove", dir + "/exo", {"--attempts", "2"}));
+  ASSERT_TRUE(connected(s, "glove") && connected(s, "exo")) << s.output();
+  s.send("start");
+  ASSERT_FALSE(s.wait_for("TRIAL_STARTED", 5 * kSec).empty()) << s.output();
+  s.drain_for(500 * kMs);
+  glove.proc->signal(SIGKILL);
+  ASSERT_FALSE(s.wait_line([](const std::string& l) {
+    return l.find("\"glove\"") != std::string::npos && l.find("DEVICE_STATE_LOST") != std::string::npos;
+  }, 5 * kSec).empty()) << s.output();
+  glove.restart("cyberglove");
+  ASSERT_FALSE(glove.path.empty());
+  relink(glove.path, dir + "/glove");
+  ASSERT_TRUE(connected(s, "glove")) << s.output();
+  s.drain_for(300 * kMs);
+  s.send("stop");
+  EXPECT_FALSE(s.wait_for("TRIAL_INCOMPLETE", 5 * kSec).empty()) << s.output();
+  EXPECT_NE(record_trial(s, 500 * kMs).find("TRIAL_STOPPED"), std::string::npos) << s.output();
+  s.send("quit");
+  EXPECT_EQ(s.wait_exit(5 * kSec), 0) << s.output();
+
+  const auto first = scan(dir + "/clips/S01-a00-t01.clip");
+  ASSERT_TRUE(first.footer);
+  EXPECT_EQ(first.footer->status(), v1::CLIP_STATUS_INCOMPLETE);
+  EXPECT_TRUE(has_event(first, v1::TRIAL_EVENT_DEVICE_LOST));
+  EXPECT_TRUE(has_event(first, v1::TRIAL_EVENT_DEVICE_BACK));
+  const auto gap = std::find_if(first.events.begin(), first.events.end(),
+                                [](const auto& e) { return e.kind() == v1::TRIAL_EVENT_GAP; });
+  ASSERT_NE(gap, first.events.end());
+  EXPECT_GT(gap->gap_ns(), 0);
+  EXPECT_EQ(gap->device(), v1::CLIP_DEVICE_CYBERGLOVE);
+  const auto second = scan(dir + "/clips/S01-a00-t02.clip");
+  ASSERT_TRUE(second.footer);
+  EXPECT_EQ(second.footer->status(), v1::CLIP_STATUS_COMPLETE);
+  auto m = recorder::load_manifest(dir + "/clips");
+  EXPECT_EQ(m->trials[0].status, "incomplete");
+  EXPECT_NE(m->trials[0].message.find("cyberglove lost"), std::string::npos) << m->trials[0].message;
+  EXPECT_EQ(m->trials[1].status, "complete");
+}
+
+}  // namespace
+}  // namespace graspd::e2e
