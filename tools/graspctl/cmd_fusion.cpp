@@ -18,6 +18,7 @@
 #include "drivers/transport/candump.hpp"
 #include "drivers/transport/capture.hpp"
 #include "fusion/fuser.hpp"
+#include "fusion/timeline.hpp"
 #include "tools/graspctl/cmd_fusion_live.hpp"
 #include "tools/graspctl/commands.hpp"
 
@@ -82,8 +83,10 @@ cg::RecordFormat glove_format(const tp::Capture& cap, const std::string& path) {
   return f;
 }
 
-void glove_samples(const std::string& path, std::vector<Timed>& out) {
+void glove_samples(const std::string& path, std::vector<Timed>& out, fusion::CaptureStart& start_out) {
   const tp::Capture cap = load_capture(path, "cyberglove");
+  start_out.host_start_ns = host_start(cap);
+  start_out.start_realtime_ns = cap.header.get_int("start_realtime_ns");
   const cg::RecordFormat format = glove_format(cap, path);
   cg::Decoder dec(format);
   dec.expect_records();
@@ -130,8 +133,14 @@ core::ExoSample exo_sample(const gy::Frame& f, Nanos host_ns, core::CounterUnwra
   return s;
 }
 
+// The glove capture's start and first record: what a candump log is lined up with (fusion/timeline.hpp).
+struct GloveTimeline {
+  fusion::CaptureStart start;
+  Nanos first_host_ns = 0;
+};
+
 void exo_from_candump(const std::string& path, const FuseArgs& args, const core::Subject& subject,
-                      std::vector<Timed>& out) {
+                      const GloveTimeline& glove, std::vector<Timed>& out) {
   auto log = tp::load_candump(path);
   if (!log) fail(log.error().message);
   gy::CanConfig cfg;
@@ -143,12 +152,15 @@ void exo_from_candump(const std::string& path, const FuseArgs& args, const core:
   }
   gy::CanReassembler can(cfg);
   core::CounterUnwrapper<16> unwrap;
+  if (log->empty()) return;
+  const fusion::CandumpAlignment align = fusion::align_candump(glove.start, glove.first_host_ns, log->front().time_ns);
+  if (align.guessed) std::cerr << "graspctl fuse: warning: " << path << ": " << align.how << "\n";
   for (const tp::CandumpEntry& e : log.value()) {
     gy::CanRecord rec{e.frame.id, e.frame.extended, e.frame.dlc, e.frame.data};
     gy::Frame f;
     if (can.feed(rec, f).frame) {
       Timed t;
-      t.host_ns = e.time_ns;
+      t.host_ns = e.time_ns + align.shift_ns;
       t.e = exo_sample(f, t.host_ns, unwrap, args.exo_rate_hz);
       out.push_back(t);
     }
@@ -157,12 +169,12 @@ void exo_from_candump(const std::string& path, const FuseArgs& args, const core:
 }
 
 void exo_samples(const std::string& path, const FuseArgs& args, const core::Subject& subject,
-                 std::vector<Timed>& out) {
+                 const GloveTimeline& glove, std::vector<Timed>& out) {
   auto head = tp::load_capture_or_raw(path);
   if (head && head->header.keys.empty() && head->chunks.size() == 1) {
     const std::vector<std::uint8_t>& b = head->chunks.front().bytes;
     if (tp::parse_candump(std::string_view(reinterpret_cast<const char*>(b.data()), b.size()))) {
-      return exo_from_candump(path, args, subject, out);
+      return exo_from_candump(path, args, subject, glove, out);
     }
   }
   const tp::Capture cap = load_capture(path, "gypsy");
@@ -250,10 +262,12 @@ int run_fuse(const FuseArgs& args) {
   if (args.glove.empty() || args.exo.empty()) fail("give --glove and --exo capture files (or both live ports)");
 
   std::vector<Timed> samples;
-  glove_samples(args.glove, samples);
+  GloveTimeline glove;
+  glove_samples(args.glove, samples, glove.start);
   const std::size_t gloves = samples.size();
-  exo_samples(args.exo, args, *subject, samples);
   if (gloves == 0) fail(args.glove + ": no glove records decoded");
+  glove.first_host_ns = samples.front().host_ns;
+  exo_samples(args.exo, args, *subject, glove, samples);
   if (samples.size() == gloves) fail(args.exo + ": no exoskeleton frames decoded");
   if (const std::size_t n = samples.front().g.sensors; n != subject->glove.sensors) {
     fail(args.glove + ": records carry " + std::to_string(n) + " sensors but " + args.subject + " has glove.sensors = " +
@@ -322,7 +336,9 @@ void add_fusion_commands(CLI::App& app) {
   cmd->footer(
       "Each line: {\"t_ns\",\"shoulder\",\"elbow\",\"wrist\",\"fingertips\"(5),\"palm\"(3),\"hand_rad\"(22),\"cf\","
       "\"stale\",\"extrapolated\"}; lab frame, Z up, metres; t_ns is the glove record's time on the host clock "
-      "(capture '# host_start_ns:' + capture time, device ticks dejittered). A stale frame (no arm within "
+      "(capture '# host_start_ns:' + capture time, device ticks dejittered). A candump log in wall-clock (epoch) "
+      "time is moved onto that clock through the glove capture's '# start_realtime_ns:' (written by `graspctl "
+      "capture`); without it its first frame is put at the first glove record, with a warning. A stale frame (no arm within "
       "--max-extrapolation-ms) has null arm and keypoints. Raw byte files are refused: fusion needs host times.");
   cmd->callback([args] {
     if (const int rc = run_fuse(*args); rc != 0) throw CLI::RuntimeError(rc);

@@ -1,5 +1,7 @@
 // `graspctl capture --device cyberglove --port PATH -o FILE [--seconds N]`: runs the driver over a recording
 // transport, so the capture holds both directions with host times and a header with the options in effect.
+#include <time.h>
+
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -75,6 +77,12 @@ void run_capture(const CaptureArgs& args) {
   header.set("status", args.hires ? "0" : "1");
   header.set("hires", args.hires ? "1" : "0");
   if (args.hires) header.set("multiplier", std::to_string(cg::DriverConfig{}.hires_multiplier));  // time code
+  // Both clocks at the start: `graspctl fuse` lines a wall-clock candump log up with this capture through them.
+  timespec wall{};
+  ::clock_gettime(CLOCK_REALTIME, &wall);
+  header.set("host_start_ns", std::to_string(core::monotonic_now_ns()));
+  const core::Nanos wall_ns = static_cast<core::Nanos>(wall.tv_sec) * core::kNsPerSec + wall.tv_nsec;
+  header.set("start_realtime_ns", std::to_string(wall_ns));
   auto writer = tr::CaptureWriter::open(args.output, header);
   if (!writer) fail("capture: " + writer.error().message);
   tr::CaptureWriter& w = **writer;

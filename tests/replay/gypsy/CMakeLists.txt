@@ -7,3 +7,9 @@ if(TARGET graspd_gypsy AND TARGET graspd_cyberglove)
   graspd_test(gypsy_replay_tests SOURCES replay_test.cpp
     DEPS graspd::gypsy graspd::cyberglove graspd::transport Threads::Threads TIMEOUT 60)
 endif()
+# graspctl fuse on the pair with the exoskeleton half as a candump log: one timeline (fusion/timeline.hpp).
+if(TARGET graspctl AND TARGET graspd_gypsy)
+  graspd_test(fuse_timeline_tests SOURCES fuse_timeline_test.cpp DEPS graspd::gypsy graspd::transport TIMEOUT 60)
+  target_compile_definitions(fuse_timeline_tests PRIVATE GRASPCTL_PATH="$<TARGET_FILE:graspctl>")
+  add_dependencies(fuse_timeline_tests graspctl)
+endif()

@@ -1,0 +1,122 @@
+// `graspctl fuse --glove CAPTURE --exo CANDUMP`: one timeline for a capture (host monotonic) and a candump log.
+// The exoskeleton half of the capture pair (cases/pair_gypsy.cap) is re-sent as the CAN frame set and written as
+// a candump log in wall-clock time, the way `candump -l` logs it; the glove half (cases/pair_cyberglove.cap) gets
+// the `# start_realtime_ns:` that `graspctl capture` writes. Fusing the two must give exactly the frames the
+// capture pair gives; without the key the first records are aligned with a warning.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "drivers/gypsy/codec.hpp"
+#include "drivers/transport/candump.hpp"
+#include "drivers/transport/capture.hpp"
+
+namespace graspd::drivers::gypsy {
+namespace {
+
+namespace tp = transport;
+
+const std::string kCases = std::string(GRASPD_SOURCE_DIR) + "/tests/replay/gypsy/cases/";
+const std::string kSubject = std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml";
+constexpr core::Nanos kWallStart = 1'765'432'100LL * core::kNsPerSec + 123'456'000;  // µs: candump's resolution
+
+struct FuseRun {
+  int rc = -1;
+  std::string out, err;
+};
+
+FuseRun fuse(const std::string& glove, const std::string& exo) {
+  const std::string err_path = std::string(GRASPD_BINARY_DIR) + "/fuse-timeline.err";
+  const std::string cmd = std::string(GRASPCTL_PATH) + " fuse --subject " + kSubject + " --glove " + glove +
+                          " --exo " + exo + " 2>" + err_path;
+  FuseRun r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  for (std::size_t n = 0; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
+  r.rc = ::pclose(p);
+  std::ifstream e(err_path);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+// pair_gypsy.cap's frames as the CAN frame set, each frame's records at its chunk's time since the capture's
+// start plus `base_ns` (candump's seconds.micros).
+std::string candump_of_pair(core::Nanos base_ns) {
+  auto cap = tp::load_capture_or_raw(kCases + "pair_gypsy.cap");
+  EXPECT_TRUE(cap.ok());
+  std::string text;
+  SerialDecoder dec;
+  for (const tp::CaptureChunk& chunk : cap->chunks) {
+    dec.feed(chunk.bytes, [&](const Frame& f, std::uint32_t) {
+      for (const CanRecord& rec : encode_can(f, kDefaultCanBaseId)) {
+        tp::CandumpEntry e;
+        e.time_ns = base_ns + chunk.t_ns;
+        e.interface = "can0";
+        e.frame = tp::CanFrame{rec.id, rec.extended, rec.dlc, rec.data, e.time_ns};
+        text += tp::format_candump_line(e) + "\n";
+      }
+    });
+  }
+  return text;
+}
+
+std::string write(const std::string& name, const std::string& text) {
+  const std::string path = std::string(GRASPD_BINARY_DIR) + "/fuse-timeline-" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The glove half with one more header line (after `# graspd-capture 1`).
+std::string glove_with(const std::string& extra_header_line) {
+  std::ifstream in(kCases + "pair_cyberglove.cap");
+  std::string first, rest;
+  std::getline(in, first);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return first + "\n" + extra_header_line + ss.str();
+}
+
+std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
+
+TEST(FuseTimeline, AWallClockCandumpLinesUpWithTheCaptureThroughStartRealtime) {
+  const FuseRun pair = fuse(kCases + "pair_cyberglove.cap", kCases + "pair_gypsy.cap");
+  ASSERT_EQ(pair.rc, 0) << pair.err;
+  ASSERT_GT(lines(pair.out), 50u);
+  const std::string glove = write("glove.cap", glove_with("# start_realtime_ns: " + std::to_string(kWallStart) + "\n"));
+  const std::string exo = write("exo.candump", candump_of_pair(kWallStart));
+  const FuseRun can = fuse(glove, exo);
+  ASSERT_EQ(can.rc, 0) << can.err;
+  EXPECT_EQ(can.out, pair.out) << "the same frames at the same host times";
+  EXPECT_EQ(can.err.find("warning"), std::string::npos) << can.err;
+}
+
+TEST(FuseTimeline, WithoutStartRealtimeTheFirstRecordsAreAlignedWithAWarning) {
+  const std::string exo = write("exo-nokey.candump", candump_of_pair(kWallStart + 7 * core::kNsPerSec));
+  const FuseRun can = fuse(kCases + "pair_cyberglove.cap", exo);
+  ASSERT_EQ(can.rc, 0) << can.err;
+  EXPECT_NE(can.err.find("warning: " + exo + ": candump times are wall clock but the glove capture has no "
+                         "'# start_realtime_ns:'"), std::string::npos) << can.err;
+  const FuseRun pair = fuse(kCases + "pair_cyberglove.cap", kCases + "pair_gypsy.cap");
+  EXPECT_EQ(lines(can.out), lines(pair.out));
+  EXPECT_EQ(can.out.find("\"stale\":true"), std::string::npos) << "both streams on one timeline";
+}
+
+TEST(FuseTimeline, AMonotonicCandumpFromTheEmulatorIsUsedAsItIs) {
+  auto cap = tp::load_capture_or_raw(kCases + "pair_gypsy.cap");
+  ASSERT_TRUE(cap.ok());
+  const std::string exo = write("exo-mono.candump", candump_of_pair(*cap->header.get_int("host_start_ns")));
+  const FuseRun can = fuse(kCases + "pair_cyberglove.cap", exo);
+  const FuseRun pair = fuse(kCases + "pair_cyberglove.cap", kCases + "pair_gypsy.cap");
+  ASSERT_EQ(can.rc, 0) << can.err;
+  EXPECT_EQ(can.out, pair.out);
+}
+
+}  // namespace
+}  // namespace graspd::drivers::gypsy
