@@ -8,6 +8,7 @@ namespace graspd::recorder {
 MotionTrigger::MotionTrigger(MotionTriggerOptions options) : options_(options) {}
 
 void MotionTrigger::reset() {
+  armed_ = false;
   track_.clear();
   speed_.reset();
   moving_ = false;
@@ -30,6 +31,7 @@ MotionEdge MotionTrigger::update(core::Nanos t_ns, const core::Vec3& wrist_m) {
   const double speed = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z) / dt_s;
   speed_ = speed;
 
+  if (!armed_) return arm(t_ns, speed);
   const bool towards_other = moving_ ? speed < options_.offset_speed_mps : speed > options_.onset_speed_mps;
   if (!towards_other) {
     run_start_ns_.reset();
@@ -42,6 +44,21 @@ MotionEdge MotionTrigger::update(core::Nanos t_ns, const core::Vec3& wrist_m) {
   edge_ns_ = *run_start_ns_;
   run_start_ns_.reset();
   return moving_ ? MotionEdge::onset : MotionEdge::offset;
+}
+
+// Not armed yet: an onset needs the wrist to have been still (below the offset speed for the offset hold) first,
+// so a session that begins mid-motion does not start a trial half way through a reach.
+MotionEdge MotionTrigger::arm(core::Nanos t_ns, double speed_mps) {
+  if (speed_mps >= options_.offset_speed_mps) {
+    run_start_ns_.reset();
+    return MotionEdge::none;
+  }
+  if (!run_start_ns_) run_start_ns_ = t_ns;
+  if (t_ns - *run_start_ns_ >= options_.offset_hold_ns) {
+    armed_ = true;
+    run_start_ns_.reset();
+  }
+  return MotionEdge::none;
 }
 
 void PreRollBuffer::push_raw(const v1::RawChunk& raw, core::Nanos now_ns) {

@@ -29,7 +29,9 @@ struct MotionTriggerOptions {
 
 enum class MotionEdge { none, onset, offset };
 
-// Onset / offset detection on one wrist track. Stale frames (no arm state) are ignored.
+// Onset / offset detection on one wrist track. Stale frames (no arm state) are ignored. The trigger arms once
+// the wrist has been still (below the offset speed for the offset hold): no onset before that, so a track that
+// begins mid-motion does not start a trial half way through a reach.
 class MotionTrigger {
  public:
   explicit MotionTrigger(MotionTriggerOptions options = {});
@@ -39,6 +41,7 @@ class MotionTrigger {
   void reset();  // forget the track and the state (not moving)
 
   bool moving() const { return moving_; }
+  bool armed() const { return armed_; }
   std::optional<double> speed_mps() const { return speed_; }  // last computed speed
   // When the run that made the last edge began: the first frame above the onset speed (onset) or below the
   // offset speed (offset).
@@ -50,7 +53,10 @@ class MotionTrigger {
     core::Nanos t_ns;
     core::Vec3 wrist_m;
   };
+  MotionEdge arm(core::Nanos t_ns, double speed_mps);
+
   MotionTriggerOptions options_;
+  bool armed_ = false;
   std::deque<Point> track_;
   std::optional<double> speed_;
   bool moving_ = false;

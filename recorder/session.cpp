@@ -27,6 +27,15 @@ void SessionRecorder::Impl::set_plan(SessionPlan p) {
   preroll = PreRollBuffer(plan.trigger.pre_roll_ns + plan.trigger.onset_hold_ns + 100 * core::kNsPerMs);
 }
 
+void SessionRecorder::Impl::reset_session() {
+  take.reset();  // only ever set while active, and active sessions are refused before this
+  cursor.reset();
+  last.reset();
+  last_message.clear();
+  trigger.reset();
+  preroll.clear();
+}
+
 void SessionRecorder::Impl::push_event(v1::SessionEvent::Kind kind, core::Nanos now_ns,
                                        std::optional<std::size_t> trial, const std::string& clip,
                                        const std::string& message) {
@@ -120,7 +129,7 @@ core::Status SessionRecorder::run(F&& command) {
 
 core::Status SessionRecorder::start(const SessionPlan& plan, const std::string& dir, core::Nanos now_ns) {
   return run([&](Impl& s) -> core::Status {
-    if (!s.state.empty()) return core::make_error("session start: a session is already open in " + s.dir);
+    if (s.state == "active") return core::make_error("session start: a session is active in " + s.dir);
     if (auto v = validate_plan(plan); !v) return core::make_error("session start: " + v.error().message);
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
@@ -128,6 +137,7 @@ core::Status SessionRecorder::start(const SessionPlan& plan, const std::string& 
     if (std::filesystem::exists(dir + "/" + std::string(kManifestFile))) {
       return core::make_error("session start: " + dir + " already holds a session (use session resume)");
     }
+    s.reset_session();
     s.dir = dir;
     s.set_plan(plan);
     s.manifest = SessionManifest{};
@@ -154,14 +164,13 @@ core::Status SessionRecorder::start(const SessionPlan& plan, const std::string& 
 
 core::Status SessionRecorder::resume(const std::string& dir, core::Nanos now_ns) {
   return run([&](Impl& s) -> core::Status {
-    if (!s.state.empty() && s.state != "suspended") {
-      return core::make_error("session resume: a session is already open in " + s.dir);
-    }
+    if (s.state == "active") return core::make_error("session resume: a session is active in " + s.dir);
     auto m = load_manifest(dir);
     if (!m) return core::make_error("session resume: " + m.error().message);
     auto plan = session_detail::plan_from_manifest(*m);
     if (!plan) return core::make_error("session resume: " + dir + ": " + plan.error().message);
     if (m->state == "aborted") return core::make_error("session resume: the session in " + dir + " was aborted");
+    s.reset_session();
     s.dir = dir;
     s.set_plan(std::move(*plan));
     if (m->trials.size() != s.trials.size()) {
@@ -190,8 +199,6 @@ core::Status SessionRecorder::resume(const std::string& dir, core::Nanos now_ns)
       recovered += (recovered.empty() ? "" : "; ") + what;
     }
     s.state = "active";
-    s.take.reset();
-    s.last.reset();
     s.cursor = s.first_pending();
     s.push_event(Kind::SESSION_RESUMED, now_ns, s.cursor, "", recovered);
     if (!s.cursor) {

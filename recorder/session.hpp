@@ -94,9 +94,11 @@ class SessionRecorder {
   SessionRecorder(const SessionRecorder&) = delete;
   SessionRecorder& operator=(const SessionRecorder&) = delete;
 
-  // Creates dir (must not hold a session.json), writes the manifest with every planned trial pending.
+  // Creates dir (must not hold a session.json), writes the manifest with every planned trial pending. Refused
+  // while a session is active; a finished, aborted or suspended one is replaced (one recorder, many sessions).
   core::Status start(const SessionPlan& plan, const std::string& dir, core::Nanos now_ns);
-  // Continues the session in dir (see the rules above). devices/options come from the constructor.
+  // Continues the session in dir (see the rules above); refused while one is active. devices/options come from
+  // the constructor.
   core::Status resume(const std::string& dir, core::Nanos now_ns);
 
   core::Status start_trial(core::Nanos now_ns);

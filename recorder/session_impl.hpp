@@ -42,6 +42,7 @@ struct SessionRecorder::Impl {
 
   // Session-level helpers.
   void set_plan(SessionPlan p);
+  void reset_session();  // before a start / resume replaces a finished, aborted or suspended session
   void push_event(v1::SessionEvent::Kind kind, core::Nanos now_ns, std::optional<std::size_t> trial,
                   const std::string& clip, const std::string& message);
   void save();  // session.json; a failure is kept in last_message and reported in an event

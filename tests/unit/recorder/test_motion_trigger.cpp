@@ -55,6 +55,7 @@ TEST(MotionTrigger, OnsetOnlyAfterTheSpeedHoldsAboveTheOnsetSpeedFor50ms) {
 TEST(MotionTrigger, OffsetOnlyAfterTheSpeedStaysBelowTheOffsetSpeedFor300ms) {
   MotionTrigger trigger;
   Track track;
+  track.run(trigger, 0.0, 400);
   track.run(trigger, 0.4, 300);
   ASSERT_EQ(track.edges.size(), 1u);
   track.run(trigger, 0.1, 500);  // slower, but above the offset speed: still moving
@@ -77,6 +78,7 @@ TEST(MotionTrigger, ThresholdsAndHoldsAreConfigurable) {
   o.onset_hold_ns = 100 * kMs;
   MotionTrigger trigger(o);
   Track track;
+  track.run(trigger, 0.0, 400);
   track.run(trigger, 0.5, 500);  // above the default onset speed, below this one
   EXPECT_TRUE(track.edges.empty());
   track.run(trigger, 1.5, 80);   // fast enough, not for 100 ms
@@ -85,6 +87,21 @@ TEST(MotionTrigger, ThresholdsAndHoldsAreConfigurable) {
   track.run(trigger, 1.5, 150);
   ASSERT_EQ(track.edges.size(), 1u);
   EXPECT_GE(track.edges[0].first - track.edge_starts[0], 100 * kMs);
+}
+
+TEST(MotionTrigger, ATrackThatBeginsMidMotionArmsOnlyAfterTheWristWasStill) {
+  MotionTrigger trigger;
+  Track track;
+  track.run(trigger, 0.5, 600);  // already reaching when the session begins: no onset half way
+  track.run(trigger, 0.0, 200);  // still, but not for the offset hold
+  track.run(trigger, 0.5, 300);
+  EXPECT_TRUE(track.edges.empty());
+  EXPECT_FALSE(trigger.armed());
+  track.run(trigger, 0.0, 400);
+  EXPECT_TRUE(trigger.armed());
+  track.run(trigger, 0.5, 300);
+  ASSERT_EQ(track.edges.size(), 1u);
+  EXPECT_EQ(track.edges[0].second, MotionEdge::onset);
 }
 
 TEST(MotionTrigger, AGapInTheFramesRestartsTheSpeed) {

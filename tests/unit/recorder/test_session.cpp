@@ -322,5 +322,21 @@ TEST_F(Session, QuitLeavesTheSessionResumableWithTheTakeKept) {
   EXPECT_TRUE(scan_file(dir() + "/S01-a00-t01-r2.clip").complete());
 }
 
+TEST_F(Session, OneRecorderRunsOneSessionAtATimeAndThenTheNext) {
+  SessionRecorder& rec = make();
+  SessionPlan plan = s01_plan();
+  plan.attempts = 1;
+  ASSERT_TRUE(rec.start(plan, dir(), 0));
+  EXPECT_FALSE(rec.start(plan, tmp_.file("second"), kMs));  // refused while active
+  ASSERT_TRUE(rec.start_trial(2 * kMs));
+  ASSERT_TRUE(rec.abort(3 * kMs));
+  ASSERT_TRUE(rec.start(plan, tmp_.file("second"), 4 * kMs));
+  EXPECT_TRUE(rec.active());
+  EXPECT_FALSE(rec.trial_running());
+  EXPECT_EQ(rec.status().trial_id(), "S01-a00-t01");
+  EXPECT_EQ(rec.status().last_trial_id(), "");
+  EXPECT_EQ(rec.session_dir(), tmp_.file("second"));
+}
+
 }  // namespace
 }  // namespace graspd::recorder
