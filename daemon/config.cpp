@@ -157,8 +157,17 @@ void read_queue(Section s, Config& c) {
 
 void read_files(Section s, Config& c) {
   if (auto v = s.str("tree")) c.tree_path = *v;
-  if (auto v = s.str("clips_dir")) c.clips_dir = *v;
+  if (auto v = s.str("clips_dir")) c.clips_dir = *v;  // the old name of recorder.clips_dir
   if (auto v = s.str("subject")) c.subject_path = *v;
+  s.refuse_unknown();
+}
+
+void read_recorder(Section s, Config& c, bool files_clips_dir) {
+  if (auto v = s.str("clips_dir")) {
+    if (files_clips_dir) fail(s.origin(), s.key("clips_dir"), "set recorder.clips_dir or files.clips_dir (its old name), not both");
+    if (v->empty() || (*v)[0] != '/') fail(s.origin(), s.key("clips_dir"), "must be an absolute path");
+    c.clips_dir = *v;
+  }
   s.refuse_unknown();
 }
 
@@ -167,6 +176,50 @@ std::uint16_t parse_hex16(const std::string& origin, const std::string& key, con
     fail(origin, key, fmt::format("'{}' is not 4 hex digits", text));
   }
   return static_cast<std::uint16_t>(std::stoul(text, nullptr, 16));
+}
+
+// "0x300/0x7F0" or "0x300" (mask: every id bit); an id over 0x7FF or written with 8 hex digits is extended.
+DeviceConfig::CanFilter parse_can_filter(const std::string& origin, const std::string& key, const std::string& text) {
+  const auto bad = [&] { fail(origin, key, fmt::format("'{}' is not ID or ID/MASK in hex, like \"0x300/0x7F0\"", text)); };
+  const auto hex = [&](std::string t, std::size_t* digits) -> std::uint32_t {
+    if (t.rfind("0x", 0) == 0 || t.rfind("0X", 0) == 0) t = t.substr(2);
+    if (t.empty() || t.size() > 8 || t.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos) bad();
+    *digits = t.size();
+    return static_cast<std::uint32_t>(std::stoul(t, nullptr, 16));
+  };
+  DeviceConfig::CanFilter f;
+  const auto slash = text.find('/');
+  std::size_t digits = 0, mask_digits = 0;
+  f.id = hex(text.substr(0, slash), &digits);
+  f.extended = digits == 8 || f.id > 0x7FF;
+  if (f.id > 0x1FFFFFFF) fail(origin, key, fmt::format("'{}': id over 29 bits", text));
+  f.mask = f.extended ? 0x1FFFFFFF : 0x7FF;
+  if (slash != std::string::npos) f.mask = hex(text.substr(slash + 1), &mask_digits);
+  return f;
+}
+
+// transport, can_interface, can_filters, can_base_id, can_channels.
+void read_can(Section& s, DeviceConfig& d) {
+  if (auto v = s.str("can_interface")) d.can_interface = *v;
+  const auto transport = s.str("transport");
+  d.transport = transport ? *transport : (d.can_interface.empty() ? "serial" : "can");
+  if (d.transport != "serial" && d.transport != "can") {
+    fail(s.origin(), s.key("transport"), fmt::format("'{}' is not serial or can", d.transport));
+  }
+  if (d.transport == "can" && d.can_interface.empty()) fail(s.origin(), s.key("can_interface"), "is required with transport = \"can\"");
+  if (d.transport == "serial" && !d.can_interface.empty()) fail(s.origin(), s.key("can_interface"), "only applies with transport = \"can\"");
+  if (const auto* n = s.node("can_filters")) {
+    if (d.transport != "can") fail(s.origin(), s.key("can_filters"), "only applies with transport = \"can\"", &n->source());
+    if (!n->is_array()) fail(s.origin(), s.key("can_filters"), "must be an array of strings like [\"0x300/0x7F0\"]", &n->source());
+    std::size_t i = 0;
+    for (const auto& e : *n->as_array()) {
+      const std::string key = fmt::format("{}[{}]", s.key("can_filters"), i++);
+      if (!e.is_string()) fail(s.origin(), key, "must be a string like \"0x300/0x7F0\"", &e.source());
+      d.can_filters.push_back(parse_can_filter(s.origin(), key, e.as_string()->get()));
+    }
+  }
+  if (auto v = s.integer("can_base_id", 0, 0x7FF)) d.can_base_id = static_cast<std::uint32_t>(*v);
+  if (auto v = s.integer("can_channels", 1, 48)) d.can_channels = static_cast<std::uint32_t>(*v);
 }
 
 DeviceConfig read_device(Section s) {
@@ -193,7 +246,7 @@ DeviceConfig read_device(Section s) {
   }
   if (auto v = s.str("serial")) d.usb_serial = *v;
   if (auto v = s.integer("baud", 1200, 4000000)) d.baud = static_cast<std::uint32_t>(*v);
-  if (auto v = s.str("can_interface")) d.can_interface = *v;
+  read_can(s, d);
   const int ways = int(!d.path.empty()) + int(!d.udev_symlink.empty()) + int(d.usb_vid.has_value()) + int(!d.can_interface.empty());
   if (ways != 1) fail(s.origin(), s.key("path"), "set exactly one of path, udev_symlink, usb (with serial), can_interface");
   if (d.usb_vid && d.usb_serial.empty()) {
@@ -244,7 +297,11 @@ Config parse_config(const std::string& text, const std::string& origin) {
   if (const auto* t = top.table("server")) read_server(Section(*t, "server", origin), c);
   if (const auto* t = top.table("listen")) read_listen(Section(*t, "listen", origin), c);
   if (const auto* t = top.table("queue")) read_queue(Section(*t, "queue", origin), c);
-  if (const auto* t = top.table("files")) read_files(Section(*t, "files", origin), c);
+  const auto* files = top.table("files");
+  if (files) read_files(Section(*files, "files", origin), c);
+  if (const auto* t = top.table("recorder")) {
+    read_recorder(Section(*t, "recorder", origin), c, files && files->contains("clips_dir"));
+  }
   if (const auto* n = top.node("device")) {
     if (!n->is_array_of_tables()) fail(origin, "device", "must be an array of tables ([[device]])", &n->source());
     std::set<std::string> names;

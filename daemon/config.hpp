@@ -23,7 +23,16 @@ struct DeviceConfig {
   std::optional<std::uint16_t> usb_vid, usb_pid;  // USB id, with usb_serial
   std::string usb_serial;
   std::uint32_t baud = 115200;
-  std::string can_interface;         // gypsy over SocketCAN instead of serial; or empty
+  std::string transport = "serial";  // serial | can (the gypsy only); "can" when can_interface is set
+  std::string can_interface;         // transport = can: the SocketCAN interface ("can0"); or empty
+  struct CanFilter {                 // CAN_RAW_FILTER: a frame passes when (id & mask) == (filter id & mask)
+    std::uint32_t id = 0;
+    std::uint32_t mask = 0x7FF;
+    bool extended = false;           // 29-bit ids (written with 8 hex digits or > 0x7FF)
+  };
+  std::vector<CanFilter> can_filters;  // none = every frame on the interface
+  std::uint32_t can_base_id = 0x300;   // the Gypsy's sync id; its groups follow (drivers/gypsy/codec.hpp)
+  std::uint32_t can_channels = 18;     // channels per exoskeleton frame (1..48)
 
   // The device path to open, or the USB selector as text for messages ("usb 0403:6001 serial FT1").
   std::string selector() const;
@@ -60,7 +69,7 @@ struct Config {
   TcpListenerConfig tcp_listener;
   QueueConfig queue;
   std::string tree_path;                // move tree loaded at start; empty = none
-  std::string clips_dir = "/var/lib/graspd/clips";
+  std::string clips_dir = "/var/lib/graspd/clips";  // [recorder] clips_dir (files.clips_dir is the old name)
   std::string subject_path;             // subject file; empty = none
   std::vector<DeviceConfig> devices;
 };

@@ -13,6 +13,7 @@
 
 #include "drivers/cyberglove/driver.hpp"
 #include "drivers/gypsy/driver.hpp"
+#include "drivers/transport/can.hpp"
 #include "drivers/transport/serial.hpp"
 #include "drivers/transport/tap.hpp"
 #include "drivers/transport/usb.hpp"
@@ -26,8 +27,26 @@ namespace tp = drivers::transport;
 using core::Nanos;
 using graspd::v1::DeviceState;
 
+// Arrival-to-taken latency of a device's samples over one health period (DeviceHealth.latency_ns / _max_ns).
+struct LatencyWindow {
+  Nanos sum_ns = 0, max_ns = 0;
+  std::uint64_t count = 0;
+  void add(Nanos ns) {
+    sum_ns += ns;
+    max_ns = std::max(max_ns, ns);
+    ++count;
+  }
+  // Writes the period's figures into the health and starts a new period.
+  void roll(graspd::v1::DeviceHealth& h) {
+    h.set_latency_ns(count ? sum_ns / static_cast<Nanos>(count) : 0);
+    h.set_latency_max_ns(max_ns);
+    *this = {};
+  }
+};
+
 struct DeviceManager::Runner {
   DeviceConfig config;
+  LatencyWindow latency;  // the device's own thread only
   std::thread thread;
   graspd::v1::DeviceStatus status;  // guarded by DeviceManager::mutex_
   bool ever_connected = false;
@@ -90,9 +109,11 @@ core::Status DeviceManager::start() {
     if (d.kind != "cyberglove" && d.kind != "gypsy") {
       return core::make_error("devices." + d.name + ".kind: '" + d.kind + "' is not cyberglove or gypsy");
     }
-    if (d.kind == "gypsy" && !d.can_interface.empty()) {
-      return core::make_error("devices." + d.name + ".can_interface: the daemon reads the exoskeleton over serial "
-                              "only in this build");
+    if (d.transport == "can" && d.kind != "gypsy") {
+      return core::make_error("devices." + d.name + ".transport: only the gypsy speaks CAN");
+    }
+    if (d.transport == "can" && !options_.can_factory) {
+      return core::make_error("devices." + d.name + ".transport: can, but this device manager has no CAN factory");
     }
   }
   stopping_.store(false);
@@ -147,6 +168,11 @@ bool DeviceManager::sleep_for(Nanos ns) const {
   return false;
 }
 
+void DeviceManager::roll_latency(Runner& r) {
+  std::lock_guard lock(mutex_);
+  r.latency.roll(*r.status.mutable_health());
+}
+
 void DeviceManager::report(Runner& r, DeviceState state, const std::string& message) {
   graspd::v1::DeviceStatus copy;
   {
@@ -197,7 +223,25 @@ auto serial_opener(const DeviceConfig& d, const DeviceManagerOptions& o, std::st
   };
 }
 
+// Opens the exoskeleton's CAN transport through the factory, tapped for on_raw.
+auto can_opener(const DeviceConfig& d, const DeviceManagerOptions& o, tp::TapCallback tap) {
+  return [d, factory = o.can_factory, tap]() -> core::Result<std::unique_ptr<tp::CanTransport>> {
+    auto can = factory(d);
+    if (!can) return core::make_error("device " + d.name + ": can " + d.can_interface + ": " + can.error().message);
+    if (!tap) return std::move(*can);
+    return std::unique_ptr<tp::CanTransport>(std::make_unique<tp::TapCanTransport>(std::move(*can), tap));
+  };
+}
+
 }  // namespace
+
+core::Result<std::unique_ptr<tp::CanTransport>> open_socket_can(const DeviceConfig& d) {
+  std::vector<tp::CanFilter> filters;
+  for (const auto& f : d.can_filters) filters.push_back({f.id, f.mask, f.extended});
+  auto can = tp::SocketCanTransport::open(d.can_interface, std::move(filters));
+  if (!can) return can.error();
+  return std::unique_ptr<tp::CanTransport>(std::move(*can));
+}
 
 void DeviceManager::run_glove(Runner& r) {
   std::string path;
@@ -262,9 +306,11 @@ void DeviceManager::run_glove(Runner& r) {
         c.sensors = static_cast<std::uint8_t>(std::min<std::size_t>(g.record.count, core::kMaxGloveSensors));
         std::copy_n(g.record.raw.begin(), c.sensors, c.raw.begin());
         if (callbacks_.on_glove) callbacks_.on_glove(c);
+        r.latency.add(core::monotonic_now_ns() - c.host_ns);
       }
       if (const Nanos now = core::monotonic_now_ns(); now >= next_health) {
         next_health = now + options_.health_period_ns;
+        roll_latency(r);
         report(r, graspd::v1::DEVICE_STATE_CONNECTED, "streaming");
       }
     }
@@ -278,11 +324,21 @@ void DeviceManager::run_exo(Runner& r) {
   gy::DriverConfig dc;
   dc.backoff_initial_ns = 100 * core::kNsPerMs;
   dc.backoff_max_ns = 400 * core::kNsPerMs;
-  auto driver = gy::Driver::serial(r.config.name, serial_opener(r.config, options_, &path, raw_tap(r.config, callbacks_)), dc);
+  std::unique_ptr<gy::Driver> driver;
+  if (r.config.transport == "can") {
+    dc.can.base_id = r.config.can_base_id;
+    dc.can.channels = static_cast<int>(r.config.can_channels);
+    path = r.config.can_interface;
+    driver = gy::Driver::can(r.config.name, can_opener(r.config, options_, raw_tap(r.config, callbacks_)), dc);
+  } else {
+    driver = gy::Driver::serial(r.config.name, serial_opener(r.config, options_, &path, raw_tap(r.config, callbacks_)), dc);
+  }
   gy::LinkState last = gy::LinkState::closed;
+  std::string open_error;
   Nanos next_health = core::monotonic_now_ns() + options_.health_period_ns;
-  const auto sink = [this](const core::ExoSample& s) {
+  const auto sink = [this, &r](const core::ExoSample& s) {
     if (callbacks_.on_exo) callbacks_.on_exo(s);
+    r.latency.add(core::monotonic_now_ns() - s.host_ns);
   };
   while (!stopping_.load()) {
     driver->poll_once(sink);
@@ -300,6 +356,11 @@ void DeviceManager::run_exo(Runner& r) {
       if (!path.empty()) r.status.set_path(path);
     }
     const Nanos now = core::monotonic_now_ns();
+    if (h.state == gy::LinkState::closed && !h.last_error.empty() && h.last_error != open_error) {
+      open_error = h.last_error;  // a failed open: say why, once per distinct reason
+      report(r, r.ever_connected ? graspd::v1::DEVICE_STATE_RECONNECTING : graspd::v1::DEVICE_STATE_OFFLINE, open_error);
+    }
+    if (h.state == gy::LinkState::streaming) open_error.clear();
     if (h.state != last) {
       const gy::LinkState was = last;
       last = h.state;
@@ -318,6 +379,7 @@ void DeviceManager::run_exo(Runner& r) {
       }
     } else if (h.state == gy::LinkState::streaming && now >= next_health) {
       next_health = now + options_.health_period_ns;
+      roll_latency(r);
       report(r, graspd::v1::DEVICE_STATE_CONNECTED, "streaming");
     }
   }

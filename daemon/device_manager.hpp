@@ -19,6 +19,7 @@
 #include "core/time.hpp"
 #include "daemon/config.hpp"
 #include "drivers/transport/capture.hpp"
+#include "drivers/transport/transport.hpp"
 #include "graspd/v1/graspd.pb.h"
 
 namespace graspd::daemon {
@@ -43,12 +44,20 @@ struct DeviceCallbacks {
   std::function<void(const RawChunk&)> on_raw;              // the device's own thread, inside the read / write
 };
 
+// Opens the CAN transport of a device with transport = "can" (tests inject one that plays a candump capture).
+using CanTransportFactory =
+    std::function<core::Result<std::unique_ptr<drivers::transport::CanTransport>>(const DeviceConfig& device)>;
+
+// SocketCAN on device.can_interface with device.can_filters (the default factory).
+core::Result<std::unique_ptr<drivers::transport::CanTransport>> open_socket_can(const DeviceConfig& device);
+
 struct DeviceManagerOptions {
   core::Nanos retry_ns = 250 * core::kNsPerMs;        // between attempts to find / open a device that is absent
   core::Nanos health_period_ns = core::kNsPerSec;     // a CONNECTED status with fresh counters this often
   std::string dev_root = "/dev";                      // udev_symlink is relative to this
   std::string sysfs_root = "/sys";                    // USB device → tty lookup
   int realtime_priority = 0;                          // SCHED_FIFO for the reader threads (0 = leave alone)
+  CanTransportFactory can_factory = open_socket_can;  // the exoskeleton with transport = "can"
 };
 
 // The tty of a USB device found by sysfs: <sysfs_root>/bus/usb/devices/<port_path>:*/{ttyUSB*,tty/ttyACM*}.
@@ -79,6 +88,7 @@ class DeviceManager {
   void run_glove(Runner& r);
   void run_exo(Runner& r);
   void report(Runner& r, graspd::v1::DeviceState state, const std::string& message);
+  void roll_latency(Runner& r);  // the last health period's latency into the status
   bool sleep_for(core::Nanos ns) const;  // false when stopping
 
   std::vector<DeviceConfig> devices_;

@@ -97,6 +97,12 @@ const char* zone_text(v1::Zone z) {
 }
 
 // ---- status ------------------------------------------------------------------------------------------------
+// DeviceHealth.latency_ns / latency_max_ns: arrival to taken by the pipeline, over the last health period.
+std::string latency_text(const v1::DeviceHealth& h) {
+  return fmt::format("latency {:.3f} ms (max {:.3f})", static_cast<double>(h.latency_ns()) / 1e6,
+                     static_cast<double>(h.latency_max_ns()) / 1e6);
+}
+
 void run_status(const Connection& c, bool json) {
   v1::ClientMessage m;
   m.mutable_get_status();
@@ -112,9 +118,10 @@ void run_status(const Connection& c, bool json) {
                            s.tree_version().empty() ? "(none)" : s.tree_version(),
                            s.object_name().empty() ? "(none)" : s.object_name());
   for (const v1::DeviceStatus& d : s.devices()) {
-    std::cout << fmt::format("device {} ({}) {}: {}  {:.1f} Hz, {} samples, {} reconnects, {} errors — {}\n",
+    std::cout << fmt::format("device {} ({}) {}: {}  {:.1f} Hz, {} samples, {} reconnects, {} errors, {} — {}\n",
                              d.device(), d.kind(), d.path(), short_state(d.state()), d.health().rate_hz(),
-                             d.health().samples(), d.health().reconnects(), d.health().errors(), d.message());
+                             d.health().samples(), d.health().reconnects(), d.health().errors(),
+                             latency_text(d.health()), d.message());
   }
 }
 
@@ -139,9 +146,9 @@ std::string prediction_line(const v1::Prediction& p) {
 }
 
 std::string device_line(const v1::DeviceStatus& d) {
-  return fmt::format("device {:<6} {:<12} {:6.1f} Hz  {} samples  {} reconnects  {}", d.device(),
+  return fmt::format("device {:<6} {:<12} {:6.1f} Hz  {} samples  {} reconnects  {}  {}", d.device(),
                      short_state(d.state()), d.health().rate_hz(), d.health().samples(), d.health().reconnects(),
-                     d.message());
+                     latency_text(d.health()), d.message());
 }
 
 void run_watch(const WatchArgs& a) {

@@ -282,7 +282,22 @@ TEST(GraspctlDaemonCommands, SetTheObjectLoadTheTreeAndWatchPredictions) {
   const std::string status = run(graspctl() + " status --json" + sock);
   EXPECT_NE(status.find(R"("object_name":"cup")"), std::string::npos) << status;
   EXPECT_NE(status.find(d.pipeline().tree_version()), std::string::npos) << status;
-  EXPECT_EQ(count_lines_with(run(graspctl() + " status" + sock), "connected"), 2u);
+  const std::string plain_status = run(graspctl() + " status" + sock);
+  EXPECT_EQ(count_lines_with(plain_status, "connected"), 2u);
+  // Each device's health carries the arrival-to-pipeline latency of its last health period (> 0, well under the
+  // 8 ms frame period on this path).
+  std::istringstream lines(plain_status);
+  std::size_t with_latency = 0;
+  for (std::string line; std::getline(lines, line);) {
+    const auto at = line.find("latency ");
+    if (line.rfind("device ", 0) != 0 || at == std::string::npos) continue;
+    const double ms = std::stod(line.substr(at + 8));
+    EXPECT_GT(ms, 0.0) << line;
+    EXPECT_LT(ms, 8.0) << line;
+    ++with_latency;
+  }
+  EXPECT_EQ(with_latency, 2u) << plain_status;
+  EXPECT_NE(status.find("latency_max_ns"), std::string::npos) << status;
   // A tree that does not exist is refused with the path named, and the loaded one stays.
   const std::string refused = run(graspctl() + " tree load" + sock + " /nonexistent.gmt 2>&1 || true");
   EXPECT_NE(refused.find("/nonexistent.gmt"), std::string::npos) << refused;

@@ -6,3 +6,4 @@ graspd_test(test_daemon_server SOURCES test_server.cpp test_server_security.cpp 
 # The tap decorators live in drivers/transport (test file in tests/unit/transport, whose glob takes *_test.cpp).
 graspd_test(test_transport_tap SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../transport/test_tap.cpp DEPS graspd::transport
             TIMEOUT 30)
+graspd_test(test_daemon_device_can SOURCES test_device_manager_can.cpp DEPS graspd::daemon TIMEOUT 60)

@@ -120,5 +120,66 @@ TEST(Config, MissingFileNamesThePath) {
   }
 }
 
+TEST(Config, ExoOverCanTakesInterfaceFiltersBaseIdAndChannels) {
+  const auto c = parse_config(R"([[device]]
+name = "exo"
+kind = "gypsy"
+transport = "can"
+can_interface = "can1"
+can_filters = ["0x300/0x7F0", "18FF0001"]
+can_base_id = 0x310
+can_channels = 12
+)");
+  ASSERT_EQ(c.devices.size(), 1u);
+  const DeviceConfig& d = c.devices[0];
+  EXPECT_EQ(d.transport, "can");
+  EXPECT_EQ(d.can_interface, "can1");
+  EXPECT_EQ(d.selector(), "can can1");
+  ASSERT_EQ(d.can_filters.size(), 2u);
+  EXPECT_EQ(d.can_filters[0].id, 0x300u);
+  EXPECT_EQ(d.can_filters[0].mask, 0x7F0u);
+  EXPECT_FALSE(d.can_filters[0].extended);
+  EXPECT_EQ(d.can_filters[1].id, 0x18FF0001u);
+  EXPECT_EQ(d.can_filters[1].mask, 0x1FFFFFFFu);
+  EXPECT_TRUE(d.can_filters[1].extended);
+  EXPECT_EQ(d.can_base_id, 0x310u);
+  EXPECT_EQ(d.can_channels, 12u);
+  // can_interface alone implies transport = "can" (the older form); a serial device stays serial.
+  const auto implied = parse_config("[[device]]\nname = \"exo\"\nkind = \"gypsy\"\ncan_interface = \"can0\"\n");
+  EXPECT_EQ(implied.devices[0].transport, "can");
+  const auto serial = parse_config("[[device]]\nname = \"exo\"\nkind = \"gypsy\"\npath = \"/dev/ttyUSB1\"\n");
+  EXPECT_EQ(serial.devices[0].transport, "serial");
+}
+
+TEST(Config, CanTransportErrorsNameTheKey) {
+  const std::string head = "[[device]]\nname = \"exo\"\nkind = \"gypsy\"\n";
+  EXPECT_NE(error_of(head + "transport = \"usb\"\npath = \"/dev/x\"\n").find("device[0].transport: 'usb' is not serial or can"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "transport = \"can\"\n").find("device[0].can_interface: is required"), std::string::npos);
+  EXPECT_NE(error_of(head + "transport = \"serial\"\ncan_interface = \"can0\"\n").find("device[0].can_interface"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "can_interface = \"can0\"\ncan_filters = [\"0x3G0\"]\n").find("device[0].can_filters[0]"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "can_interface = \"can0\"\ncan_filters = \"0x300\"\n").find("device[0].can_filters"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "path = \"/dev/x\"\ncan_filters = [\"0x300\"]\n").find("device[0].can_filters: only applies"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "can_interface = \"can0\"\ncan_channels = 49\n").find("device[0].can_channels"),
+            std::string::npos);
+  EXPECT_NE(error_of("[[device]]\nname = \"g\"\nkind = \"cyberglove\"\ncan_interface = \"can0\"\n").find("only the gypsy"),
+            std::string::npos);
+}
+
+TEST(Config, RecorderClipsDirWithItsOldNameAccepted) {
+  EXPECT_EQ(parse_config("").clips_dir, "/var/lib/graspd/clips");
+  EXPECT_EQ(parse_config("[recorder]\nclips_dir = \"/srv/clips\"\n").clips_dir, "/srv/clips");
+  EXPECT_EQ(parse_config("[files]\nclips_dir = \"/srv/old\"\n").clips_dir, "/srv/old");
+  EXPECT_NE(error_of("[recorder]\nclips_dir = \"rel\"\n").find("recorder.clips_dir: must be an absolute path"),
+            std::string::npos);
+  EXPECT_NE(error_of("[files]\nclips_dir = \"/a\"\n[recorder]\nclips_dir = \"/b\"\n").find("recorder.clips_dir: set"),
+            std::string::npos);
+  EXPECT_NE(error_of("[recorder]\nclip_dir = \"/b\"\n").find("recorder.clip_dir: unknown key"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace graspd::daemon
