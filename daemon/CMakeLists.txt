@@ -4,7 +4,7 @@ list(FILTER GRASPD_DAEMON_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 # The server's needs plus the pipeline's libraries (device manager: transport and both drivers; pipeline: fusion
 # and the matcher).
 set(GRASPD_DAEMON_DEPS graspd::core graspd::protocol graspd::asio spdlog::spdlog fmt::fmt
-  graspd::transport graspd::cyberglove graspd::gypsy graspd::fusion graspd::matcher)
+  graspd::transport graspd::cyberglove graspd::gypsy graspd::fusion graspd::matcher graspd::recorder)
 graspd_library(daemon SOURCES ${GRASPD_DAEMON_SOURCES} DEPS ${GRASPD_DAEMON_DEPS}
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
 

@@ -28,8 +28,10 @@ void print_config(const daemon::Config& c) {
             << "\nlisten.tcp = "
             << (c.tcp_listener.enabled ? c.tcp_listener.address + ":" + std::to_string(c.tcp_listener.port) : "(disabled)")
             << "\nqueue = " << daemon::to_string(c.queue.policy) << " size " << c.queue.size << " max "
-            << c.queue.max_size << "\nfiles.clips_dir = " << c.clips_dir << "\n";
-  for (const auto& d : c.devices) std::cout << "device " << d.name << " (" << d.kind << ") = " << d.selector() << "\n";
+            << c.queue.max_size << "\nrecorder.clips_dir = " << c.clips_dir << "\n";
+  for (const auto& d : c.devices) {
+    std::cout << "device " << d.name << " (" << d.kind << ", " << d.transport << ") = " << d.selector() << "\n";
+  }
 }
 
 struct PipelineFlags {
@@ -91,8 +93,10 @@ int main(int argc, char** argv) {
       "With files.subject set, the device pipeline runs: the configured glove and exoskeleton are opened (and "
       "reopened when they come back after an unplug), fused, and matched against the loaded move tree (files.tree, "
       "or LoadTree / `graspctl tree load`) for the current object (SetObject / `graspctl object set`); predictions, "
-      "fused frames and device status go to subscribers. The recorder's session requests are answered "
-      "NOT_AVAILABLE in this build. Without files.subject, only the protocol is served."};
+      "fused frames and device status go to subscribers. The guided recording session (SessionStart, StartTrial, "
+      "StopTrial, SessionNext, RedoTrial, SessionNote, AbortSession, SessionResume) records clips of both devices' "
+      "raw bytes and the fused frames under recorder.clips_dir, with SessionEvents to subscribers. Without "
+      "files.subject, only the protocol is served."};
   std::string config_path = daemon::kDefaultConfigPath;
   std::string log_level;
   bool check = false;

@@ -94,8 +94,14 @@ void Pipeline::on_glove(const core::GloveSample& sample) {
   for (const fusion::FusedFrame& f : ready_) publish_frame(f);
 }
 
+void Pipeline::set_frame_observer(FrameObserver observer) {
+  std::lock_guard lock(mutex_);
+  frame_observer_ = std::move(observer);
+}
+
 void Pipeline::publish_frame(const fusion::FusedFrame& f) {
   ++stats_.frames;
+  if (frame_observer_) frame_observer_(f);
   v1::FusedFrame m;
   m.set_t_ns(f.t_ns);
   m.set_stale(f.stale);

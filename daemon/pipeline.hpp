@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -63,6 +64,11 @@ class Pipeline final : public ControlHandler {
   void handle(const graspd::v1::ClientMessage& request, graspd::v1::Reply& reply) override;
   void fill_status(graspd::v1::ServerStatus& status) override;
 
+  // Called with every fused frame (stale ones too), in order, on the device thread that fused it, before the
+  // prediction; set before the devices start (the session host feeds the recorder from it).
+  using FrameObserver = std::function<void(const fusion::FusedFrame& frame)>;
+  void set_frame_observer(FrameObserver observer);
+
   PipelineStats stats() const;
   std::string tree_version() const;
 
@@ -84,6 +90,7 @@ class Pipeline final : public ControlHandler {
   std::string object_name_;
   std::uint64_t sequence_ = 0;
   PipelineStats stats_;
+  FrameObserver frame_observer_;
 };
 
 }  // namespace graspd::daemon

@@ -22,20 +22,33 @@ core::Result<std::unique_ptr<PipelineHost>> PipelineHost::start(const Config& co
       return core::make_error("files.tree: " + st.error().message);
     }
   }
-  DeviceCallbacks cb;
+  RecordingHostOptions so;
+  so.clips_dir = config.clips_dir;
+  so.subject = *subject;
+  so.subject_path = config.subject_path;
+  so.devices = config.devices;
+  host->session_ = std::make_unique<RecordingHost>(server, *host->pipeline_, std::move(so));
+  RecordingHost* session = host->session_.get();
   Pipeline* p = host->pipeline_.get();
+  p->set_frame_observer([session](const fusion::FusedFrame& f) { session->on_frame(f); });
+  DeviceCallbacks cb;
   cb.on_glove = [p](const core::GloveSample& s) { p->on_glove(s); };
   cb.on_exo = [p](const core::ExoSample& s) { p->on_exo(s); };
-  cb.on_status = [&server](const graspd::v1::DeviceStatus& s) { server.publish(s); };
+  cb.on_status = [&server, session](const graspd::v1::DeviceStatus& s) {
+    server.publish(s);
+    session->on_device_status(s);
+  };
+  cb.on_raw = [session](const RawChunk& c) { session->on_raw(c); };
   host->devices_ = std::make_unique<DeviceManager>(config.devices, std::move(cb), std::move(device_options));
   if (auto st = host->devices_->start(); !st) return st.error();
-  router.attach(p);
+  router.attach(session);
   return host;
 }
 
 PipelineHost::~PipelineHost() {
   if (devices_) devices_->stop();
   router_.attach(nullptr);
+  session_.reset();  // a running session is suspended (resumable) once the devices are quiet
 }
 
 }  // namespace graspd::daemon

@@ -1,5 +1,6 @@
 // PipelineHost: graspd's pipeline as main() runs it — the subject and the tree from graspd.toml, the Pipeline
-// attached to the server's ControlRouter, the DeviceManager feeding it, device status published to clients.
+// behind the RecordingHost (the recording session) on the server's ControlRouter, the DeviceManager feeding both,
+// device status published to clients and given to the session.
 #pragma once
 
 #include <memory>
@@ -10,6 +11,7 @@
 #include "daemon/device_manager.hpp"
 #include "daemon/pipeline.hpp"
 #include "daemon/server.hpp"
+#include "daemon/session_host.hpp"
 
 namespace graspd::daemon {
 
@@ -26,11 +28,13 @@ class PipelineHost {
 
   Pipeline& pipeline() { return *pipeline_; }
   DeviceManager& devices() { return *devices_; }
+  RecordingHost& session() { return *session_; }
 
  private:
   PipelineHost(ControlRouter& router) : router_(router) {}
   ControlRouter& router_;
   std::unique_ptr<Pipeline> pipeline_;
+  std::unique_ptr<RecordingHost> session_;
   std::unique_ptr<DeviceManager> devices_;
 };
 

@@ -1,0 +1,286 @@
+// RecordingHost: the session control requests, the recorder's feeds and its events, on graspd's pipeline.
+#include "daemon/session_host.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "recorder/session_manifest.hpp"
+
+namespace graspd::daemon {
+
+namespace fs = std::filesystem;
+namespace v1 = graspd::v1;
+using core::Nanos;
+
+namespace {
+
+void set_error(v1::Reply& reply, v1::ErrorCode code, const std::string& message) {
+  reply.mutable_error()->set_code(code);
+  reply.mutable_error()->set_message(message);
+}
+
+bool is_session_request(v1::ClientMessage::BodyCase c) {
+  switch (c) {
+    case v1::ClientMessage::kSessionStart:
+    case v1::ClientMessage::kSessionResume:
+    case v1::ClientMessage::kSessionNote:
+    case v1::ClientMessage::kSessionNext:
+    case v1::ClientMessage::kStartTrial:
+    case v1::ClientMessage::kStopTrial:
+    case v1::ClientMessage::kRedoTrial:
+    case v1::ClientMessage::kAbortSession:
+    case v1::ClientMessage::kSessionStatus: return true;
+    default: return false;
+  }
+}
+
+std::string utc_stamp() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
+  return buf;
+}
+
+bool plain_name(const std::string& s) {
+  return !s.empty() && s != "." && s != ".." && s.find('/') == std::string::npos && s.find('\0') == std::string::npos;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+bool positive_box(const v1::Vec3& c, const v1::Vec3& s) {
+  for (double v : {c.x(), c.y(), c.z(), s.x(), s.y(), s.z()}) {
+    if (!std::isfinite(v)) return false;
+  }
+  return s.x() > 0 && s.y() > 0 && s.z() > 0;
+}
+
+}  // namespace
+
+v1::ClipDeviceInfo clip_device_info(const DeviceConfig& d) {
+  v1::ClipDeviceInfo info;
+  info.set_device(d.kind == "cyberglove" ? v1::CLIP_DEVICE_CYBERGLOVE
+                  : d.kind == "gypsy"    ? v1::CLIP_DEVICE_GYPSY
+                                         : v1::CLIP_DEVICE_UNSPECIFIED);
+  info.set_name(d.kind);
+  info.set_port(d.transport == "can" ? d.can_interface : d.selector());
+  info.set_transport(d.transport == "can" ? "can" : "serial");
+  (*info.mutable_options())["config_name"] = d.name;
+  return info;
+}
+
+v1::RawChunk raw_chunk_record(const RawChunk& c) {
+  v1::RawChunk r;
+  r.set_device(c.kind == "cyberglove" ? v1::CLIP_DEVICE_CYBERGLOVE
+               : c.kind == "gypsy"    ? v1::CLIP_DEVICE_GYPSY
+                                      : v1::CLIP_DEVICE_UNSPECIFIED);
+  r.set_device_name(std::string(c.device));
+  r.set_direction(c.direction == drivers::transport::Direction::from_device ? v1::RAW_DIRECTION_FROM_DEVICE
+                                                                             : v1::RAW_DIRECTION_TO_DEVICE);
+  r.set_host_ns(c.host_ns);
+  r.set_data(std::string(reinterpret_cast<const char*>(c.bytes.data()), c.bytes.size()));
+  if (c.is_can) r.set_can_id(c.can_id);
+  return r;
+}
+
+RecordingHost::RecordingHost(EventSink& sink, Pipeline& pipeline, RecordingHostOptions options)
+    : sink_(sink), pipeline_(pipeline), options_(std::move(options)) {
+  recorder::SessionRecorderOptions ro;
+  for (const DeviceConfig& d : options_.devices) ro.devices.push_back(clip_device_info(d));
+  recorder_ = std::make_unique<recorder::SessionRecorder>(
+      recorder::PosixFileSystem::instance(), [this](const v1::SessionEvent& e) { sink_.publish(e); }, ro);
+  ticker_ = std::thread([this] {
+    while (!stopping_.load()) {
+      std::this_thread::sleep_for(std::chrono::nanoseconds(options_.tick_ns));
+      recorder_->tick(core::monotonic_now_ns());
+    }
+  });
+}
+
+RecordingHost::~RecordingHost() {
+  stopping_.store(true);
+  if (ticker_.joinable()) ticker_.join();
+  if (recorder_->active()) {
+    if (auto st = recorder_->suspend(core::monotonic_now_ns()); !st) spdlog::warn("session: suspend: {}", st.error().message);
+  }
+}
+
+void RecordingHost::on_raw(const RawChunk& chunk) { recorder_->on_raw(raw_chunk_record(chunk), core::monotonic_now_ns()); }
+
+void RecordingHost::on_frame(const fusion::FusedFrame& frame) { recorder_->on_frame(frame, core::monotonic_now_ns()); }
+
+void RecordingHost::on_device_status(const v1::DeviceStatus& status) {
+  recorder_->on_device_status(status, core::monotonic_now_ns());
+}
+
+void RecordingHost::handle(const v1::ClientMessage& request, v1::Reply& reply) {
+  switch (request.body_case()) {
+    case v1::ClientMessage::kSessionStart: handle_start(request.session_start(), reply); break;
+    case v1::ClientMessage::kSessionResume: handle_resume(request.session_resume(), reply); break;
+    case v1::ClientMessage::kSessionStatus: reply.set_ok(true); break;
+    default:
+      if (!is_session_request(request.body_case())) return pipeline_.handle(request, reply);
+      handle_command(request, reply);
+  }
+  *reply.mutable_session() = recorder_->status();
+}
+
+void RecordingHost::handle_command(const v1::ClientMessage& request, v1::Reply& reply) {
+  const auto* field = v1::ClientMessage::descriptor()->FindFieldByNumber(request.body_case());
+  const std::string name = field ? field->name() : "request";
+  if (!has_session_.load()) {
+    set_error(reply, v1::ERROR_FAILED_PRECONDITION, name + ": no session (send session_start or session_resume first)");
+    return;
+  }
+  const Nanos now = core::monotonic_now_ns();
+  core::Status st = core::Ok{};
+  switch (request.body_case()) {
+    case v1::ClientMessage::kStartTrial: st = recorder_->start_trial(now); break;
+    case v1::ClientMessage::kStopTrial: st = recorder_->stop_trial(now); break;
+    case v1::ClientMessage::kSessionNext: st = recorder_->next(now); break;
+    case v1::ClientMessage::kRedoTrial: st = recorder_->redo(now); break;
+    case v1::ClientMessage::kAbortSession: st = recorder_->abort(now); break;
+    case v1::ClientMessage::kSessionNote:
+      if (request.session_note().text().empty()) {
+        set_error(reply, v1::ERROR_INVALID_ARGUMENT, "session_note.text: required");
+        return;
+      }
+      st = recorder_->note(request.session_note().text(), now);
+      break;
+    default: break;
+  }
+  if (!st) {
+    set_error(reply, v1::ERROR_FAILED_PRECONDITION, name + ": " + st.error().message);
+    return;
+  }
+  reply.set_ok(true);
+}
+
+void RecordingHost::handle_start(const v1::SessionStart& s, v1::Reply& reply) {
+  if (recorder_->active()) {
+    set_error(reply, v1::ERROR_FAILED_PRECONDITION,
+              "session_start: session " + recorder_->status().session_id() + " is active (abort it first)");
+    return;
+  }
+  const core::Subject& subject = options_.subject;
+  if (!s.subject().empty() && s.subject() != subject.id) {
+    auto other = core::load_subject(s.subject());
+    if (!other || other->id != subject.id) {
+      set_error(reply, v1::ERROR_INVALID_ARGUMENT,
+                "session_start.subject: '" + s.subject() + "' is neither the daemon's subject '" + subject.id +
+                    "' (files.subject, which fusion calibrates with) nor a subject file with that id");
+      return;
+    }
+  }
+  if (s.object().empty()) return set_error(reply, v1::ERROR_INVALID_ARGUMENT, "session_start.object: required");
+  if (!s.has_object_center() || !s.has_object_size()) {
+    return set_error(reply, v1::ERROR_INVALID_ARGUMENT,
+                     std::string("session_start.") + (s.has_object_center() ? "object_size" : "object_center") +
+                         ": required (the object's box in the lab frame, metres)");
+  }
+  if (!positive_box(s.object_center(), s.object_size())) {
+    return set_error(reply, v1::ERROR_INVALID_ARGUMENT, "session_start.object_size: every edge must be finite and > 0 m");
+  }
+  recorder::SessionPlan plan;
+  plan.session_id = s.session_id().empty() ? subject.id + "-" + s.object() + "-" + utc_stamp() : s.session_id();
+  if (!plain_name(plan.session_id)) {
+    return set_error(reply, v1::ERROR_INVALID_ARGUMENT,
+                     "session_start.session_id: '" + plan.session_id + "' must be a plain name (no '/')");
+  }
+  plan.subject = subject;
+  if (!options_.subject_path.empty()) plan.subject_toml = read_text(options_.subject_path);
+  plan.object = {s.object(), {s.object_center().x(), s.object_center().y(), s.object_center().z()},
+                 {s.object_size().x(), s.object_size().y(), s.object_size().z()}};
+  if (s.angles_deg_size() > 0) plan.angles_deg.assign(s.angles_deg().begin(), s.angles_deg().end());
+  if (s.attempts() > 0) plan.attempts = s.attempts();
+  plan.shuffle = s.shuffle();
+  plan.seed = s.seed();
+  plan.auto_trigger = s.auto_trigger();
+  if (s.onset_speed_mps() > 0) plan.trigger.onset_speed_mps = s.onset_speed_mps();
+  if (s.offset_speed_mps() > 0) plan.trigger.offset_speed_mps = s.offset_speed_mps();
+  if (auto st = recorder::validate_plan(plan); !st) {
+    return set_error(reply, v1::ERROR_INVALID_ARGUMENT, "session_start: " + st.error().message);
+  }
+  const std::string dir = (fs::path(options_.clips_dir) / plan.session_id).string();
+  std::error_code ec;
+  fs::create_directories(options_.clips_dir, ec);
+  if (ec) {
+    return set_error(reply, v1::ERROR_FAILED_PRECONDITION,
+                     "session_start: recorder.clips_dir " + options_.clips_dir + ": " + ec.message());
+  }
+  if (auto st = recorder_->start(plan, dir, core::monotonic_now_ns()); !st) {
+    return set_error(reply, v1::ERROR_FAILED_PRECONDITION, "session_start: " + dir + ": " + st.error().message);
+  }
+  has_session_.store(true);
+  pipeline_.set_object(s.object(), {plan.object.center_m, plan.object.size_m});
+  spdlog::info("session {} started in {}", plan.session_id, dir);
+  reply.set_ok(true);
+}
+
+std::string RecordingHost::newest_resumable() const {
+  std::error_code ec;
+  std::string best;
+  fs::file_time_type best_time{};
+  for (const auto& e : fs::directory_iterator(options_.clips_dir, ec)) {
+    const fs::path manifest = e.path() / "session.json";
+    if (!fs::exists(manifest, ec)) continue;
+    auto m = recorder::load_manifest(e.path().string());
+    if (!m || (m->state != "active" && m->state != "suspended")) continue;
+    const auto t = fs::last_write_time(manifest, ec);
+    if (best.empty() || t > best_time) {
+      best = e.path().string();
+      best_time = t;
+    }
+  }
+  return best;
+}
+
+void RecordingHost::handle_resume(const v1::SessionResume& r, v1::Reply& reply) {
+  if (recorder_->active()) {
+    return set_error(reply, v1::ERROR_FAILED_PRECONDITION,
+                     "session_resume: session " + recorder_->status().session_id() + " is active");
+  }
+  std::string dir;
+  if (r.session_id().empty()) {
+    dir = newest_resumable();
+    if (dir.empty()) {
+      return set_error(reply, v1::ERROR_FAILED_PRECONDITION,
+                       "session_resume: no interrupted session under " + options_.clips_dir);
+    }
+  } else {
+    if (!plain_name(r.session_id())) {
+      return set_error(reply, v1::ERROR_INVALID_ARGUMENT, "session_resume.session_id: must be a plain name (no '/')");
+    }
+    dir = (fs::path(options_.clips_dir) / r.session_id()).string();
+  }
+  if (auto st = recorder_->resume(dir, core::monotonic_now_ns()); !st) {
+    return set_error(reply, v1::ERROR_FAILED_PRECONDITION, "session_resume: " + dir + ": " + st.error().message);
+  }
+  has_session_.store(true);
+  if (auto m = recorder_->manifest(); m.plan && m.plan->object_center_m.size() == 3 && m.plan->object_size_m.size() == 3) {
+    const auto& c = m.plan->object_center_m;
+    const auto& z = m.plan->object_size_m;
+    pipeline_.set_object(m.object_name, {{c[0], c[1], c[2]}, {z[0], z[1], z[2]}});
+  }
+  reply.set_ok(true);
+}
+
+void RecordingHost::fill_status(v1::ServerStatus& status) {
+  pipeline_.fill_status(status);
+  *status.mutable_session() = recorder_->status();
+}
+
+}  // namespace graspd::daemon

@@ -1,0 +1,80 @@
+// RecordingHost (session_host.*): graspd's side of the guided recording session. It owns one recorder::SessionRecorder, feeds it
+// the devices' raw chunks, the pipeline's fused frames and the device state changes, answers the session control
+// requests (Reply.session filled; errors with codes), publishes SessionEvents to STREAM_SESSION_EVENTS and fills
+// ServerStatus.session. Every other control request goes on to the pipeline.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/subject.hpp"
+#include "daemon/config.hpp"
+#include "daemon/device_manager.hpp"
+#include "daemon/interfaces.hpp"
+#include "daemon/pipeline.hpp"
+#include "recorder/session.hpp"
+
+namespace graspd::daemon {
+
+struct RecordingHostOptions {
+  std::string clips_dir = "/var/lib/graspd/clips";  // [recorder] clips_dir: sessions go to <clips_dir>/<id>/
+  core::Subject subject;                            // the daemon's subject (files.subject): fusion uses it
+  std::string subject_path;                         // its file, copied into the plan
+  std::vector<DeviceConfig> devices;                // described in every clip header
+  core::Nanos tick_ns = 20 * core::kNsPerMs;        // SessionRecorder::tick period
+};
+
+// Contract:
+// - SessionStart: subject "" or the daemon's subject (its id, or a file with that id); object name and
+//   object_center / object_size required (the box also becomes the matcher's object); session_id "" =
+//   <subject>-<object>-<UTC yyyymmddThhmmssZ>, else a plain name (no '/', not "." or ".."). Refused with
+//   FAILED_PRECONDITION while a session is active, INVALID_ARGUMENT naming the field for a bad plan.
+// - SessionResume: session_id names <clips_dir>/<id>; "" = the newest session.json there whose state is active
+//   or suspended (left by a crash or a stop). NOT_FOUND-like cases answer FAILED_PRECONDITION naming the path.
+// - StartTrial, StopTrial, SessionNext, RedoTrial, SessionNote, AbortSession: FAILED_PRECONDITION "no session"
+//   before any SessionStart / SessionResume; the recorder's refusals (no trial running, ...) are
+//   FAILED_PRECONDITION with its message; a note with no text is INVALID_ARGUMENT.
+// - GetSessionStatus: always ok, Reply.session = the recorder's status (active false when none).
+// - Destroying the host suspends a running session (a running take closes INCOMPLETE; resumable).
+class RecordingHost final : public ControlHandler {
+ public:
+  RecordingHost(EventSink& sink, Pipeline& pipeline, RecordingHostOptions options);
+  ~RecordingHost() override;
+  RecordingHost(const RecordingHost&) = delete;
+  RecordingHost& operator=(const RecordingHost&) = delete;
+
+  // Feeds (any device thread).
+  void on_raw(const RawChunk& chunk);
+  void on_frame(const fusion::FusedFrame& frame);
+  void on_device_status(const graspd::v1::DeviceStatus& status);
+
+  // ControlHandler (the server's thread): the session requests here, the rest to the pipeline.
+  void handle(const graspd::v1::ClientMessage& request, graspd::v1::Reply& reply) override;
+  void fill_status(graspd::v1::ServerStatus& status) override;
+
+  recorder::SessionRecorder& recorder() { return *recorder_; }
+
+ private:
+  void handle_start(const graspd::v1::SessionStart& start, graspd::v1::Reply& reply);
+  void handle_resume(const graspd::v1::SessionResume& resume, graspd::v1::Reply& reply);
+  void handle_command(const graspd::v1::ClientMessage& request, graspd::v1::Reply& reply);
+  std::string newest_resumable() const;
+
+  EventSink& sink_;
+  Pipeline& pipeline_;
+  RecordingHostOptions options_;
+  std::unique_ptr<recorder::SessionRecorder> recorder_;
+  std::atomic<bool> has_session_{false};
+  std::atomic<bool> stopping_{false};
+  std::thread ticker_;
+};
+
+// The clip header's description of a configured device (kind → ClipDevice, selector, transport).
+graspd::v1::ClipDeviceInfo clip_device_info(const DeviceConfig& device);
+// A device manager chunk as the recorder's RawChunk.
+graspd::v1::RawChunk raw_chunk_record(const RawChunk& chunk);
+
+}  // namespace graspd::daemon

@@ -1,0 +1,246 @@
+// The recording session through graspd: graspd (a child, on its graspd.toml) reads `graspctl emulate subject`'s
+// ptys (the glove through a cable this test can unplug), and a client drives SessionStart / StartTrial /
+// StopTrial over the Unix socket. The clips verify and hold both devices' raw bytes and the fused frames; a glove
+// unplugged mid-trial makes that trial incomplete with its gap, the daemon reconnects and the next trial is
+// complete; session events reach a subscriber.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "daemon/client.hpp"
+#include "recorder/clip_reader.hpp"
+#include "session_harness.hpp"
+
+namespace graspd::e2e {
+namespace {
+
+namespace fs = std::filesystem;
+namespace v1 = graspd::v1;
+
+const std::string kSubject = std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml";
+std::string binary(const std::string& rel) { return std::string(GRASPD_BINARY_DIR) + "/" + rel; }
+
+struct Rig {
+  fs::path dir;
+  std::unique_ptr<Child> emulator;
+  std::unique_ptr<GloveCable> cable;
+  std::unique_ptr<Child> graspd;
+  std::string address;
+
+  explicit Rig(const std::string& name) {
+    dir = fs::temp_directory_path() / ("graspd-session-" + name + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    emulator = std::make_unique<Child>(
+        std::vector<std::string>{binary("tools/graspctl/graspctl"), "emulate", "subject", "--subject", kSubject,
+                                 "--loop", "--seed", "5", "--attempts", "2"},
+        dir / "emulator.log");
+    const std::string glove = wait_for_line(dir / "emulator.log", "glove ", 10);
+    const std::string exo = wait_for_line(dir / "emulator.log", "exo ", 10);
+    if (glove.empty() || exo.empty()) throw std::runtime_error("emulator printed no ptys: " + read_file(dir / "emulator.log"));
+    cable = std::make_unique<GloveCable>(glove, dir / "glove");
+    std::ofstream(dir / "graspd.toml") << "[listen.unix]\npath = \"" << (dir / "graspd.sock").string()
+                                        << "\"\ngroup = \"\"\n[listen.tcp]\nenabled = false\n[files]\nsubject = \""
+                                        << kSubject << "\"\n[recorder]\nclips_dir = \"" << (dir / "clips").string()
+                                        << "\"\n[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\npath = \""
+                                        << (dir / "glove").string() << "\"\n[[device]]\nname = \"exo\"\nkind = "
+                                        << "\"gypsy\"\npath = \"" << exo << "\"\n";
+    graspd = std::make_unique<Child>(
+        std::vector<std::string>{binary("daemon/graspd"), "--config", (dir / "graspd.toml").string()}, dir / "graspd.log");
+    address = "unix:" + (dir / "graspd.sock").string();
+    for (int i = 0; i < 200 && !fs::exists(dir / "graspd.sock"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+};
+
+v1::Reply ask(daemon::Client& c, v1::ClientMessage m) {
+  auto r = c.request(std::move(m));
+  if (!r) throw std::runtime_error(r.error().message);
+  return r->reply();
+}
+
+v1::ClientMessage start_trial() { v1::ClientMessage m; m.mutable_start_trial(); return m; }
+v1::ClientMessage stop_trial() { v1::ClientMessage m; m.mutable_stop_trial(); return m; }
+
+v1::ClientMessage session_start(const std::string& id) {
+  v1::ClientMessage m;
+  auto* s = m.mutable_session_start();
+  s->set_session_id(id);
+  s->set_object("box");
+  s->add_angles_deg(0);
+  s->add_angles_deg(30);
+  s->set_attempts(2);
+  s->mutable_object_center()->set_x(0.40);
+  s->mutable_object_center()->set_y(-0.06);
+  s->mutable_object_center()->set_z(-0.25);
+  s->mutable_object_size()->set_x(0.06);
+  s->mutable_object_size()->set_y(0.06);
+  s->mutable_object_size()->set_z(0.12);
+  return m;
+}
+
+// Polls GetStatus until the device is in `state` (true) or 5 s pass (false).
+bool wait_device(daemon::Client& c, const std::string& device, v1::DeviceState state) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (std::chrono::steady_clock::now() < end) {
+    v1::ClientMessage m;
+    m.mutable_get_status();
+    const v1::Reply r = ask(c, m);
+    for (const auto& d : r.status().devices()) {
+      if (d.device() == device && d.state() == state) return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+void settle(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+struct ClipContents {
+  recorder::ClipScan scan;
+  std::map<std::pair<std::string, v1::RawDirection>, std::size_t> raw;  // (device name, direction) → chunks
+  std::size_t frames = 0;
+};
+
+ClipContents read_clip(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ClipContents c;
+  recorder::ScanVisitors v;
+  v.on_raw = [&](const v1::RawChunk& r, std::uint64_t) { ++c.raw[{r.device_name(), r.direction()}]; };
+  v.on_frame = [&](const v1::ClipFrame&, std::uint64_t) { ++c.frames; };
+  c.scan = recorder::scan_clip(bytes, v);
+  return c;
+}
+
+std::vector<fs::path> clips_in(const fs::path& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() == ".clip") out.push_back(e.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<v1::SessionEvent> drain_events(daemon::Client& sub, std::size_t want) {
+  std::vector<v1::SessionEvent> out;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (out.size() < want && std::chrono::steady_clock::now() < end) {
+    auto m = sub.read(100 * core::kNsPerMs);
+    if (m && m->has_session_event()) out.push_back(m->session_event());
+  }
+  return out;
+}
+
+TEST(DaemonSession, RequestsWithoutASessionAreRefusedWithFailedPrecondition) {
+  Rig rig("nosession");
+  auto c = daemon::Client::connect(rig.address);
+  ASSERT_TRUE(c) << c.error().message << "\n" << read_file(rig.dir / "graspd.log");
+  const v1::Reply r = ask(*c, start_trial());
+  ASSERT_TRUE(r.has_error());
+  EXPECT_EQ(r.error().code(), v1::ERROR_FAILED_PRECONDITION);
+  EXPECT_NE(r.error().message().find("no session"), std::string::npos) << r.error().message();
+  v1::ClientMessage bad = session_start("x/y");
+  const v1::Reply refused = ask(*c, bad);
+  ASSERT_TRUE(refused.has_error());
+  EXPECT_EQ(refused.error().code(), v1::ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(refused.error().message().find("session_start.session_id"), std::string::npos);
+  v1::ClientMessage status;
+  status.mutable_session_status();
+  const v1::Reply s = ask(*c, status);
+  EXPECT_TRUE(s.ok());
+  EXPECT_FALSE(s.session().active());
+}
+
+TEST(DaemonSession, TrialsRecordBothDevicesAndAGloveUnpluggedMidTrialMakesItIncompleteWithAGap) {
+  Rig rig("trials");
+  auto c = daemon::Client::connect(rig.address);
+  ASSERT_TRUE(c) << c.error().message << "\n" << read_file(rig.dir / "graspd.log");
+  auto sub = daemon::Client::connect(rig.address);
+  ASSERT_TRUE(sub);
+  v1::ClientMessage subscribe;
+  subscribe.mutable_subscribe()->add_streams(v1::STREAM_SESSION_EVENTS);
+  ASSERT_TRUE(sub->request(subscribe));
+  ASSERT_TRUE(wait_device(*c, "glove", v1::DEVICE_STATE_CONNECTED)) << read_file(rig.dir / "graspd.log");
+  ASSERT_TRUE(wait_device(*c, "exo", v1::DEVICE_STATE_CONNECTED)) << read_file(rig.dir / "graspd.log");
+
+  const v1::Reply started = ask(*c, session_start("e2e"));
+  ASSERT_TRUE(started.ok()) << started.error().message();
+  EXPECT_TRUE(started.session().active());
+  EXPECT_EQ(started.session().clips_total(), 4u);
+  const fs::path session_dir = rig.dir / "clips" / "e2e";
+  EXPECT_EQ(started.session().session_dir(), session_dir.string());
+
+  // Trial 1: complete.
+  ASSERT_TRUE(ask(*c, start_trial()).ok());
+  settle(1.0);
+  const v1::Reply first = ask(*c, stop_trial());
+  ASSERT_TRUE(first.ok()) << first.error().message();
+  EXPECT_EQ(first.session().last_trial_status(), "complete");
+  EXPECT_EQ(first.session().clips_done(), 1u);
+
+  // Trial 2: the glove is unplugged mid-trial and plugged back.
+  ASSERT_TRUE(ask(*c, start_trial()).ok());
+  settle(0.4);
+  rig.cable->unplug();
+  EXPECT_TRUE(wait_device(*c, "glove", v1::DEVICE_STATE_LOST) || wait_device(*c, "glove", v1::DEVICE_STATE_RECONNECTING));
+  settle(0.3);
+  rig.cable->plug();
+  ASSERT_TRUE(wait_device(*c, "glove", v1::DEVICE_STATE_CONNECTED)) << read_file(rig.dir / "graspd.log");
+  settle(0.3);
+  const v1::Reply second = ask(*c, stop_trial());
+  ASSERT_TRUE(second.ok()) << second.error().message();
+  EXPECT_EQ(second.session().last_trial_status(), "incomplete");
+
+  // Trial 3: complete again after the reconnect.
+  ASSERT_TRUE(ask(*c, start_trial()).ok());
+  settle(0.8);
+  const v1::Reply third = ask(*c, stop_trial());
+  ASSERT_TRUE(third.ok()) << third.error().message();
+  EXPECT_EQ(third.session().last_trial_status(), "complete");
+
+  v1::ClientMessage get;
+  get.mutable_get_status();
+  const v1::Reply status = ask(*c, get);
+  EXPECT_EQ(status.status().session().session_id(), "e2e");
+  EXPECT_EQ(status.status().session().clips_done(), 2u);  // complete trials (the incomplete one is kept, not done)
+  EXPECT_EQ(status.status().object_name(), "box");  // SessionStart's object is the matcher's
+
+  const auto clips = clips_in(session_dir);
+  ASSERT_EQ(clips.size(), 3u) << session_dir;
+  std::vector<ClipContents> contents;
+  for (const auto& p : clips) contents.push_back(read_clip(p));
+  std::size_t complete = 0, incomplete = 0;
+  for (std::size_t i = 0; i < contents.size(); ++i) {
+    ClipContents& k = contents[i];
+    ASSERT_TRUE(k.scan.complete()) << clips[i] << ": the clip does not verify";
+    EXPECT_GT(k.frames, 40u) << clips[i];
+    EXPECT_GT((k.raw[{"glove", v1::RAW_DIRECTION_FROM_DEVICE}]), 20u) << clips[i];
+    EXPECT_GT((k.raw[{"exo", v1::RAW_DIRECTION_FROM_DEVICE}]), 20u) << clips[i];
+    if (k.scan.footer->status() == v1::CLIP_STATUS_COMPLETE) ++complete;
+    if (k.scan.footer->status() != v1::CLIP_STATUS_INCOMPLETE) continue;
+    ++incomplete;
+    // The reconnect's start-up exchange was recorded: the host's commands to the glove and its answers.
+    EXPECT_GT((k.raw[{"glove", v1::RAW_DIRECTION_TO_DEVICE}]), 0u) << clips[i];
+    std::map<v1::TrialEventKind, int> kinds;
+    for (const auto& e : k.scan.events) ++kinds[e.kind()];
+    EXPECT_GE(kinds[v1::TRIAL_EVENT_DEVICE_LOST], 1) << clips[i];
+    EXPECT_GE(kinds[v1::TRIAL_EVENT_DEVICE_BACK], 1) << clips[i];
+    EXPECT_GE(kinds[v1::TRIAL_EVENT_GAP], 1) << clips[i];
+  }
+  EXPECT_EQ(complete, 2u);
+  EXPECT_EQ(incomplete, 1u);
+
+  const auto events = drain_events(*sub, 7);
+  std::map<v1::SessionEvent::Kind, int> seen;
+  for (const auto& e : events) ++seen[e.kind()];
+  EXPECT_EQ(seen[v1::SessionEvent::SESSION_STARTED], 1);
+  EXPECT_EQ(seen[v1::SessionEvent::TRIAL_STARTED], 3);
+  EXPECT_GE(seen[v1::SessionEvent::TRIAL_STOPPED] + seen[v1::SessionEvent::TRIAL_INCOMPLETE], 3);
+}
+
+}  // namespace
+}  // namespace graspd::e2e

@@ -1,0 +1,127 @@
+// Child processes with bounded stops, log polling, and the glove cable (see session_harness.hpp).
+#include "session_harness.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+namespace graspd::e2e {
+
+namespace fs = std::filesystem;
+namespace tp = drivers::transport;
+
+Child::Child(const std::vector<std::string>& argv, const fs::path& log) {
+  pid_ = ::fork();
+  if (pid_ < 0) throw std::runtime_error("fork failed");
+  if (pid_ == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive a test that crashed
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+    }
+    const int null = ::open("/dev/null", O_RDONLY);
+    if (null >= 0) ::dup2(null, STDIN_FILENO);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    ::execv(args[0], args.data());
+    ::_exit(127);
+  }
+}
+
+int Child::stop() {
+  if (pid_ <= 0) return 0;
+  ::kill(pid_, SIGTERM);
+  int status = 0;
+  for (int i = 0; i < 500; ++i) {
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return status;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid_, SIGKILL);
+  ::waitpid(pid_, &status, 0);
+  pid_ = -1;
+  return -1;
+}
+
+Child::~Child() { (void)stop(); }
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string wait_for_line(const fs::path& log, const std::string& prefix, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    std::istringstream in(read_file(log));
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind(prefix, 0) == 0) return line.substr(prefix.size());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return "";
+}
+
+GloveCable::GloveCable(const std::string& emulator_pty, fs::path link) : link_(std::move(link)) {
+  auto port = tp::SerialPort::open(emulator_pty, tp::SerialConfig{});
+  if (!port) throw std::runtime_error("glove cable: " + port.error().message);
+  emulator_ = std::move(*port);
+  plug();
+}
+
+GloveCable::~GloveCable() { unplug(); }
+
+void GloveCable::unplug() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+  pty_.reset();  // the master closes: the daemon's port hangs up
+}
+
+void GloveCable::plug() {
+  auto pty = tp::PtyPair::open();
+  if (!pty) throw std::runtime_error("glove cable: " + pty.error().message);
+  pty_ = std::move(*pty);
+  pty_->set_write_timeout_ns(5 * core::kNsPerMs);
+  const fs::path tmp = link_.string() + ".new";
+  std::error_code ec;
+  fs::remove(tmp, ec);
+  fs::create_symlink(pty_->slave_path(), tmp);
+  fs::rename(tmp, link_);  // atomic, as udev replaces its links
+  emulator_->discard_input();  // what the glove sent while unplugged was never on this cable
+  stop_.store(false);
+  thread_ = std::thread([this] { forward(); });
+}
+
+// Both ways until stopped; each read waits at most 5 ms so a stop is seen at once.
+void GloveCable::forward() {
+  std::uint8_t buf[4096];
+  while (!stop_.load()) {
+    pollfd fds[2] = {{emulator_->native_handle(), POLLIN, 0}, {pty_->native_handle(), POLLIN, 0}};
+    if (::poll(fds, 2, 5) <= 0) continue;
+    if (fds[0].revents & POLLIN) {
+      auto r = emulator_->read_some(buf, 0);
+      if (r.status == tp::IoStatus::ok) (void)pty_->write_all(std::span(buf, r.bytes));
+    }
+    if (fds[1].revents & POLLIN) {
+      auto r = pty_->read_some(buf, 0);
+      if (r.status == tp::IoStatus::ok) (void)emulator_->write_all(std::span(buf, r.bytes));
+    }
+  }
+}
+
+}  // namespace graspd::e2e
