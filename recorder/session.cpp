@@ -57,12 +57,12 @@ void SessionRecorder::Impl::push_event(v1::SessionEvent::Kind kind, core::Nanos 
   events.push_back(std::move(e));
 }
 
-void SessionRecorder::Impl::save() {
+void SessionRecorder::Impl::save(core::Nanos now_ns) {
   manifest.state = state;
   const core::Status st = save_manifest(fs, dir, manifest);
   if (!st) {
     last_message = st.error().message;
-    push_event(Kind::TRIAL_FAILED, 0, cursor, "", "session.json not updated: " + st.error().message);
+    push_event(Kind::TRIAL_FAILED, now_ns, cursor, "", "session.json not updated: " + st.error().message);
   }
 }
 
@@ -205,7 +205,7 @@ core::Status SessionRecorder::resume(const std::string& dir, core::Nanos now_ns)
       s.state = "finished";
       s.push_event(Kind::SESSION_FINISHED, now_ns, std::nullopt, "", "no trial pending");
     }
-    s.save();
+    s.save(now_ns);
     return core::ok_status();
   });
 }
@@ -224,7 +224,7 @@ core::Status SessionRecorder::stop_trial(core::Nanos now_ns) {
     if (!s.take) return core::make_error("session stop: no trial is running");
     const std::size_t i = s.close_take(now_ns, "", false);
     s.advance_after(i, now_ns);
-    s.save();
+    s.save(now_ns);
     return core::ok_status();
   });
 }
@@ -242,7 +242,7 @@ core::Status SessionRecorder::next(core::Nanos now_ns) {
       s.cursor = n;
     }
     if (s.cursor) s.push_event(Kind::NEXT, now_ns, s.cursor, "", "");
-    s.save();
+    s.save(now_ns);
     return core::ok_status();
   });
 }
@@ -264,7 +264,7 @@ core::Status SessionRecorder::redo(core::Nanos now_ns) {
     s.cursor = i;
     s.state = "active";
     s.push_event(Kind::TRIAL_REDONE, now_ns, i, s.manifest.trials[i].clip, s.manifest.trials[i].message);
-    s.save();
+    s.save(now_ns);
     return core::ok_status();
   });
 }
@@ -281,7 +281,7 @@ core::Status SessionRecorder::note(const std::string& text, core::Nanos now_ns) 
       i = s.last;
       std::string& msg = s.manifest.trials[*i].message;
       msg += (msg.empty() ? "note: " : "; note: ") + text;
-      s.save();
+      s.save(now_ns);
     } else {
       return core::make_error("session note: no trial running or recorded yet");
     }
@@ -297,7 +297,7 @@ core::Status SessionRecorder::abort(core::Nanos now_ns) {
     s.state = "aborted";
     s.cursor.reset();
     s.push_event(Kind::SESSION_ABORTED, now_ns, std::nullopt, "", "");
-    s.save();
+    s.save(now_ns);
     return core::ok_status();
   });
 }
@@ -307,7 +307,7 @@ core::Status SessionRecorder::suspend(core::Nanos now_ns) {
     if (s.state != "active" && s.state != "finished") return s.require_active("quit");
     if (s.take) s.cursor = s.close_take(now_ns, "interrupted: the operator quit", true);
     if (s.state == "active") s.state = "suspended";
-    s.save();
+    s.save(now_ns);
     return core::ok_status();
   });
 }

@@ -45,7 +45,7 @@ struct SessionRecorder::Impl {
   void reset_session();  // before a start / resume replaces a finished, aborted or suspended session
   void push_event(v1::SessionEvent::Kind kind, core::Nanos now_ns, std::optional<std::size_t> trial,
                   const std::string& clip, const std::string& message);
-  void save();  // session.json; a failure is kept in last_message and reported in an event
+  void save(core::Nanos now_ns);  // session.json; a failure is kept in last_message and reported in an event
   std::optional<std::size_t> next_pending(std::size_t after) const;
   std::optional<std::size_t> first_pending() const;
   std::uint32_t clips_done() const;

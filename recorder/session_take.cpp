@@ -68,7 +68,7 @@ core::Status SessionRecorder::Impl::begin_take(core::Nanos now_ns, std::optional
     last_message = trial.trial_id + ": " + m.message;
     push_event(Kind::TRIAL_FAILED, now_ns, i, m.clip, m.message);
     advance_after(i, now_ns);
-    save();
+    save(now_ns);
     return writer.error();
   }
   take = Take{std::move(*writer), i, name, now_ns, {}, {}};
@@ -93,7 +93,7 @@ core::Status SessionRecorder::Impl::begin_take(core::Nanos now_ns, std::optional
   }
   if (!take) return core::make_error(trial.trial_id + ": " + manifest.trials[i].message);
   push_event(Kind::TRIAL_STARTED, now_ns, i, m.clip, pre_roll_since_ns ? "motion onset" : "");
-  save();
+  save(now_ns);
   return core::ok_status();
 }
 
@@ -153,7 +153,7 @@ void SessionRecorder::Impl::fail_take(core::Nanos now_ns, const core::Error& err
   last_message = trials[i].trial_id + ": failed: " + error.message;
   push_event(Kind::TRIAL_FAILED, now_ns, i, m.clip, error.message);
   advance_after(i, now_ns);
-  save();
+  save(now_ns);
 }
 
 void SessionRecorder::Impl::device_change(v1::ClipDevice device, bool live, const std::string& message,
@@ -187,7 +187,7 @@ void SessionRecorder::Impl::feed_frame(const fusion::FusedFrame& frame, core::Na
   } else if (edge == MotionEdge::offset && take) {
     const std::size_t i = close_take(now_ns, "", false);
     advance_after(i, now_ns);
-    save();
+    save(now_ns);
   }
 }
 
