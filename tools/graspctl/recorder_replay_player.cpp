@@ -5,7 +5,6 @@
 #include <array>
 #include <thread>
 
-#include "drivers/transport/replay_peer.hpp"
 
 namespace graspd::tools::clip_replay {
 namespace {
@@ -55,26 +54,77 @@ bool emulated_handshake(tp::PtyPair& pty, cg::GloveEmulator& emu, PlayerStats& s
   return true;
 }
 
+// The recorded start-up, answered by content (a fake device, as gpsd's): every host→device chunk of the recording
+// with the device→host chunks that followed it. When what the driver sent starts with the next recorded command,
+// its recorded answer is played and the script moves on; a command met earlier in the script (a driver retrying,
+// say Ctrl-C, because a loaded host made it miss the settle window) gets that earlier answer again; a byte that
+// starts no recorded command is dropped and counted. Done when the last recorded command has been answered.
+struct Exchange {
+  std::vector<std::uint8_t> command;
+  std::vector<std::vector<std::uint8_t>> answer;
+};
+
+std::vector<Exchange> exchanges(const tp::Capture& script) {
+  std::vector<Exchange> out;
+  for (const tp::CaptureChunk& c : script.chunks) {
+    if (c.dir == tp::Direction::to_device) out.push_back({c.bytes, {}});
+    else if (!out.empty()) out.back().answer.push_back(c.bytes);
+  }
+  return out;
+}
+
+bool starts_with(const std::vector<std::uint8_t>& data, const std::vector<std::uint8_t>& prefix) {
+  return data.size() >= prefix.size() && std::equal(prefix.begin(), prefix.end(), data.begin());
+}
+
+bool could_become(const std::vector<std::uint8_t>& data, const std::vector<Exchange>& ex) {
+  return std::any_of(ex.begin(), ex.end(), [&](const Exchange& e) {
+    return data.size() < e.command.size() && std::equal(data.begin(), data.end(), e.command.begin());
+  });
+}
+
+// One step over the pending driver bytes: true when something was consumed.
+bool answer_one(tp::PtyPair& pty, const std::vector<Exchange>& ex, std::size_t& next,
+                std::vector<std::uint8_t>& pending, PlayerStats& st, std::uint64_t& unexpected) {
+  std::optional<std::size_t> hit;
+  if (next < ex.size() && starts_with(pending, ex[next].command)) hit = next;
+  for (std::size_t i = 0; !hit && i < next; ++i) {
+    if (starts_with(pending, ex[i].command)) hit = i;
+  }
+  if (hit) {
+    for (const auto& a : ex[*hit].answer) pty.write_all(a);
+    pending.erase(pending.begin(), pending.begin() + static_cast<std::ptrdiff_t>(ex[*hit].command.size()));
+    ++st.replies;
+    if (*hit == next) ++next;
+    return true;
+  }
+  if (pending.empty() || could_become(pending, ex)) return false;
+  pending.erase(pending.begin());
+  ++unexpected;
+  return true;
+}
+
 // False only when stopped.
 bool recorded_handshake(tp::PtyPair& pty, const PlayerSpec& spec, PlayerStats& st, const std::atomic<bool>& stop) {
-  tp::ReplayPeerOptions o;
-  o.expect_timeout_ns = spec.reply_timeout_ns;
-  o.close_at_end = false;
-  tp::ReplayPeer peer(pty, *spec.recorded_handshake, o);
-  std::atomic<bool> done{false};
-  std::thread watch([&] {
-    while (!done.load()) {
-      if (stop.load()) peer.request_stop();
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const std::vector<Exchange> ex = exchanges(*spec.recorded_handshake);
+  std::size_t next = 0;
+  std::uint64_t unexpected = 0;
+  std::vector<std::uint8_t> pending;
+  std::array<std::uint8_t, 256> buf{};
+  Nanos last_progress = now_ns();
+  while (next < ex.size()) {
+    if (stop.load()) return false;
+    if (now_ns() - last_progress > spec.reply_timeout_ns) {
+      st.problem = spec.device + ": the driver never sent the recorded command " + tp::to_hex(ex[next].command) +
+                   " (exchange " + std::to_string(next + 1) + " of " + std::to_string(ex.size()) +
+                   "); streaming the recording anyway";
+      return true;
     }
-  });
-  const tp::ReplayReport report = peer.run();
-  done.store(true);
-  watch.join();
-  st.replies = report.writes_matched;
-  if (report.stopped) return false;
-  // A driver that starts up differently is told about, and the stream is played all the same.
-  if (!report.ok()) st.problem = spec.device + ": the driver's start-up differs from the recording:\n" + report.summary();
+    const tp::IoResult r = pty.read_some(buf, kSlice);
+    if (r.status == tp::IoStatus::ok) pending.insert(pending.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(r.bytes));
+    while (answer_one(pty, ex, next, pending, st, unexpected)) last_progress = now_ns();
+  }
+  if (unexpected) st.problem = spec.device + ": " + std::to_string(unexpected) + " bytes from the driver matched no recorded command";
   return true;
 }
 

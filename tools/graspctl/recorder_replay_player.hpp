@@ -1,6 +1,7 @@
 // The device side of `clip replay --serve`: one recorded device played on a pty master. The glove answers the
-// driver's start-up commands (from the recording, ReplayPeer's model, or as the CyberGlove emulator does) before
-// the shared timeline starts; then every device writes its recorded device→host chunks at their recorded spacing.
+// driver's start-up commands before the shared timeline starts (from the recording, each recorded command with its
+// recorded answer, or as the CyberGlove emulator does); then every device writes its recorded device→host chunks
+// at their recorded spacing.
 #pragma once
 
 #include <atomic>

@@ -6,9 +6,10 @@ if(TARGET graspd_recorder AND TARGET graspd_cyberglove AND TARGET graspd_gypsy A
   graspd_test(clip_replay_tests SOURCES ${CLIP_REPLAY_UNIT_SOURCES}
     DEPS graspd::recorder graspd::cyberglove graspd::gypsy graspd::fusion graspd::transport graspd::core TIMEOUT 60)
 endif()
-if(TARGET graspctl AND TARGET graspd_cyberglove AND TARGET graspd_gypsy)
-  graspd_test(clip_replay_e2e_tests SOURCES clip_replay_e2e_test.cpp
-    DEPS graspd::cyberglove graspd::gypsy graspd::transport graspd::core nlohmann_json::nlohmann_json TIMEOUT 90)
+if(TARGET graspctl AND TARGET graspd_recorder AND TARGET graspd_cyberglove AND TARGET graspd_gypsy)
+  graspd_test(clip_replay_e2e_tests SOURCES clip_replay_e2e_test.cpp recorded_handshake_test.cpp
+    DEPS graspd::recorder graspd::cyberglove graspd::gypsy graspd::transport graspd::core nlohmann_json::nlohmann_json
+    TIMEOUT 90)
   target_compile_definitions(clip_replay_e2e_tests PRIVATE GRASPCTL_PATH="$<TARGET_FILE:graspctl>")
   add_dependencies(clip_replay_e2e_tests graspctl)
 endif()
