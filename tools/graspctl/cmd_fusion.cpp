@@ -133,6 +133,17 @@ core::ExoSample exo_sample(const gy::Frame& f, Nanos host_ns, core::CounterUnwra
   return s;
 }
 
+gy::CanConfig can_config(const FuseArgs& args, const core::Subject& subject) {
+  gy::CanConfig cfg;
+  cfg.channels = args.can_channels.value_or(static_cast<int>(subject.exo.channels()));
+  try {
+    cfg.base_id = static_cast<std::uint32_t>(std::stoul(args.can_base_id, nullptr, 0));
+  } catch (const std::exception&) {
+    fail("--can-base-id: '" + args.can_base_id + "' is not a number");
+  }
+  return cfg;
+}
+
 // The glove capture's start and first record: what a candump log is lined up with (fusion/timeline.hpp).
 struct GloveTimeline {
   fusion::CaptureStart start;
@@ -143,14 +154,7 @@ void exo_from_candump(const std::string& path, const FuseArgs& args, const core:
                       const GloveTimeline& glove, std::vector<Timed>& out) {
   auto log = tp::load_candump(path);
   if (!log) fail(log.error().message);
-  gy::CanConfig cfg;
-  cfg.channels = args.can_channels.value_or(static_cast<int>(subject.exo.channels()));
-  try {
-    cfg.base_id = static_cast<std::uint32_t>(std::stoul(args.can_base_id, nullptr, 0));
-  } catch (const std::exception&) {
-    fail("--can-base-id: '" + args.can_base_id + "' is not a number");
-  }
-  gy::CanReassembler can(cfg);
+  gy::CanReassembler can(can_config(args, subject));
   core::CounterUnwrapper<16> unwrap;
   if (log->empty()) return;
   const fusion::CandumpAlignment align = fusion::align_candump(glove.start, glove.first_host_ns, log->front().time_ns);
@@ -247,12 +251,19 @@ int run_fuse(const FuseArgs& args) {
   options.wrist = args.wrist == "exo" ? fusion::WristSource::exo : fusion::WristSource::glove;
   auto fuser = fusion::Fuser::create(*subject, options);
   if (!fuser) fail("--subject: " + fuser.error().message);
-  const bool live = !args.live.glove_port.empty() || !args.live.exo_port.empty();
+  LiveFuseArgs live_args = args.live;
+  const ExoInput& exo_in = live_args.exo;
+  const int exo_inputs = !exo_in.serial_port.empty() + !exo_in.can_interface.empty() + !exo_in.can_replay.empty();
+  const bool live = !live_args.glove_port.empty() || exo_inputs > 0;
   if (live) {
-    if (args.live.glove_port.empty() || args.live.exo_port.empty() || !args.glove.empty() || !args.exo.empty()) {
-      fail("live fusion needs both --glove-port and --exo-port (and no --glove / --exo files)");
+    if (live_args.glove_port.empty() || exo_inputs != 1 || !args.glove.empty() || !args.exo.empty()) {
+      fail("live fusion needs --glove-port and one of --exo-port, --exo-can, --exo-can-replay (and no --glove / "
+           "--exo files)");
     }
-    const int rc = run_fuse_live(*fuser, args.live, [](const fusion::FusedFrame& f) {
+    live_args.exo.rate_hz = args.exo_rate_hz;
+    live_args.exo.can = can_config(args, *subject);
+    if (auto st = check_exo_input(live_args.exo); !st) fail(st.error().message);
+    const int rc = run_fuse_live(*fuser, live_args, [](const fusion::FusedFrame& f) {
       const std::string line = frame_json(f);
       std::fwrite(line.data(), 1, line.size(), stdout);
     });
@@ -314,8 +325,15 @@ void add_fusion_commands(CLI::App& app) {
       ->required();
   cmd->add_option("--glove", args->glove, "CyberGlove capture file ('# device: cyberglove', its options in the header)");
   cmd->add_option("--exo", args->exo, "Gypsy capture file ('# device: gypsy') or candump log of the CAN frame set");
-  cmd->add_option("--glove-port", args->live.glove_port, "Live: the CyberGlove's serial port (with --exo-port)");
-  cmd->add_option("--exo-port", args->live.exo_port, "Live: the Gypsy's serial port (with --glove-port)");
+  cmd->add_option("--glove-port", args->live.glove_port,
+                  "Live: the CyberGlove's serial port (with --exo-port, --exo-can or --exo-can-replay)");
+  cmd->add_option("--exo-port", args->live.exo.serial_port, "Live: the Gypsy's serial port (with --glove-port)");
+  cmd->add_option("--exo-can", args->live.exo.can_interface,
+                  "Live: the Gypsy's CAN frame set on this SocketCAN interface (with --glove-port; --can-base-id, "
+                  "--can-channels)");
+  cmd->add_option("--exo-can-replay", args->live.exo.can_replay,
+                  "Live: a candump log played at its own pace through the same CAN path as --exo-can (for machines "
+                  "without SocketCAN, and tests)");
   cmd->add_option("--seconds", args->live.seconds, "Live: stop after this many seconds (0 = until Ctrl-C)")
       ->capture_default_str();
   cmd->add_option("--max-delay-ms", args->max_delay_ms,
@@ -330,9 +348,9 @@ void add_fusion_commands(CLI::App& app) {
   cmd->add_option("--exo-rate", args->exo_rate_hz, "Nominal exoskeleton frame rate: device time = counter / rate")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
-  cmd->add_option("--can-channels", args->can_channels, "candump input: channels per frame (default: the subject's)")
+  cmd->add_option("--can-channels", args->can_channels, "CAN input: channels per frame (default: the subject's)")
       ->check(CLI::Range(1, gy::kMaxChannels));
-  cmd->add_option("--can-base-id", args->can_base_id, "candump input: CAN id of the sync frame")->capture_default_str();
+  cmd->add_option("--can-base-id", args->can_base_id, "CAN input: CAN id of the sync frame")->capture_default_str();
   cmd->footer(
       "Each line: {\"t_ns\",\"shoulder\",\"elbow\",\"wrist\",\"fingertips\"(5),\"palm\"(3),\"hand_rad\"(22),\"cf\","
       "\"stale\",\"extrapolated\"}; lab frame, Z up, metres; t_ns is the glove record's time on the host clock "

@@ -1,7 +1,9 @@
-// graspctl fuse --glove-port P --exo-port Q: both live drivers (one thread each) feeding one Fuser; frames are
-// printed as they become ready. Stops on Ctrl-C / SIGTERM or after --seconds.
+// graspctl fuse --glove-port P --exo-port Q | --exo-can IFACE | --exo-can-replay CANDUMP: both live drivers (one
+// thread each) feeding one Fuser; frames are printed as they become ready. Stops on Ctrl-C / SIGTERM or after
+// --seconds.
 #include "tools/graspctl/cmd_fusion_live.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -11,6 +13,8 @@
 
 #include "drivers/cyberglove/driver.hpp"
 #include "drivers/gypsy/driver.hpp"
+#include "drivers/transport/can.hpp"
+#include "drivers/transport/candump.hpp"
 #include "drivers/transport/serial.hpp"
 
 namespace graspd::tools {
@@ -72,12 +76,51 @@ void glove_thread(const std::string& port, Inbox& inbox) {
   driver.stop();
 }
 
-void exo_thread(const std::string& port, Inbox& inbox) {
-  auto driver = gy::Driver::serial(port, [port]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
+// A candump log played at its own pace from the first open on (host times: now + the log's offsets); reopening
+// after its end fails (the driver retries with backoff) instead of starting it over.
+gy::CanOpener replay_opener(const std::string& path) {
+  auto opened = std::make_shared<bool>(false);
+  return [path, opened]() -> core::Result<std::unique_ptr<tp::CanTransport>> {
+    if (*opened) return core::make_error(path + ": end of log");
+    auto log = tp::load_candump(path);
+    if (!log) return log.error();
+    if (log->empty()) return core::make_error(path + ": no frames");
+    *opened = true;
+    tp::ReplayOptions o;
+    o.pacing = tp::ReplayPacing::timed;
+    o.host_base_ns = core::monotonic_now_ns() - log->front().time_ns;
+    return std::unique_ptr<tp::CanTransport>(std::make_unique<tp::CandumpReplay>(std::move(*log), path, o));
+  };
+}
+
+gy::CanOpener socketcan_opener(const ExoInput& exo) {
+  // Only the frame set's ids (gypsy-protocol.md "CAN"): the sync at base, the groups of its channels after it.
+  std::vector<tp::CanFilter> filters;
+  const auto groups = static_cast<std::uint32_t>((std::max(exo.can.channels, 1) + 3) / 4);
+  for (std::uint32_t id = exo.can.base_id; id <= exo.can.base_id + groups; ++id) filters.push_back({id, 0x7FF, false});
+  return [iface = exo.can_interface, filters]() -> core::Result<std::unique_ptr<tp::CanTransport>> {
+    auto t = tp::SocketCanTransport::open(iface, filters);
+    if (!t) return t.error();
+    return std::unique_ptr<tp::CanTransport>(std::move(t.value()));
+  };
+}
+
+std::unique_ptr<gy::Driver> exo_driver(const ExoInput& exo) {
+  gy::DriverConfig cfg;
+  cfg.nominal_rate_hz = exo.rate_hz;
+  cfg.can = exo.can;
+  if (!exo.can_interface.empty()) return gy::Driver::can(exo.can_interface, socketcan_opener(exo), cfg);
+  if (!exo.can_replay.empty()) return gy::Driver::can(exo.can_replay, replay_opener(exo.can_replay), cfg);
+  const std::string port = exo.serial_port;
+  return gy::Driver::serial(port, [port]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
     auto p = tp::SerialPort::open(port, tp::SerialConfig{});
     if (!p) return p.error();
     return std::unique_ptr<tp::ByteTransport>(std::move(p.value()));
-  });
+  }, cfg);
+}
+
+void exo_thread(const ExoInput& exo, Inbox& inbox) {
+  auto driver = exo_driver(exo);
   auto sink = [&inbox](const core::ExoSample& s) {
     std::lock_guard lock(inbox.mu);
     inbox.exo.push_back(s);
@@ -93,12 +136,33 @@ struct LiveDevices::State {
   std::thread glove, exo;
 };
 
-LiveDevices::LiveDevices(std::string glove_port, std::string exo_port) : state_(std::make_unique<State>()) {
+std::string ExoInput::name() const {
+  if (!can_interface.empty()) return "--exo-can " + can_interface;
+  if (!can_replay.empty()) return "--exo-can-replay " + can_replay;
+  return "--exo-port " + serial_port;
+}
+
+core::Status check_exo_input(const ExoInput& exo) {
+  if (!exo.can_interface.empty()) {
+    if (auto t = tp::SocketCanTransport::open(exo.can_interface); !t) return core::make_error(exo.name() + ": " +
+                                                                                              t.error().message);
+  }
+  if (!exo.can_replay.empty()) {
+    if (auto log = tp::load_candump(exo.can_replay); !log) return core::make_error(exo.name() + ": " +
+                                                                                   log.error().message);
+  }
+  return core::ok_status();
+}
+
+LiveDevices::LiveDevices(std::string glove_port, std::string exo_port)
+    : LiveDevices(std::move(glove_port), ExoInput{std::move(exo_port), {}, {}, {}, 120}) {}
+
+LiveDevices::LiveDevices(std::string glove_port, ExoInput exo) : state_(std::make_unique<State>()) {
   g_stop.store(false);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   state_->glove = std::thread(glove_thread, std::move(glove_port), std::ref(state_->inbox));
-  state_->exo = std::thread(exo_thread, std::move(exo_port), std::ref(state_->inbox));
+  state_->exo = std::thread(exo_thread, std::move(exo), std::ref(state_->inbox));
 }
 
 LiveDevices::~LiveDevices() { stop(); }
@@ -125,7 +189,7 @@ std::string LiveDevices::error() const {
 }
 
 int run_fuse_live(fusion::Fuser& fuser, const LiveFuseArgs& args, const FramePrinter& print) {
-  LiveDevices devices(args.glove_port, args.exo_port);
+  LiveDevices devices(args.glove_port, args.exo);
   const Nanos end = args.seconds > 0 ? core::monotonic_now_ns() + static_cast<Nanos>(args.seconds * 1e9) : INT64_MAX;
   std::vector<core::GloveSample> gs;
   std::vector<core::ExoSample> es;

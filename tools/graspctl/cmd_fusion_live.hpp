@@ -8,14 +8,28 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/result.hpp"
 #include "core/samples.hpp"
+#include "drivers/gypsy/codec.hpp"
 #include "fusion/fuser.hpp"
 
 namespace graspd::tools {
 
+// Where the live exoskeleton comes from: one of a serial port, a SocketCAN interface, or a candump log played at
+// its own pace through the same CAN transport seam (the twin of the interface where the kernel has no CAN).
+struct ExoInput {
+  std::string serial_port;
+  std::string can_interface;
+  std::string can_replay;      // candump log
+  drivers::gypsy::CanConfig can;  // base id, channels (CAN only)
+  int rate_hz = 120;
+  bool empty() const { return serial_port.empty() && can_interface.empty() && can_replay.empty(); }
+  std::string name() const;    // "--exo-port PATH", "--exo-can IFACE" or "--exo-can-replay FILE"
+};
+
 struct LiveFuseArgs {
   std::string glove_port;
-  std::string exo_port;
+  ExoInput exo;
   double seconds = 0.0;  // 0 = until Ctrl-C
 };
 
@@ -24,7 +38,8 @@ using FramePrinter = std::function<void(const fusion::FusedFrame&)>;
 // Both live drivers, one thread each, collecting samples until stop(). Ctrl-C / SIGTERM set stopping().
 class LiveDevices {
  public:
-  LiveDevices(std::string glove_port, std::string exo_port);
+  LiveDevices(std::string glove_port, std::string exo_port);  // serial exoskeleton
+  LiveDevices(std::string glove_port, ExoInput exo);
   ~LiveDevices();
   LiveDevices(const LiveDevices&) = delete;
   LiveDevices& operator=(const LiveDevices&) = delete;
@@ -38,6 +53,9 @@ class LiveDevices {
   struct State;
   std::unique_ptr<State> state_;
 };
+
+// Opens the CAN input once to report a missing interface (or an unreadable log) at start-up, naming it.
+core::Status check_exo_input(const ExoInput& exo);
 
 // Runs until stopped; returns the exit code (1 when a driver gave up, with its message on stderr).
 int run_fuse_live(fusion::Fuser& fuser, const LiveFuseArgs& args, const FramePrinter& print);

@@ -1,0 +1,126 @@
+// `graspctl fuse --glove-port PTY --exo-can IFACE`: live fusion with the exoskeleton over SocketCAN. This kernel
+// has no CAN, so the interface test skips (and the missing interface must be reported, naming it); its twin runs
+// the same driver path through the CanTransport seam with a candump log played at its own pace
+// (`--exo-can-replay`), the glove live from the simulated subject's pty.
+#include <gtest/gtest.h>
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "core/time.hpp"
+
+namespace {
+
+using graspd::core::Nanos;
+using graspd::core::kNsPerSec;
+
+const std::string kSubject = std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml";
+
+bool kernel_has_can() {
+  const int fd = ::socket(29 /* PF_CAN */, SOCK_RAW, 1 /* CAN_RAW */);
+  if (fd < 0) return false;
+  ::close(fd);
+  return true;
+}
+
+std::string run(const std::string& cmd, int* rc) {
+  std::string out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  for (std::size_t n = 0; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  const int status = ::pclose(p);
+  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+// The simulated subject's emulators; only the glove pty is used. Bounded wait for the first line.
+struct GloveEmulator {
+  pid_t pid = -1;
+  std::string glove;
+  GloveEmulator() {
+    int out[2];
+    if (::pipe(out) != 0) return;
+    pid = ::fork();
+    if (pid == 0) {
+      ::dup2(out[1], 1);
+      ::close(out[0]);
+      ::execl(GRASPCTL_PATH, "graspctl", "emulate", "subject", "--subject", kSubject.c_str(), "--loop", nullptr);
+      ::_exit(127);
+    }
+    ::close(out[1]);
+    std::string text;
+    const Nanos end = graspd::core::monotonic_now_ns() + 10 * kNsPerSec;
+    while (text.find('\n') == std::string::npos && graspd::core::monotonic_now_ns() < end) {
+      pollfd p{out[0], POLLIN, 0};
+      if (::poll(&p, 1, 100) <= 0) continue;
+      char buf[256];
+      const ssize_t n = ::read(out[0], buf, sizeof buf);
+      if (n <= 0) break;
+      text.append(buf, static_cast<std::size_t>(n));
+    }
+    ::close(out[0]);
+    if (text.rfind("glove ", 0) == 0) glove = text.substr(6, text.find('\n') - 6);
+  }
+  ~GloveEmulator() {
+    if (pid <= 0) return;
+    ::kill(pid, SIGTERM);
+    ::waitpid(pid, nullptr, 0);
+  }
+};
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(GraspctlFuseCan, LiveOverSocketCan) {
+  if (!kernel_has_can()) GTEST_SKIP() << "SocketCAN not available in this kernel (no CONFIG_CAN)";
+  GloveEmulator emu;
+  ASSERT_FALSE(emu.glove.empty());
+  int rc = -1;
+  const std::string out = run(std::string(GRASPCTL_PATH) + " fuse --subject " + kSubject + " --glove-port " +
+                              emu.glove + " --exo-can vcan0 --seconds 1 2>&1", &rc);
+  if (rc != 0 && out.find("vcan0") != std::string::npos) GTEST_SKIP() << "no vcan0 interface: " << out;
+  EXPECT_EQ(rc, 0) << out;
+}
+
+TEST(GraspctlFuseCan, AMissingCanInterfaceIsReportedByName) {
+  if (kernel_has_can()) GTEST_SKIP() << "this kernel has SocketCAN; the no-CAN path cannot be exercised here";
+  int rc = -1;
+  const std::string out = run(std::string(GRASPCTL_PATH) + " fuse --subject " + kSubject +
+                              " --glove-port /dev/null --exo-can can0 --seconds 1 2>&1", &rc);
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("--exo-can can0: "), std::string::npos) << out;
+}
+
+TEST(GraspctlFuseCan, TwinTheSameCanPathPlaysACandumpLogLive) {
+  const std::string dir = std::string(GRASPD_BINARY_DIR) + "/fuse-can-twin";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  int rc = -1;
+  // Two seconds of the 7-channel CAN frame set at 120 Hz (host monotonic times, as graspd's emulator writes).
+  run(std::string(GRASPCTL_PATH) + " emulate gypsy --channels 7 --seconds 2 --candump " + dir + "/exo.candump", &rc);
+  ASSERT_EQ(rc, 0);
+  GloveEmulator emu;
+  ASSERT_FALSE(emu.glove.empty());
+  const std::string out = run(std::string(GRASPCTL_PATH) + " fuse --subject " + kSubject + " --glove-port " +
+                              emu.glove + " --exo-can-replay " + dir + "/exo.candump --seconds 1.5 2>" + dir +
+                              "/err.txt", &rc);
+  ASSERT_EQ(rc, 0) << out.substr(0, 500);
+  const std::size_t fresh = count(out, "\"stale\":false"), frames = count(out, "\n");
+  // The glove streams at 100 Hz from about 0.3 s (its start-up) on; the arm arrives over CAN the whole time.
+  EXPECT_GT(frames, 60u);
+  EXPECT_GT(fresh, frames * 9 / 10) << out.substr(0, 500);
+}
+
+}  // namespace
