@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <cerrno>
 #include <filesystem>
 
 #include "recorder/clip_recover.hpp"
@@ -57,9 +58,25 @@ void SessionRecorder::Impl::push_event(v1::SessionEvent::Kind kind, core::Nanos 
   events.push_back(std::move(e));
 }
 
+std::string SessionRecorder::Impl::reserve_path() const { return dir + "/" + std::string(kManifestFile) + ".reserve"; }
+
+void SessionRecorder::Impl::hold_reserve() {
+  if (std::filesystem::exists(reserve_path())) return;
+  auto sink = fs.create(reserve_path());
+  if (!sink) return;  // no reserve: a full disk may then keep an old session.json
+  const std::vector<std::uint8_t> zeros(kManifestReserveBytes, 0);
+  if (!(*sink)->write(zeros) || !(*sink)->sync()) (void)fs.remove(reserve_path());
+  (void)(*sink)->close();
+}
+
 void SessionRecorder::Impl::save(core::Nanos now_ns) {
   manifest.state = state;
-  const core::Status st = save_manifest(fs, dir, manifest);
+  core::Status st = save_manifest(fs, dir, manifest);
+  if (!st && st.error().code == ENOSPC && std::filesystem::exists(reserve_path())) {
+    // The disk filled (a take failed on it): give back the reserve so the manifest can still say so.
+    (void)fs.remove(reserve_path());
+    st = save_manifest(fs, dir, manifest);
+  }
   if (!st) {
     last_message = st.error().message;
     push_event(Kind::TRIAL_FAILED, now_ns, cursor, "", "session.json not updated: " + st.error().message);
@@ -152,11 +169,13 @@ core::Status SessionRecorder::start(const SessionPlan& plan, const std::string& 
     }
     s.state = "active";
     s.cursor = s.first_pending();
+    s.hold_reserve();
     s.manifest.state = s.state;
     if (auto st = save_manifest(s.fs, dir, s.manifest); !st) {
       s.state.clear();
       return core::make_error("session start: " + st.error().message, st.error().code);
     }
+    s.hold_reserve();
     s.push_event(Kind::SESSION_STARTED, now_ns, s.cursor, "", dir);
     return core::ok_status();
   });
@@ -200,6 +219,7 @@ core::Status SessionRecorder::resume(const std::string& dir, core::Nanos now_ns)
     }
     s.state = "active";
     s.cursor = s.first_pending();
+    s.hold_reserve();
     s.push_event(Kind::SESSION_RESUMED, now_ns, s.cursor, "", recovered);
     if (!s.cursor) {
       s.state = "finished";

@@ -45,6 +45,11 @@ struct SessionRecorder::Impl {
   void reset_session();  // before a start / resume replaces a finished, aborted or suspended session
   void push_event(v1::SessionEvent::Kind kind, core::Nanos now_ns, std::optional<std::size_t> trial,
                   const std::string& clip, const std::string& message);
+  // session.json.reserve: kManifestReserveBytes held on disk so that a full disk still lets the manifest say
+  // which take failed (given back, then the save retried, on ENOSPC).
+  static constexpr std::size_t kManifestReserveBytes = 64 * 1024;
+  std::string reserve_path() const;
+  void hold_reserve();
   void save(core::Nanos now_ns);  // session.json; a failure is kept in last_message and reported in an event
   std::optional<std::size_t> next_pending(std::size_t after) const;
   std::optional<std::size_t> first_pending() const;

@@ -1,7 +1,12 @@
 // The session recorder's faults: a device lost mid-trial (incomplete, DEVICE_LOST / DEVICE_BACK / GAP in the
 // clip, redo), disk full at the write seam (trial failed, earlier clips intact, the operator told), and resume
 // after a crash mid-trial (the .partial recovered as an incomplete clip, the trial recorded again).
+#include <sys/mount.h>
+
 #include <gtest/gtest.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 
@@ -141,6 +146,38 @@ TEST(SessionFaults, DiskFullFailsTheTrialTellsTheOperatorAndKeepsEarlierClips) {
   EXPECT_EQ(m->trials[0].status, "complete");
   EXPECT_EQ(m->trials[1].status, "failed");
   EXPECT_EQ(rec.status().trial_id(), "S01-a00-t03");
+}
+
+// The twin of the injected-ENOSPC test on a real full disk: a 1 MiB tmpfs (skips when mount(2) is refused).
+TEST(SessionFaults, OnARealFullDiskTheTrialFailsAndTheEarlierClipSurvives) {
+  TempDir tmp;
+  if (::mount("tmpfs", tmp.path().c_str(), "tmpfs", 0, "size=1m") != 0) {
+    GTEST_SKIP() << "cannot mount a 1 MiB tmpfs on " << tmp.path() << ": " << std::strerror(errno)
+                 << " (DiskFullFailsTheTrialTellsTheOperatorAndKeepsEarlierClips covers it at the seam)";
+  }
+  struct Unmount {
+    std::string dir;
+    ~Unmount() { ::umount2(dir.c_str(), MNT_DETACH); }
+  } unmount{tmp.path()};
+  std::vector<v1::SessionEvent> events;
+  SessionRecorder rec(PosixFileSystem::instance(), [&](const v1::SessionEvent& e) { events.push_back(e); });
+  ASSERT_TRUE(rec.start(plan_of(3), tmp.path(), 0));
+  ASSERT_TRUE(rec.start_trial(0));
+  feed(rec, 0, 200 * kMs);
+  ASSERT_TRUE(rec.stop_trial(200 * kMs));
+  ASSERT_TRUE(rec.start_trial(300 * kMs));
+  feed(rec, 300 * kMs, 60'000 * kMs);
+  EXPECT_FALSE(rec.trial_running());
+  const bool failed = std::any_of(events.begin(), events.end(), [](const auto& e) {
+    return e.kind() == v1::SessionEvent::TRIAL_FAILED && e.message().find("ENOSPC") != std::string::npos;
+  });
+  EXPECT_TRUE(failed);
+  EXPECT_TRUE(scan_file(tmp.file("S01-a00-t01.clip")).complete());
+  auto m = load_manifest(tmp.path());
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_EQ(m->trials[0].status, "complete");
+  EXPECT_EQ(m->trials[1].status, "failed");  // the manifest's reserve was given back so it could say so
+  EXPECT_NE(m->trials[1].message.find("ENOSPC"), std::string::npos) << m->trials[1].message;
 }
 
 TEST(SessionFaults, ResumeAfterACrashRecoversThePartialAndRecordsThatTrialAgain) {
