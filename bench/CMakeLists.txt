@@ -10,4 +10,8 @@ foreach(src ${GRASPD_BENCHES})
       target_link_libraries(${name} PRIVATE graspd::${lib})
     endif()
   endforeach()
+  if(name MATCHES "^bench_daemon" AND TARGET graspd_daemon)  # daemon benchmarks need the daemon library
+    target_link_libraries(${name} PRIVATE graspd::daemon)
+  endif()
 endforeach()
+add_subdirectory(load)  # the whole-daemon load tool

@@ -1,0 +1,226 @@
+// graspd_load: whole-daemon load. Starts graspd as a child on a glove and an exoskeleton pty pair that this tool
+// writes itself, with a synthetic move tree; measures, for N subscribers on the Unix socket, the latency from the
+// last byte of a glove record written to the pty to the prediction received by each subscriber (p50 / p99), then
+// the daemon's CPU (% of one core, /proc/<pid>/stat) and peak RSS (VmHWM) with 10 subscribers. Every run is
+// bounded in time and in predictions. Built only with -DGRASPD_BENCH=ON; never part of ctest.
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "daemon/client.hpp"
+#include "load_devices.hpp"
+#include "load_subscribers.hpp"
+#include "matcher/move_tree.hpp"
+#include "matcher/synthetic.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace v1 = graspd::v1;
+using graspd::core::Nanos;
+
+struct Args {
+  std::vector<std::size_t> subscribers{1, 100, 1000};
+  double seconds = 5.0;                 // per run
+  std::uint64_t max_predictions = 500;  // per subscriber and run
+  std::size_t tags = 100000;
+  std::size_t cpu_subscribers = 10;
+  double cpu_seconds = 10.0;
+  std::string graspd = GRASPD_LOAD_GRASPD;
+  std::string subject = GRASPD_LOAD_SUBJECT;
+  std::string work = "/tmp/graspd-load";
+};
+
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::FILE* f = std::fopen(log.c_str(), "w");
+    if (f) {
+      ::dup2(fileno(f), STDOUT_FILENO);
+      ::dup2(fileno(f), STDERR_FILENO);
+    }
+    std::vector<char*> a;
+    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    ::execv(a[0], a.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+void stop_child(pid_t pid) {
+  ::kill(pid, SIGTERM);
+  for (int i = 0; i < 500; ++i) {
+    if (::waitpid(pid, nullptr, WNOHANG) == pid) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+}
+
+double cpu_seconds_of(pid_t pid) {  // utime + stime
+  std::ifstream in(fmt::format("/proc/{}/stat", pid));
+  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::istringstream rest(s.substr(s.rfind(')') + 2));
+  std::string field;
+  unsigned long long utime = 0, stime = 0;
+  for (int i = 3; i <= 15 && rest >> field; ++i) {
+    if (i == 14) utime = std::stoull(field);
+    if (i == 15) stime = std::stoull(field);
+  }
+  return static_cast<double>(utime + stime) / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
+std::string status_field(pid_t pid, const std::string& key) {
+  std::ifstream in(fmt::format("/proc/{}/status", pid));
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(key + ":", 0) == 0) return line.substr(key.size() + 1);
+  }
+  return "?";
+}
+
+std::string loadavg() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+double percentile_ms(std::vector<Nanos> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+  return static_cast<double>(v[k]) / 1e6;
+}
+
+std::string build_tree(const Args& a) {
+  const std::string path = (fs::path(a.work) / "tree.gmt").string();
+  auto tree = graspd::matcher::MoveTree::build(graspd::matcher::synthetic_tags(a.tags, 42));
+  if (!tree) throw std::runtime_error("tree: " + tree.error().message);
+  if (auto st = tree->save(path); !st) throw std::runtime_error("tree: " + st.error().message);
+  std::cout << fmt::format("tree: {} tags ({} requested) -> {}\n", tree->size(), a.tags, path);
+  return path;
+}
+
+void write_config(const Args& a, const graspd::bench::LoadDevices& d, const std::string& tree, const fs::path& sock) {
+  std::ofstream(fs::path(a.work) / "graspd.toml")
+      << "[server]\nlog_level = \"warn\"\nmax_clients = " << (*std::max_element(a.subscribers.begin(), a.subscribers.end()) + 16)
+      << "\n[listen.unix]\npath = \"" << sock.string() << "\"\ngroup = \"\"\n[listen.tcp]\nenabled = false\n"
+      << "[files]\nsubject = \"" << a.subject << "\"\ntree = \"" << tree << "\"\n[recorder]\nclips_dir = \""
+      << a.work << "/clips\"\n[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\npath = \"" << d.glove_path()
+      << "\"\n[[device]]\nname = \"exo\"\nkind = \"gypsy\"\npath = \"" << d.exo_path() << "\"\n";
+}
+
+void set_object(const std::string& address) {
+  auto c = graspd::daemon::Client::connect(address);
+  if (!c) throw std::runtime_error(c.error().message);
+  v1::ClientMessage m;
+  auto* o = m.mutable_set_object();
+  o->set_name("load-box");
+  o->mutable_center()->set_x(0.40);
+  o->mutable_center()->set_y(-0.06);
+  o->mutable_center()->set_z(-0.25);
+  o->mutable_size()->set_x(0.3);
+  o->mutable_size()->set_y(0.3);
+  o->mutable_size()->set_z(0.3);
+  auto r = c->request(m);
+  if (!r || r->reply().has_error()) throw std::runtime_error("set_object refused");
+}
+
+// One latency run with n subscribers: until seconds pass or every subscriber had max_predictions.
+void latency_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevices& d, std::size_t n) {
+  graspd::bench::LoadSubscribers subs(sock.string(), n, d);
+  subs.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // subscriptions settle; not counted below
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.seconds);
+  while (std::chrono::steady_clock::now() < end && subs.predictions() < n * a.max_predictions) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  subs.stop();
+  const auto& l = subs.latencies();
+  std::cout << fmt::format("N={:<5} predictions {:>8}  p50 {:.3f} ms  p99 {:.3f} ms  max {:.3f} ms  (unmatched {}, "
+                           "closed {}; loadavg {})\n",
+                           n, l.size(), percentile_ms(l, 0.5), percentile_ms(l, 0.99), percentile_ms(l, 1.0),
+                           subs.unmatched(), subs.closed(), loadavg());
+}
+
+void cpu_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevices& d, pid_t graspd) {
+  graspd::bench::LoadSubscribers subs(sock.string(), a.cpu_subscribers, d);
+  subs.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const double cpu0 = cpu_seconds_of(graspd);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint64_t g0 = d.glove_records(), e0 = d.exo_frames();
+  std::this_thread::sleep_for(std::chrono::duration<double>(a.cpu_seconds));
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = cpu_seconds_of(graspd) - cpu0;
+  subs.stop();
+  std::cout << fmt::format("CPU with {} subscribers: {:.2f} % of one core over {:.1f} s (glove {:.1f} Hz, exo {:.1f} "
+                           "Hz, {} predictions); VmHWM{} VmRSS{} (loadavg {})\n",
+                           a.cpu_subscribers, 100.0 * cpu / wall, wall,
+                           static_cast<double>(d.glove_records() - g0) / wall,
+                           static_cast<double>(d.exo_frames() - e0) / wall, subs.predictions(),
+                           status_field(graspd, "VmHWM"), status_field(graspd, "VmRSS"), loadavg());
+}
+
+int run(const Args& a) {
+  rlimit nofile{8192, 8192};
+  (void)::setrlimit(RLIMIT_NOFILE, &nofile);  // 1000 subscribers: the tool's and graspd's sockets
+  fs::remove_all(a.work);
+  fs::create_directories(a.work);
+  std::cout << fmt::format("machine: nproc {}, loadavg {}\n", std::thread::hardware_concurrency(), loadavg());
+  const std::string tree = build_tree(a);
+  graspd::bench::LoadDevices devices;
+  devices.start();
+  const fs::path sock = fs::path(a.work) / "graspd.sock";
+  write_config(a, devices, tree, sock);
+  const pid_t pid = spawn({a.graspd, "--config", (fs::path(a.work) / "graspd.toml").string()},
+                          fs::path(a.work) / "graspd.log");
+  for (int i = 0; i < 400 && !fs::exists(sock); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  int rc = 0;
+  try {
+    set_object("unix:" + sock.string());
+    std::this_thread::sleep_for(std::chrono::seconds(1));  // devices connect and stream
+    std::cout << fmt::format("devices: glove {} records, exo {} frames written so far\n", devices.glove_records(),
+                             devices.exo_frames());
+    for (std::size_t n : a.subscribers) latency_run(a, sock, devices, n);
+    cpu_run(a, sock, devices, pid);
+  } catch (const std::exception& e) {
+    std::cerr << "graspd_load: " << e.what() << " (graspd log: " << a.work << "/graspd.log)\n";
+    rc = 1;
+  }
+  stop_child(pid);
+  devices.stop();
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  CLI::App app{"graspd_load: latency (glove record written -> prediction received) for N subscribers, then CPU "
+               "and VmHWM of graspd with a few subscribers; graspd runs as a child on ptys this tool writes."};
+  app.add_option("--subscribers", a.subscribers, "Subscriber counts, one latency run each")->delimiter(',')->capture_default_str();
+  app.add_option("--seconds", a.seconds, "Longest latency run")->capture_default_str()->check(CLI::Range(0.5, 120.0));
+  app.add_option("--max-predictions", a.max_predictions, "A run ends when every subscriber had this many")->capture_default_str();
+  app.add_option("--tags", a.tags, "Synthetic tree size")->capture_default_str();
+  app.add_option("--cpu-subscribers", a.cpu_subscribers, "Subscribers during the CPU/RSS run")->capture_default_str();
+  app.add_option("--cpu-seconds", a.cpu_seconds, "Length of the CPU/RSS run")->capture_default_str()->check(CLI::Range(1.0, 120.0));
+  app.add_option("--graspd", a.graspd, "The graspd binary")->capture_default_str();
+  app.add_option("--subject", a.subject, "Subject file (fusion calibration)")->capture_default_str();
+  app.add_option("--work", a.work, "Scratch directory (recreated)")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  return run(a);
+}

@@ -1,0 +1,40 @@
+// The load tool's subscribers: N Unix-socket connections to graspd subscribed to predictions, read by one epoll
+// thread; every prediction's latency is taken from the write of the glove record it answers to its receipt.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/time.hpp"
+#include "load_devices.hpp"
+
+namespace graspd::bench {
+
+class LoadSubscribers {
+ public:
+  LoadSubscribers(const std::string& socket_path, std::size_t count, const LoadDevices& devices);
+  ~LoadSubscribers();
+  void start();
+  void stop();
+  // Latencies (ns) of the predictions received so far (call after stop()).
+  const std::vector<core::Nanos>& latencies() const { return latencies_; }
+  std::uint64_t predictions() const { return predictions_.load(); }
+  std::uint64_t unmatched() const { return unmatched_; }
+  std::uint64_t closed() const { return closed_; }
+
+ private:
+  void run();
+  const LoadDevices& devices_;
+  std::vector<int> fds_;
+  int epoll_ = -1;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> predictions_{0};
+  std::uint64_t unmatched_ = 0, closed_ = 0;
+  std::vector<core::Nanos> latencies_;
+  std::thread thread_;
+};
+
+}  // namespace graspd::bench
