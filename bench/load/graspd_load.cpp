@@ -142,8 +142,8 @@ void set_object(const std::string& address) {
 // One latency run with n subscribers: until seconds pass or every subscriber had max_predictions.
 void latency_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevices& d, std::size_t n) {
   graspd::bench::LoadSubscribers subs(sock.string(), n, d);
-  subs.start();
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // subscriptions settle; not counted below
+  subs.start(graspd::core::monotonic_now_ns() + 500 * graspd::core::kNsPerMs);  // 0.5 s warm-up, not counted
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.seconds);
   while (std::chrono::steady_clock::now() < end && subs.predictions() < n * a.max_predictions) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -192,7 +192,7 @@ int run(const Args& a) {
   int rc = 0;
   try {
     set_object("unix:" + sock.string());
-    std::this_thread::sleep_for(std::chrono::seconds(1));  // devices connect and stream
+    std::this_thread::sleep_for(std::chrono::seconds(2));  // devices connect and stream, the tree's pages warm
     std::cout << fmt::format("devices: glove {} records, exo {} frames written so far\n", devices.glove_records(),
                              devices.exo_frames());
     for (std::size_t n : a.subscribers) latency_run(a, sock, devices, n);

@@ -65,7 +65,8 @@ LoadSubscribers::~LoadSubscribers() {
   if (epoll_ >= 0) ::close(epoll_);
 }
 
-void LoadSubscribers::start() {
+void LoadSubscribers::start(Nanos count_from_ns) {
+  count_from_ns_ = count_from_ns;
   stop_.store(false);
   thread_ = std::thread([this] { run(); });
 }
@@ -95,7 +96,7 @@ void LoadSubscribers::run() {
       }
       decoders[i]->feed(buf.data(), static_cast<std::size_t>(got));
       while (decoders[i]->next(msg).status == protocol::DecodeStatus::frame) {
-        if (!msg.has_prediction()) continue;
+        if (!msg.has_prediction() || received < count_from_ns_) continue;
         ++predictions_;
         const Nanos arrival_bound = received - msg.prediction().latency_ns();
         const Nanos written = devices_.record_written_before(arrival_bound);

@@ -17,7 +17,8 @@ class LoadSubscribers {
  public:
   LoadSubscribers(const std::string& socket_path, std::size_t count, const LoadDevices& devices);
   ~LoadSubscribers();
-  void start();
+  // Predictions received before count_from_ns (CLOCK_MONOTONIC) are read but not counted (warm-up).
+  void start(core::Nanos count_from_ns = 0);
   void stop();
   // Latencies (ns) of the predictions received so far (call after stop()).
   const std::vector<core::Nanos>& latencies() const { return latencies_; }
@@ -31,6 +32,7 @@ class LoadSubscribers {
   std::vector<int> fds_;
   int epoll_ = -1;
   std::atomic<bool> stop_{false};
+  core::Nanos count_from_ns_ = 0;
   std::atomic<std::uint64_t> predictions_{0};
   std::uint64_t unmatched_ = 0, closed_ = 0;
   std::vector<core::Nanos> latencies_;
