@@ -25,7 +25,6 @@ core::Status Driver::open_and_configure() {
   clear_input();
   ticks_.reset();
   timecode_ = TimecodeClock(config_.hires_multiplier);
-  offset_ns_.reset();
   if (auto s = Handshake(*this).run(); !s) return s;
   streaming_ = true;
   last_record_ns_ = clock_.now_ns();
@@ -98,11 +97,6 @@ std::optional<GloveSample> Driver::take_record(const Record& r, core::Nanos host
   s.ticks = r.ticks;
   if (r.ticks) s.device_ns = ticks_.to_ns(*r.ticks);
   if (!r.ticks && info_.format.hires) s.device_ns = timecode_.to_ns(r.timecode);
-  if (s.device_ns) {
-    const core::Nanos offset = host_ns - *s.device_ns;
-    if (!offset_ns_ || offset < *offset_ns_) offset_ns_ = offset;  // the least-delayed record bounds the mapping
-    s.mapped_ns = *s.device_ns + *offset_ns_;
-  }
   ++health_.records;
   if (r.error != 0) ++health_.errors;
   last_record_ns_ = clock_.now_ns();

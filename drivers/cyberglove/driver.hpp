@@ -53,8 +53,8 @@ struct GloveInfo {
 struct GloveSample {
   core::Nanos host_ns = 0;                  // arrival (the read that completed the record)
   std::optional<std::uint32_t> ticks;
-  std::optional<core::Nanos> device_ns;     // unwrapped ticks in ns, or the hi-res time code (timecode.hpp)
-  std::optional<core::Nanos> mapped_ns;     // device_ns mapped onto the host clock (lower envelope of offsets)
+  std::optional<core::Nanos> device_ns;     // unwrapped ticks in ns, or the hi-res time code (timecode.hpp);
+                                            // fusion::StreamClock maps it onto the host clock
   Record record;
 };
 
@@ -113,7 +113,6 @@ class Driver {
   DriverHealth health_;
   TickClock ticks_;
   TimecodeClock timecode_;
-  std::optional<core::Nanos> offset_ns_;  // host − device, lower envelope
   bool streaming_ = false;
   std::vector<std::uint8_t> in_;
   std::size_t in_pos_ = 0, in_len_ = 0;

@@ -100,7 +100,7 @@ TEST(CybergloveDriver, StartUpSendsTheProtocolSequenceAndStreams) {
   ASSERT_EQ(samples.size(), 20u);
   for (std::size_t i = 1; i < samples.size(); ++i) {
     EXPECT_EQ(samples[i].record.count, 18);
-    ASSERT_TRUE(samples[i].device_ns && samples[i].mapped_ns);
+    ASSERT_TRUE(samples[i].device_ns);
     EXPECT_EQ(*samples[i].device_ns - *samples[i - 1].device_ns, 10 * core::kNsPerMs);
     EXPECT_GT(samples[i].host_ns, samples[i - 1].host_ns);
   }
