@@ -122,7 +122,7 @@ void print_paths(const std::vector<PlayerSpec>& specs, const std::vector<std::un
   std::cout << (json ? j.dump() + "\n" : text) << std::flush;
 }
 
-void print_totals(const std::vector<PlayerSpec>& specs, const std::vector<PlayerStats>& stats, const Timeline& tl) {
+void print_totals(const std::vector<PlayerSpec>& specs, const std::vector<PlayerStats>& stats) {
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const PlayerStats& s = stats[i];
     std::cerr << fmt::format("clip replay --serve: {}: {} of {} chunks ({} bytes) in {} passes, {} dropped (nobody "
@@ -132,7 +132,6 @@ void print_totals(const std::vector<PlayerSpec>& specs, const std::vector<Player
                              s.handshake.empty() ? "" : ", start-up " + s.handshake);
     if (!s.problem.empty()) std::cerr << "clip replay --serve: " << s.problem << "\n";
   }
-  (void)tl;
 }
 
 }  // namespace
@@ -176,7 +175,7 @@ int serve_clip(const ServeArgs& a, const rec::ClipContents& clip) {
     threads.emplace_back([&, i] { stats[i] = play_device(*ptys[i], specs[i], tl, g_serve_stop); });
   }
   for (std::thread& t : threads) t.join();
-  print_totals(specs, stats, tl);
+  print_totals(specs, stats);
   return 0;
 }
 

@@ -214,4 +214,30 @@ TEST_F(ClipReplayE2e, ServedPtysGiveTheDriversEveryRecordOfTheClip) {
   EXPECT_LT(seconds, clip_s + 3.0) << "served for " << seconds << " s, the clip lasts " << clip_s << " s";
 }
 
+TEST_F(ClipReplayE2e, ServingInALoopStopsCleanlyOnSigterm) {
+  int out[2];
+  ASSERT_EQ(::pipe(out), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::dup2(out[1], 1);
+    ::execl(GRASPCTL_PATH, "graspctl", "clip", "replay", clip_->c_str(), "--serve", "--loop", "--speed", "4", nullptr);
+    ::_exit(127);
+  }
+  ::close(out[1]);
+  const std::string text = read_line(out[0], 10 * kNsPerSec);
+  EXPECT_EQ(text.rfind("glove /dev/pts/", 0), 0u) << text;  // `graspctl emulate subject`'s shape
+  ::kill(pid, SIGTERM);
+  int status = -1;
+  const Nanos t0 = graspd::core::monotonic_now_ns();
+  while (::waitpid(pid, &status, WNOHANG) == 0 && graspd::core::monotonic_now_ns() - t0 < 3 * kNsPerSec) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const bool exited = graspd::core::monotonic_now_ns() - t0 < 3 * kNsPerSec;
+  if (!exited) ::kill(pid, SIGKILL), ::waitpid(pid, &status, 0);
+  ::close(out[0]);
+  EXPECT_TRUE(exited) << "still running 3 s after SIGTERM";
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+}
+
 }  // namespace
