@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The README's demo: set-up, build, then graspd on emulated devices driven by the simulated subject (a CyberGlove
-# and a Gypsy exoskeleton on ptys), with a move tree built at demo time from simulated sessions (deterministic:
-# `graspctl sim dataset --seed 7` + `graspctl tree build`), the tree loaded and the object set over graspd's
-# socket, and live predictions in `graspctl watch` for DEMO_SECONDS (default 20); then everything stops cleanly.
+# and a Gypsy exoskeleton on ptys), with a move tree built from the bundled sessions (data/sessions.tar.gz, unpacked
+# once into the build directory; `graspctl tree build --tags` over their tag lines), the tree loaded and the object
+# set over graspd's socket, and live predictions in `graspctl watch` for DEMO_SECONDS (default 20); then everything
+# stops cleanly.
 # Usage: bash scripts/demo.sh      (as root on a fresh Debian 12; DEMO_BUILD_DIR overrides build/demo)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,9 +29,18 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
-echo "demo: building a move tree from simulated sessions (2 subjects x 4 angles x 2 attempts, seed 7)"
-"$graspctl" sim dataset --subjects 2 --attempts 2 --seed 7 --out "$work/data" >/dev/null
-"$graspctl" tree build --tags "$work/data/tags.jsonl" -o "$work/tree.gmt" >/dev/null
+# The bundled sessions (data/README.md), unpacked into the build directory when the archive changed.
+archive=$root/data/sessions.tar.gz
+data=$root/$build/data
+sum=$(sha256sum "$archive" | cut -d' ' -f1)
+if [ "$(cat "$data/.unpacked" 2>/dev/null)" != "$sum" ]; then
+  echo "demo: unpacking the bundled sessions ($archive)"
+  rm -rf "$data" && mkdir -p "$data"
+  tar -xzf "$archive" -C "$data"
+  echo "$sum" >"$data/.unpacked"
+fi
+echo "demo: building a move tree from the bundled sessions ($(ls -d "$data"/sessions/*/ | wc -l) subjects)"
+"$graspctl" tree build --tags "$data/sessions/tags.jsonl" -o "$work/tree.gmt" >/dev/null
 
 "$graspctl" emulate subject --subject "$subject" --loop >"$work/ptys" 2>"$work/emulator.log" &
 pids+=($!)

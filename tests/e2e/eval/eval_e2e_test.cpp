@@ -1,0 +1,114 @@
+// `graspctl eval` as a user runs it, on a slice of the bundled sessions (data/sessions.tar.gz: 2 subjects × 2
+// angles × 2 attempts): the table has a row per zone and method, the JSON says the same, and the move tree's
+// joint-angle error is below the distance-only hand's.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string run(const std::string& cmd, int* rc) {
+  std::string out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  *rc = ::pclose(p);
+  return out;
+}
+
+std::vector<std::string> split(const std::string& text, char sep) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string s; std::getline(in, s, sep);) {
+    if (!s.empty()) out.push_back(s);
+  }
+  return out;
+}
+
+class GraspctlEval : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::string(GRASPD_BINARY_DIR) + "/eval-e2e";
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    const std::string archive = std::string(GRASPD_SOURCE_DIR) + "/data/sessions.tar.gz";
+    int rc = -1;
+    const std::string out = run("tar -xzf " + archive + " -C " + dir_ +
+                                    " --wildcards 'sessions/P0[12]/P0[12]-a00-t0[12].clip' "
+                                    "'sessions/P0[12]/P0[12]-a90-t0[12].clip' 2>&1",
+                                &rc);
+    ASSERT_EQ(rc, 0) << out;
+  }
+  static std::string dir_;
+};
+std::string GraspctlEval::dir_;
+
+TEST_F(GraspctlEval, PrintsARowPerZoneAndMethodAndWritesTheSameAsJson) {
+  int rc = -1;
+  const std::string json = dir_ + "/trial.json";
+  const std::string out = run(std::string(GRASPCTL_PATH) + " eval --clips " + dir_ + "/sessions --holdout trial --json " +
+                                  json + " 2>&1",
+                              &rc);
+  ASSERT_EQ(rc, 0) << out;
+  const std::vector<std::string> lines = split(out, '\n');
+  ASSERT_EQ(lines.size(), 2u + 12u) << out;
+  EXPECT_EQ(lines[0].rfind("eval ", 0), 0u) << lines[0];
+  EXPECT_NE(lines[0].find("holdout trial, 8 clips of 2 subjects, 8 folds"), std::string::npos) << lines[0];
+  EXPECT_EQ(split(lines[1], ' '),
+            (std::vector<std::string>{"zone", "method", "frames", "joint-deg", "fingertip-mm", "cf-error", "flicker/s"}));
+  const std::vector<std::string> zones = {"all", "far", "near", "inside"};
+  const std::vector<std::string> methods = {"move-tree", "nearest-neighbour", "distance-only"};
+  std::ifstream in(json);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["methods"].size(), 3u);
+  for (std::size_t z = 0; z < zones.size(); ++z) {
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      const std::vector<std::string> cells = split(lines[2 + 3 * z + m], ' ');
+      ASSERT_EQ(cells.size(), 7u) << lines[2 + 3 * z + m];
+      EXPECT_EQ(cells[0], zones[z]);
+      EXPECT_EQ(cells[1], methods[m]);
+      const nlohmann::json& metrics = z == 0 ? j["methods"][m]["all"] : j["methods"][m]["zones"][zones[z]];
+      EXPECT_EQ(j["methods"][m]["method"], methods[m]);
+      EXPECT_EQ(std::stoul(cells[2]), metrics["frames"].get<std::size_t>()) << lines[2 + 3 * z + m];
+      if (metrics["frames"].get<std::size_t>() > 0) {
+        EXPECT_NEAR(std::stod(cells[3]), metrics["joint_angle_deg"].get<double>(), 0.006);
+        EXPECT_NEAR(std::stod(cells[4]), metrics["fingertip_mm"].get<double>(), 0.06);
+      }
+      EXPECT_EQ(cells[6] == "-", metrics["flicker_per_s"].is_null()) << lines[2 + 3 * z + m];
+    }
+  }
+  EXPECT_GT(j["frames"].get<std::size_t>(), 8u * 100u) << "8 clips of some seconds at 100 Hz";
+  EXPECT_LT(j["wrist_fit_rms_max_mm"].get<double>(), 0.01) << "the recorded wrist pose is recovered";
+  // The move tree's blended hand is nearer the recorded one than the distance-only hand.
+  EXPECT_LT(j["methods"][0]["all"]["joint_angle_deg"].get<double>(), j["methods"][2]["all"]["joint_angle_deg"].get<double>());
+}
+
+TEST_F(GraspctlEval, SubjectHoldoutHasOneFoldASubject) {
+  int rc = -1;
+  const std::string out = run(std::string(GRASPCTL_PATH) + " eval --clips " + dir_ + "/sessions --holdout subject 2>&1", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("holdout subject, 8 clips of 2 subjects, 2 folds"), std::string::npos) << out;
+}
+
+TEST_F(GraspctlEval, ErrorsNameTheDirectoryAndTheOption) {
+  int rc = -1;
+  std::string out = run(std::string(GRASPCTL_PATH) + " eval --clips " + dir_ + "/nowhere --holdout trial 2>&1", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(out.find(dir_ + "/nowhere: not a directory"), std::string::npos) << out;
+  out = run(std::string(GRASPCTL_PATH) + " eval --clips " + dir_ + "/sessions --holdout clip 2>&1", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(out.find("--holdout"), std::string::npos) << out;
+}
+
+}  // namespace
