@@ -118,7 +118,8 @@ void add_clip_replay(CLI::App& clip) {
   cmd->add_flag("--json", a->json, "One JSON object instead of text (with --serve: the pty paths as one JSON line)");
   cmd->add_option("--capture-out", a->capture_out,
                   "Also write each device's raw stream to DIR/<clip>.<device>.cap (graspd capture, options header) "
-                  "or .candump (CAN frames)");
+                  "or .candump (CAN frames)")
+      ->type_name("DIR");
   cmd->add_option("--max-delay-ms", a->max_delay_ms, "Fuser: host time a glove record waits for the arm")
       ->capture_default_str();
   cmd->add_option("--max-extrapolation-ms", a->max_extrapolation_ms, "Fuser: farthest arm extrapolation")
