@@ -117,6 +117,11 @@ void run_status(const Connection& c, bool json) {
   std::cout << fmt::format("pipeline {}  tree {}  object {}\n", s.pipeline_running() ? "running" : "not attached",
                            s.tree_version().empty() ? "(none)" : s.tree_version(),
                            s.object_name().empty() ? "(none)" : s.object_name());
+  if (const v1::SessionStatus& ss = s.session(); !ss.session_id().empty()) {
+    std::cout << fmt::format("session {} ({})  trial {}{}  {} of {} complete  in {}\n", ss.session_id(),
+                             ss.active() ? "active" : "not active", ss.trial_id().empty() ? "(none)" : ss.trial_id(),
+                             ss.trial_running() ? " running" : "", ss.clips_done(), ss.clips_total(), ss.session_dir());
+  }
   for (const v1::DeviceStatus& d : s.devices()) {
     std::cout << fmt::format("device {} ({}) {}: {}  {:.1f} Hz, {} samples, {} reconnects, {} errors, {} — {}\n",
                              d.device(), d.kind(), d.path(), short_state(d.state()), d.health().rate_hz(),

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <thread>
@@ -94,6 +95,16 @@ bool wait_device(daemon::Client& c, const std::string& device, v1::DeviceState s
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return false;
+}
+
+std::string read_command(const std::string& command) {
+  std::string out;
+  if (FILE* p = ::popen(command.c_str(), "r")) {
+    char buf[4096];
+    while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+    ::pclose(p);
+  }
+  return out;
 }
 
 void settle(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
@@ -208,6 +219,13 @@ TEST(DaemonSession, TrialsRecordBothDevicesAndAGloveUnpluggedMidTrialMakesItInco
   EXPECT_EQ(status.status().session().session_id(), "e2e");
   EXPECT_EQ(status.status().session().clips_done(), 2u);  // complete trials (the incomplete one is kept, not done)
   EXPECT_EQ(status.status().object_name(), "box");  // SessionStart's object is the matcher's
+
+  // graspctl status shows the session and each device's latency.
+  const std::string shown = read_command(binary("tools/graspctl/graspctl") + " status --socket " +
+                                         (rig.dir / "graspd.sock").string());
+  EXPECT_NE(shown.find("session e2e (active)"), std::string::npos) << shown;
+  EXPECT_NE(shown.find("2 of 4 complete"), std::string::npos) << shown;
+  EXPECT_NE(shown.find("latency "), std::string::npos) << shown;
 
   const auto clips = clips_in(session_dir);
   ASSERT_EQ(clips.size(), 3u) << session_dir;
