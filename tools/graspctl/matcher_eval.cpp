@@ -25,6 +25,7 @@ struct EvalArgs {
   double blend_ms = 150.0;
   double switch_margin = 0.05;
   double fraction = 0.1;
+  double box_margin_m = 0.0;
   std::string json;
 };
 
@@ -53,6 +54,10 @@ void run_eval(const EvalArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   auto data = load_eval_data(a.clips, progress_line("reading clips"));
   if (!data) fail(data.error().message);
+  for (matcher::EvalClip& c : data->clips) {  // --box-margin: the zones' (and distance-only's) box, grown
+    c.object.size_m = c.object.size_m + core::Vec3{2 * a.box_margin_m, 2 * a.box_margin_m, 2 * a.box_margin_m};
+  }
+  run.box_margin_m = a.box_margin_m;
   auto report = matcher::evaluate(data->clips, data->subjects, o, progress_line("folds"));
   if (!report) fail(a.clips + ": " + report.error().message);
   run.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -103,6 +108,9 @@ void add_eval(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--baseline-fraction", a->fraction, "Share of training tags that makes distance-only's open and "
                   "closed hands")->capture_default_str()->check(CLI::Range(0.001, 0.5));
+  cmd->add_option("--box-margin", a->box_margin_m, "Grow each clip header's object box by this much on every side "
+                  "(metres) before the zones and the distance-only hand use it")->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--json", a->json, "Also write the report as JSON to this file");
   cmd->callback([a] { run_eval(*a); });
 }

@@ -31,6 +31,7 @@ core::Result<EvalData> load_eval_data(const std::string& dir, const matcher::Pro
 struct EvalRun {
   std::string clips_dir;
   matcher::EvalOptions options;
+  double box_margin_m = 0.0;  // --box-margin
   double elapsed_s = 0.0;
 };
 

@@ -47,10 +47,11 @@ std::string eval_table(const EvalReport& r, const EvalRun& run) {
   char head[400];
   std::snprintf(head, sizeof head,
                 "eval %s: holdout %s, %zu clips of %zu subjects, %zu folds (%.0f tags a tree), %zu frames scored "
-                "(%zu stale skipped); interval %u, threshold %.2f, blend %.0f ms, switch margin %.3f; %.1f s\n",
+                "(%zu stale skipped); interval %u, threshold %.2f, blend %.0f ms, switch margin %.3f, box margin %.3f m; "
+                "%.1f s\n",
                 run.clips_dir.c_str(), std::string(matcher::holdout_name(r.holdout)).c_str(), r.clips, r.subjects,
                 r.folds, r.training_tags_mean, r.frames, r.unscored_frames, o.interval, threshold_of(o),
-                static_cast<double>(o.live.blend_time_ns) * 1e-6, o.live.switch_margin, run.elapsed_s);
+                static_cast<double>(o.live.blend_time_ns) * 1e-6, o.live.switch_margin, run.box_margin_m, run.elapsed_s);
   std::string out = head;
   char cols[200];
   std::snprintf(cols, sizeof cols, "%-7s %-18s %8s %14s %13s %9s %11s\n", "zone", "method", "frames", "joint-deg",
@@ -81,6 +82,7 @@ nlohmann::json eval_json(const EvalReport& r, const EvalRun& run) {
       {"blend_ms", static_cast<double>(o.live.blend_time_ns) * 1e-6},
       {"switch_margin", o.live.switch_margin},
       {"baseline_fraction", o.baseline_fraction},
+      {"box_margin_m", run.box_margin_m},
       {"wrist_fit_rms_max_mm", r.wrist_fit_rms_max_m * 1000.0},
       {"elapsed_s", run.elapsed_s},
   };
