@@ -2,11 +2,19 @@
 // The exoskeleton half of the capture pair (cases/pair_gypsy.cap) is re-sent as the CAN frame set and written as
 // a candump log in wall-clock time, the way `candump -l` logs it; the glove half (cases/pair_cyberglove.cap) gets
 // the `# start_realtime_ns:` that `graspctl capture` writes. Fusing the two must give exactly the frames the
-// capture pair gives; without the key the first records are aligned with a warning.
+// capture pair gives; without the key the first records are aligned with a warning. And `graspctl capture`
+// writes the key.
 #include <gtest/gtest.h>
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -83,6 +91,8 @@ std::string glove_with(const std::string& extra_header_line) {
   return first + "\n" + extra_header_line + ss.str();
 }
 
+bool is_wall_clock_ns(core::Nanos t) { return t > 1'000'000'000'000'000'000LL; }
+
 std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
 
 TEST(FuseTimeline, AWallClockCandumpLinesUpWithTheCaptureThroughStartRealtime) {
@@ -116,6 +126,52 @@ TEST(FuseTimeline, AMonotonicCandumpFromTheEmulatorIsUsedAsItIs) {
   const FuseRun pair = fuse(kCases + "pair_cyberglove.cap", kCases + "pair_gypsy.cap");
   ASSERT_EQ(can.rc, 0) << can.err;
   EXPECT_EQ(can.out, pair.out);
+}
+
+// `graspctl capture` writes both clocks at its start: host_start_ns (monotonic) and start_realtime_ns (wall).
+TEST(FuseTimeline, CaptureWritesTheWallClockAtItsStart) {
+  int out[2];
+  ASSERT_EQ(::pipe(out), 0);
+  const pid_t emu = ::fork();
+  ASSERT_GE(emu, 0);
+  if (emu == 0) {
+    ::dup2(out[1], 1);
+    ::close(out[0]);
+    ::execl(GRASPCTL_PATH, "graspctl", "emulate", "cyberglove", "--pty", nullptr);
+    ::_exit(127);
+  }
+  ::close(out[1]);
+  std::string pty;
+  const core::Nanos end = core::monotonic_now_ns() + 10 * core::kNsPerSec;
+  while (pty.find('\n') == std::string::npos && core::monotonic_now_ns() < end) {
+    pollfd p{out[0], POLLIN, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;
+    char buf[128];
+    const ssize_t n = ::read(out[0], buf, sizeof buf);
+    if (n <= 0) break;
+    pty.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(out[0]);
+  pty = pty.substr(0, pty.find('\n'));
+  const std::string path = std::string(GRASPD_BINARY_DIR) + "/fuse-timeline-capture.cap";
+  std::remove(path.c_str());
+  const std::string cmd = std::string(GRASPCTL_PATH) + " capture --device cyberglove --port " + pty + " -o " + path +
+                          " --seconds 0.3 >/dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  ::kill(emu, SIGTERM);
+  ::waitpid(emu, nullptr, 0);
+  ASSERT_EQ(rc, 0) << cmd;
+  timespec wall{};
+  ::clock_gettime(CLOCK_REALTIME, &wall);
+  const core::Nanos wall_now = static_cast<core::Nanos>(wall.tv_sec) * core::kNsPerSec + wall.tv_nsec;
+  const core::Nanos mono_now = core::monotonic_now_ns();
+  auto cap = tp::load_capture_or_raw(path);
+  ASSERT_TRUE(cap.ok()) << cap.error().message;
+  const auto host_start = cap->header.get_int("host_start_ns"), wall_start = cap->header.get_int("start_realtime_ns");
+  ASSERT_TRUE(host_start && wall_start);
+  // Both name the same instant: wall − monotonic is the same then as now (to NTP slew and scheduling).
+  EXPECT_NEAR(static_cast<double>((*wall_start - *host_start) - (wall_now - mono_now)), 0.0, 50e6);
+  EXPECT_TRUE(is_wall_clock_ns(*wall_start));
 }
 
 }  // namespace
