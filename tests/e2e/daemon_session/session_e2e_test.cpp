@@ -49,10 +49,19 @@ struct Rig {
                                         << "\"\n[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\npath = \""
                                         << (dir / "glove").string() << "\"\n[[device]]\nname = \"exo\"\nkind = "
                                         << "\"gypsy\"\npath = \"" << exo << "\"\n";
+    address = "unix:" + (dir / "graspd.sock").string();
+    start_graspd();
+  }
+  void start_graspd() {
     graspd = std::make_unique<Child>(
         std::vector<std::string>{binary("daemon/graspd"), "--config", (dir / "graspd.toml").string()}, dir / "graspd.log");
-    address = "unix:" + (dir / "graspd.sock").string();
     for (int i = 0; i < 200 && !fs::exists(dir / "graspd.sock"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  int stop_graspd() {
+    const int status = graspd->stop();
+    graspd.reset();
+    fs::remove(dir / "graspd.sock");
+    return status;
   }
 };
 
@@ -164,6 +173,39 @@ TEST(DaemonSession, RequestsWithoutASessionAreRefusedWithFailedPrecondition) {
   const v1::Reply s = ask(*c, status);
   EXPECT_TRUE(s.ok());
   EXPECT_FALSE(s.session().active());
+}
+
+TEST(DaemonSession, ASessionLeftByAStoppedDaemonIsResumedByTheNextOne) {
+  Rig rig("resume");
+  {
+    auto c = daemon::Client::connect(rig.address);
+    ASSERT_TRUE(c) << c.error().message << "\n" << read_file(rig.dir / "graspd.log");
+    const v1::Reply started = ask(*c, session_start("")); // "" = <subject>-<object>-<UTC time>
+    ASSERT_TRUE(started.ok()) << started.error().message();
+    EXPECT_EQ(started.session().session_id().rfind("S01-box-", 0), 0u) << started.session().session_id();
+    const v1::Reply again = ask(*c, session_start("other"));
+    ASSERT_TRUE(again.has_error());
+    EXPECT_EQ(again.error().code(), v1::ERROR_FAILED_PRECONDITION);
+  }
+  const std::string id = [&] {
+    auto c = daemon::Client::connect(rig.address);
+    v1::ClientMessage m;
+    m.mutable_get_status();
+    return ask(*c, m).status().session().session_id();
+  }();
+  EXPECT_EQ(rig.stop_graspd(), 0) << read_file(rig.dir / "graspd.log");  // SIGTERM: the session is suspended
+  rig.start_graspd();
+  auto c = daemon::Client::connect(rig.address);
+  ASSERT_TRUE(c) << c.error().message;
+  v1::ClientMessage resume;
+  resume.mutable_session_resume();  // "" = the newest interrupted session under recorder.clips_dir
+  const v1::Reply resumed = ask(*c, resume);
+  ASSERT_TRUE(resumed.ok()) << resumed.error().message();
+  EXPECT_TRUE(resumed.session().active());
+  EXPECT_EQ(resumed.session().session_id(), id);
+  v1::ClientMessage get;
+  get.mutable_get_status();
+  EXPECT_EQ(ask(*c, get).status().object_name(), "box");  // the plan's object is the matcher's again
 }
 
 TEST(DaemonSession, TrialsRecordBothDevicesAndAGloveUnpluggedMidTrialMakesItIncompleteWithAGap) {
