@@ -246,6 +246,12 @@ DeviceConfig read_device(Section s) {
   }
   if (auto v = s.str("serial")) d.usb_serial = *v;
   if (auto v = s.integer("baud", 1200, 4000000)) d.baud = static_cast<std::uint32_t>(*v);
+  if (const auto* n = s.node("rate_hz")) {
+    const auto v = n->value<double>();  // an integer or a float
+    if (!v || *v < 1.0 || *v > 120.0) fail(s.origin(), s.key("rate_hz"), "must be a number of Hz in 1..120", &n->source());
+    if (d.kind != "cyberglove") fail(s.origin(), s.key("rate_hz"), "only the cyberglove's rate is set by graspd", &n->source());
+    d.rate_hz = *v;
+  }
   read_can(s, d);
   const int ways = int(!d.path.empty()) + int(!d.udev_symlink.empty()) + int(d.usb_vid.has_value()) + int(!d.can_interface.empty());
   if (ways != 1) fail(s.origin(), s.key("path"), "set exactly one of path, udev_symlink, usb (with serial), can_interface");

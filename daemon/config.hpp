@@ -23,6 +23,7 @@ struct DeviceConfig {
   std::optional<std::uint16_t> usb_vid, usb_pid;  // USB id, with usb_serial
   std::string usb_serial;
   std::uint32_t baud = 115200;
+  double rate_hz = 100.0;            // cyberglove: the sample rate the driver sets (T command), 1..120
   std::string transport = "serial";  // serial | can (the gypsy only); "can" when can_interface is set
   std::string can_interface;         // transport = can: the SocketCAN interface ("can0"); or empty
   struct CanFilter {                 // CAN_RAW_FILTER: a frame passes when (id & mask) == (filter id & mask)

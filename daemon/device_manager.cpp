@@ -247,6 +247,7 @@ void DeviceManager::run_glove(Runner& r) {
   std::string path;
   bool lost_reported = false;
   cg::DriverConfig dc;
+  dc.rate_hz = r.config.rate_hz;
   dc.backoff_initial_ns = 100 * core::kNsPerMs;
   dc.backoff_max_ns = 400 * core::kNsPerMs;
   dc.max_reconnect_attempts = 3;

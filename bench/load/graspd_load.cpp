@@ -119,7 +119,7 @@ void write_config(const Args& a, const graspd::bench::LoadDevices& d, const std:
       << "[server]\nlog_level = \"warn\"\nmax_clients = " << (*std::max_element(a.subscribers.begin(), a.subscribers.end()) + 16)
       << "\n[listen.unix]\npath = \"" << sock.string() << "\"\ngroup = \"\"\n[listen.tcp]\nenabled = false\n"
       << "[files]\nsubject = \"" << a.subject << "\"\ntree = \"" << tree << "\"\n[recorder]\nclips_dir = \""
-      << a.work << "/clips\"\n[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\npath = \"" << d.glove_path()
+      << a.work << "/clips\"\n[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\nrate_hz = 120\npath = \"" << d.glove_path()
       << "\"\n[[device]]\nname = \"exo\"\nkind = \"gypsy\"\npath = \"" << d.exo_path() << "\"\n";
 }
 

@@ -170,6 +170,17 @@ TEST(Config, CanTransportErrorsNameTheKey) {
             std::string::npos);
 }
 
+TEST(Config, GloveRateIsANumberOfHzForTheCyberGloveOnly) {
+  const std::string glove = "[[device]]\nname = \"g\"\nkind = \"cyberglove\"\npath = \"/dev/x\"\n";
+  EXPECT_DOUBLE_EQ(parse_config(glove).devices[0].rate_hz, 100.0);
+  EXPECT_DOUBLE_EQ(parse_config(glove + "rate_hz = 120\n").devices[0].rate_hz, 120.0);
+  EXPECT_DOUBLE_EQ(parse_config(glove + "rate_hz = 90.5\n").devices[0].rate_hz, 90.5);
+  EXPECT_NE(error_of(glove + "rate_hz = 121\n").find("device[0].rate_hz: must be"), std::string::npos);
+  EXPECT_NE(error_of(glove + "rate_hz = \"fast\"\n").find("device[0].rate_hz"), std::string::npos);
+  EXPECT_NE(error_of("[[device]]\nname = \"e\"\nkind = \"gypsy\"\npath = \"/dev/y\"\nrate_hz = 60\n").find("only the cyberglove"),
+            std::string::npos);
+}
+
 TEST(Config, RecorderClipsDirWithItsOldNameAccepted) {
   EXPECT_EQ(parse_config("").clips_dir, "/var/lib/graspd/clips");
   EXPECT_EQ(parse_config("[recorder]\nclips_dir = \"/srv/clips\"\n").clips_dir, "/srv/clips");
