@@ -78,11 +78,11 @@ TEST(DeviceManagerCan, RealSocketCanInterfaceDeliversSamples) {
 }
 
 TEST(DeviceManagerCan, WithoutSocketCanTheOpenFailureNamesTheDeviceAndInterface) {
-  if (auto probe = tp::SocketCanTransport::open("graspd-no-such-can"); probe) GTEST_SKIP() << "interface exists";
+  if (auto probe = tp::SocketCanTransport::open("graspdnocan0"); probe) GTEST_SKIP() << "interface exists";
   CountingSink sink;
   DeviceCallbacks cb;
   cb.on_status = [&](const v1::DeviceStatus& s) { sink.publish(s); };
-  DeviceManager m({can_exo("graspd-no-such-can")}, cb);
+  DeviceManager m({can_exo("graspdnocan0")}, cb);
   run_until(m, [&] {
     std::lock_guard lock(sink.mutex);
     return !sink.statuses.empty();
@@ -90,7 +90,7 @@ TEST(DeviceManagerCan, WithoutSocketCanTheOpenFailureNamesTheDeviceAndInterface)
   std::lock_guard lock(sink.mutex);
   ASSERT_FALSE(sink.statuses.empty());
   bool named = false;
-  for (const auto& s : sink.statuses) named |= s.message().find("can graspd-no-such-can") != std::string::npos;
+  for (const auto& s : sink.statuses) named |= s.message().find("can graspdnocan0") != std::string::npos;
   EXPECT_TRUE(named) << sink.statuses.back().message();
 }
 
