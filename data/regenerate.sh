@@ -4,8 +4,8 @@
 # archive (names sorted, mtime 0, owner root, GNU format) compressed by gzip -9 -n (no name, no time stamp).
 # The sessions are deterministic in content: data/sessions.content.sha256 is the SHA-256 of every file in name
 # order, each clip read through `graspctl clip export --csv` and every other file as its bytes; the script
-# recomputes it and says whether it matches the committed one. (The archive's own bytes can differ from run to run
-# in one place only: protobuf writes the clip headers' device-option maps in hash order.)
+# recomputes it and says whether it matches the committed one. The recorder encodes deterministically, so the
+# archive's bytes are the same on every run too.
 # Usage: bash data/regenerate.sh        (GRASPCTL=path uses that graspctl; BUILD_DIR overrides build/data)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -4,6 +4,8 @@
 #include <algorithm>
 
 #include <fmt/format.h>
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 namespace graspd::recorder {
 namespace {
@@ -60,12 +62,26 @@ void ClipWriter::note_time(core::Nanos t_ns) {
   footer_.set_last_ns(std::max(footer_.last_ns(), t_ns));
 }
 
+namespace {
+
+// Deterministic encoding (map entries in key order), so the same records always make the same clip bytes.
+bool encode_deterministic(const google::protobuf::MessageLite& message, std::string& out) {
+  out.clear();
+  google::protobuf::io::StringOutputStream stream(&out);
+  google::protobuf::io::CodedOutputStream coded(&stream);
+  coded.SetSerializationDeterministic(true);
+  const bool ok = message.SerializeToCodedStream(&coded);
+  coded.Trim();
+  return ok && !coded.HadError();
+}
+
+}  // namespace
+
 core::Status ClipWriter::append(ChunkType type, const google::protobuf::MessageLite& message, core::Nanos t_ns,
                                 core::Nanos now_ns) {
   if (error_) return *error_;
   if (finished_) return core::make_error(fmt::format("clip {}: append after finish", name_));
-  scratch_.clear();
-  if (!message.AppendToString(&scratch_) || scratch_.size() > kMaxChunkPayload) {
+  if (!encode_deterministic(message, scratch_) || scratch_.size() > kMaxChunkPayload) {
     return core::make_error(fmt::format("clip {}: {} record of {} bytes cannot be encoded (cap {})", name_,
                                         chunk_type_name(type), scratch_.size(), kMaxChunkPayload));
   }

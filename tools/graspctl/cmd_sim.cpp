@@ -2,6 +2,8 @@
 // grasping subject) and `sim dataset` (bundled sessions: subject files, clips of fused frames, tag lines).
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -162,6 +164,13 @@ struct DatasetArgs {
 
 std::vector<double> vec3(const core::Vec3& v) { return {v.x, v.y, v.z}; }
 
+// The name a dataset gives its object: what it is and its width in millimetres ("handle-25mm", "box-60mm").
+std::string object_name(const core::Vec3& size_m) {
+  const double width_m = std::min(size_m.x, size_m.y);
+  const char* kind = size_m.z >= 2.5 * width_m ? "handle" : "box";
+  return std::string(kind) + "-" + std::to_string(static_cast<int>(std::lround(width_m * 1000.0))) + "mm";
+}
+
 v1::ClipHeader clip_header(const sim::SimulatedSubject& s, const sim::TrialSpec& spec, const std::string& id,
                            Nanos start_ns, const sim::OfflineStreams& streams) {
   v1::ClipHeader h;
@@ -182,7 +191,7 @@ v1::ClipHeader clip_header(const sim::SimulatedSubject& s, const sim::TrialSpec&
   for (double v : s.subject.glove.gain_rad) c.add_glove_gain_rad(v);
   for (double v : s.subject.glove.flat_raw) c.add_glove_flat_raw(v);
   for (double v : s.subject.glove.fist_raw) c.add_glove_fist_raw(v);
-  h.set_object_name("box");
+  h.set_object_name(object_name(spec.object.size_m));
   for (double v : vec3(spec.object.center_m)) h.add_object_center_m(v);
   for (double v : vec3(spec.object.size_m)) h.add_object_size_m(v);
   h.set_angle_deg(spec.angle_deg);
@@ -297,15 +306,18 @@ void write_clip(recorder::FileSystem& fs, const std::string& dir, const std::str
   }
 }
 
-// One subject's session: a warm-up trial (not recorded, lets the clock fits settle), then 4 angles × attempts.
+// One subject's session with one object (the session's rule): a warm-up trial (not recorded, lets the clock fits
+// settle), then 4 angles × attempts. The subjects take the default objects in turn (P01 the handle, P02 the 6 cm
+// box, P03 the 9 cm box, P04 the handle, ...).
 std::size_t write_subject(const DatasetArgs& a, int index, std::ostream& tags) {
   auto s = sim::make_simulated_subject(index, a.seed);
   if (!s) fail("sim dataset: " + s.error().message);
+  const std::vector<core::Vec3> sizes = sim::default_object_sizes();
+  s->object.size_m = sizes[static_cast<std::size_t>(index) % sizes.size()];
   const std::string dir = a.out + "/" + s->subject.id;
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/" + s->subject.id + ".toml") << core::format_subject(s->subject);
   std::vector<sim::TrialSpec> specs = sim::protocol_trials(s->object, a.attempts, a.seed * 1000 + index);
-  sim::cycle_object_sizes(specs, sim::default_object_sizes());
   specs.insert(specs.begin(), specs.front());
   auto seq = sim::TrialSequence::create(s->subject, s->style, specs, false);
   if (!seq) fail("sim dataset: " + seq.error().message);
@@ -317,7 +329,7 @@ std::size_t write_subject(const DatasetArgs& a, int index, std::ostream& tags) {
   recorder::SessionManifest manifest;
   manifest.session_id = s->subject.id + "-sim";
   manifest.subject_id = s->subject.id;
-  manifest.object_name = "box";
+  manifest.object_name = object_name(s->object.size_m);
   for (std::size_t i = 1; i < specs.size(); ++i) {
     const Nanos start = t0 + seq->trial_start_ns(i), end = t0 + seq->trial_start_ns(i + 1);
     TrialOutput t;
@@ -365,7 +377,7 @@ void add_sim_dataset(CLI::App& app) {
   auto* cmd = simcmd->add_subcommand(
       "dataset",
       "Write simulated sessions: per subject DIR/Pnn/ with Pnn.toml (the subject file), one .clip per trial "
-      "(4 angles × --attempts, the trials cycling through a 2.5 cm handle, a 6 cm box and a 9 cm box; raw "
+      "(one object a subject, taken in turn: a 2.5 cm handle, a 6 cm box, a 9 cm box; 4 angles × --attempts; raw "
       "device bytes and fused frames, made by the devices' codecs and fusion from the simulated subject with "
       "drifting clocks and jitter) and session.json; plus DIR/tags.jsonl (tag "
       "interchange lines every --interval frames, for `graspctl tree build --tags`). Deterministic by --seed.");

@@ -1,7 +1,9 @@
-# Recorder unit tests: container, CRC32C, writer faults (injected and on a real 1 MiB tmpfs), recovery, manifest.
+# Recorder unit tests: container, CRC32C, writer faults (injected and on a real 1 MiB tmpfs), recovery, manifest,
+# sessions (plan, takes, device loss, disk full, resume), the motion trigger, and clip replay through the codecs.
 if(TARGET graspd_recorder)
-  graspd_test(recorder_tests
-    SOURCES crc32c_test.cpp clip_format_test.cpp clip_reader_test.cpp clip_writer_test.cpp clip_recover_test.cpp
-            session_manifest_test.cpp disk_full_test.cpp clip_export_test.cpp clip_fixtures.cpp
-    DEPS graspd::recorder)
+  file(GLOB GRASPD_RECORDER_TEST_SOURCES CONFIGURE_DEPENDS
+       ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+  graspd_test(recorder_tests SOURCES ${GRASPD_RECORDER_TEST_SOURCES} clip_fixtures.cpp
+    DEPS graspd::recorder graspd::cyberglove graspd::gypsy graspd::fusion graspd::transport graspd::core
+    TIMEOUT 60)
 endif()
