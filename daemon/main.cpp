@@ -30,7 +30,7 @@ void print_config(const daemon::Config& c) {
             << "\nqueue = " << daemon::to_string(c.queue.policy) << " size " << c.queue.size << " max "
             << c.queue.max_size << "\nrecorder.clips_dir = " << c.clips_dir << "\n";
   for (const auto& d : c.devices) {
-    std::cout << "device " << d.name << " (" << d.kind << ", " << d.transport << ") = " << d.selector() << "\n";
+    std::cout << "device " << d.name << " (" << d.kind << ") = " << d.selector() << "\n";  // "can can0" over CAN
   }
 }
 
