@@ -3,7 +3,4 @@ graspd_test(test_daemon_config SOURCES test_config.cpp DEPS graspd::daemon TIMEO
 graspd_test(test_daemon_queue SOURCES test_delivery_queue.cpp DEPS graspd::daemon TIMEOUT 60)
 graspd_test(test_daemon_systemd SOURCES test_systemd_glue.cpp DEPS graspd::daemon TIMEOUT 60)
 graspd_test(test_daemon_server SOURCES test_server.cpp test_server_security.cpp test_server_load.cpp test_client_library.cpp test_client.cpp DEPS graspd::daemon TIMEOUT 120)
-# The tap decorators live in drivers/transport (test file in tests/unit/transport, whose glob takes *_test.cpp).
-graspd_test(test_transport_tap SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../transport/test_tap.cpp DEPS graspd::transport
-            TIMEOUT 30)
 graspd_test(test_daemon_device_can SOURCES test_device_manager_can.cpp DEPS graspd::daemon TIMEOUT 60)
