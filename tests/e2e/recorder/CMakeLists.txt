@@ -14,3 +14,8 @@ if(TARGET graspd_recorder)
     RECORDER_CRASH_WRITER="$<TARGET_FILE:recorder_crash_writer>")
   add_dependencies(recorder_e2e_tests recorder_crash_writer)
 endif()
+# Blender opens the BVH export (skips without Blender: the set-up does not install it).
+if(TARGET graspctl)
+  add_test(NAME recorder.blender_bvh COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender_bvh.sh $<TARGET_FILE:graspctl>)
+  set_tests_properties(recorder.blender_bvh PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
