@@ -50,7 +50,7 @@ void add_start(CLI::App& session) {
       ->delimiter(',')->expected(3);
   cmd->add_option("--size", a->size, "Object box edges DX,DY,DZ, metres")->required()->delimiter(',')->expected(3);
   cmd->add_option("--out", a->out, "Session directory (created; must not hold a session already)");
-  cmd->add_option("--session-id", a->session_id, "Session id (default SUBJECT-OBJECT-<monotonic ns>)");
+  cmd->add_option("--session-id", a->session_id, "Session id (default SUBJECT-OBJECT-<UTC date and time>, e.g. S01-mug-20261213T044500Z)");
   cmd->add_option("--angles", a->angles, "Approach angles about the object's Z axis, degrees (default 0,30,60,90)")
       ->delimiter(',');
   cmd->add_option("--attempts", a->attempts, "Attempts per angle")->capture_default_str()->check(CLI::Range(1, 999));

@@ -1,6 +1,7 @@
 // `graspctl session start|resume` in-process: the glove and the exoskeleton through daemon::DeviceManager, a
 // fusion::Fuser, and a recorder::SessionRecorder commanded from the operator's prompt (session_prompt.hpp).
 #include <csignal>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -212,9 +213,19 @@ int LiveSession::run() {
   return 0;
 }
 
+// SUBJECT-OBJECT-<UTC date and time>, as graspd names a session it starts without an id.
+std::string default_session_id(const std::string& subject, const std::string& object) {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
+  return subject + "-" + object + "-" + stamp;
+}
+
 recorder::SessionPlan make_plan(const StartArgs& a, const core::Subject& subject, const std::string& toml) {
   recorder::SessionPlan plan;
-  plan.session_id = a.session_id;
+  plan.session_id = a.session_id.empty() ? default_session_id(subject.id, a.object) : a.session_id;
   plan.subject = subject;
   plan.subject_toml = toml;
   plan.object = {a.object, {a.center[0], a.center[1], a.center[2]}, {a.size[0], a.size[1], a.size[2]}};
