@@ -74,6 +74,8 @@ std::vector<PlannedTrial> plan_trials(const SessionPlan& plan);
 // Checks angles, attempts, subject and object; errors name the field.
 core::Status validate_plan(const SessionPlan& plan);
 
+// The subject file's calibration as the clip header records it.
+void fill_clip_calibration(const core::Subject& subject, v1::ClipCalibration& calibration);
 // A fused frame as a clip record (sensors = the glove's sensor count).
 v1::ClipFrame to_clip_frame(const fusion::FusedFrame& frame, std::size_t sensors);
 

@@ -22,21 +22,6 @@ std::uint64_t next_random(std::uint64_t& state) {
 
 std::vector<double> vec3(const core::Vec3& v) { return {v.x, v.y, v.z}; }
 
-void fill_calibration(const core::Subject& s, v1::ClipCalibration& c) {
-  for (double v : vec3(s.arm.shoulder_m)) c.add_shoulder_m(v);
-  c.set_upper_arm_m(s.arm.upper_arm_m);
-  c.set_forearm_m(s.arm.forearm_m);
-  c.set_hand_m(s.arm.hand_m);
-  c.set_hand(std::string(core::to_string(s.hand)));
-  for (std::size_t ch : s.exo.channel) c.add_exo_channel_map(static_cast<int>(ch));
-  for (double v : s.exo.offset) c.add_exo_offset(v);
-  for (double v : s.exo.gain_deg) c.add_exo_gain_deg(v);
-  c.set_glove_sensors(static_cast<int>(s.glove.sensors));
-  for (double v : s.glove.offset) c.add_glove_offset(v);
-  for (double v : s.glove.gain_rad) c.add_glove_gain_rad(v);
-  for (double v : s.glove.flat_raw) c.add_glove_flat_raw(v);
-  for (double v : s.glove.fist_raw) c.add_glove_fist_raw(v);
-}
 
 core::Result<core::Vec3> vec3_from(const std::vector<double>& v, const char* key) {
   if (v.size() != 3) return core::make_error(fmt::format("session manifest: plan.{}: expected 3 values", key));
@@ -87,6 +72,22 @@ core::Status validate_plan(const SessionPlan& plan) {
   return core::validate_subject(plan.subject);
 }
 
+void fill_clip_calibration(const core::Subject& s, v1::ClipCalibration& c) {
+  for (double v : vec3(s.arm.shoulder_m)) c.add_shoulder_m(v);
+  c.set_upper_arm_m(s.arm.upper_arm_m);
+  c.set_forearm_m(s.arm.forearm_m);
+  c.set_hand_m(s.arm.hand_m);
+  c.set_hand(std::string(core::to_string(s.hand)));
+  for (std::size_t ch : s.exo.channel) c.add_exo_channel_map(static_cast<int>(ch));
+  for (double v : s.exo.offset) c.add_exo_offset(v);
+  for (double v : s.exo.gain_deg) c.add_exo_gain_deg(v);
+  c.set_glove_sensors(static_cast<int>(s.glove.sensors));
+  for (double v : s.glove.offset) c.add_glove_offset(v);
+  for (double v : s.glove.gain_rad) c.add_glove_gain_rad(v);
+  for (double v : s.glove.flat_raw) c.add_glove_flat_raw(v);
+  for (double v : s.glove.fist_raw) c.add_glove_fist_raw(v);
+}
+
 v1::ClipFrame to_clip_frame(const fusion::FusedFrame& f, std::size_t sensors) {
   v1::ClipFrame c;
   c.set_t_ns(f.t_ns);
@@ -112,7 +113,7 @@ v1::ClipHeader make_clip_header(const SessionPlan& plan, const std::string& sess
   h.set_format_version(1);
   h.set_subject_id(plan.subject.id);
   h.set_subject_toml(plan.subject_toml.empty() ? core::format_subject(plan.subject) : plan.subject_toml);
-  fill_calibration(plan.subject, *h.mutable_calibration());
+  fill_clip_calibration(plan.subject, *h.mutable_calibration());
   h.set_object_name(plan.object.name);
   for (double v : vec3(plan.object.center_m)) h.add_object_center_m(v);
   for (double v : vec3(plan.object.size_m)) h.add_object_size_m(v);

@@ -25,6 +25,7 @@
 #include "fusion/fuser.hpp"
 #include "recorder/clip_writer.hpp"
 #include "recorder/file_sink.hpp"
+#include "recorder/session.hpp"
 #include "recorder/session_manifest.hpp"
 #include "tools/graspctl/commands.hpp"
 
@@ -177,20 +178,7 @@ v1::ClipHeader clip_header(const sim::SimulatedSubject& s, const sim::TrialSpec&
   h.set_format_version(1);
   h.set_subject_id(s.subject.id);
   h.set_subject_toml(core::format_subject(s.subject));
-  v1::ClipCalibration& c = *h.mutable_calibration();
-  for (double v : vec3(s.subject.arm.shoulder_m)) c.add_shoulder_m(v);
-  c.set_upper_arm_m(s.subject.arm.upper_arm_m);
-  c.set_forearm_m(s.subject.arm.forearm_m);
-  c.set_hand_m(s.subject.arm.hand_m);
-  c.set_hand(std::string(core::to_string(s.subject.hand)));
-  for (std::size_t ch : s.subject.exo.channel) c.add_exo_channel_map(static_cast<int>(ch));
-  for (double v : s.subject.exo.offset) c.add_exo_offset(v);
-  for (double v : s.subject.exo.gain_deg) c.add_exo_gain_deg(v);
-  c.set_glove_sensors(static_cast<int>(s.subject.glove.sensors));
-  for (double v : s.subject.glove.offset) c.add_glove_offset(v);
-  for (double v : s.subject.glove.gain_rad) c.add_glove_gain_rad(v);
-  for (double v : s.subject.glove.flat_raw) c.add_glove_flat_raw(v);
-  for (double v : s.subject.glove.fist_raw) c.add_glove_fist_raw(v);
+  recorder::fill_clip_calibration(s.subject, *h.mutable_calibration());
   h.set_object_name(object_name(spec.object.size_m));
   for (double v : vec3(spec.object.center_m)) h.add_object_center_m(v);
   for (double v : vec3(spec.object.size_m)) h.add_object_size_m(v);
@@ -216,20 +204,6 @@ v1::ClipHeader clip_header(const sim::SimulatedSubject& s, const sim::TrialSpec&
   h.set_trial_id(id);
   h.set_clip_name(id);
   return h;
-}
-
-v1::ClipFrame clip_frame(const fusion::FusedFrame& f, std::size_t sensors) {
-  v1::ClipFrame c;
-  c.set_t_ns(f.t_ns);
-  for (double v : vec3(f.shoulder)) c.add_shoulder(v);
-  for (double v : vec3(f.elbow)) c.add_elbow(v);
-  for (double v : vec3(f.wrist)) c.add_wrist(v);
-  for (const core::Vec3& p : f.fingertips) for (double v : vec3(p)) c.add_fingertips(v);
-  for (const core::Vec3& p : f.palm) for (double v : vec3(p)) c.add_palm(v);
-  for (std::size_t i = 0; i < sensors && i < f.hand_rad.size(); ++i) c.add_hand_rad(f.hand_rad[i]);
-  c.set_cf(f.cf);
-  c.set_stale(f.stale);
-  return c;
 }
 
 std::vector<fusion::FusedFrame> fuse_all(const core::Subject& subject, const sim::DecodedSamples& d) {
@@ -296,7 +270,7 @@ void write_clip(recorder::FileSystem& fs, const std::string& dir, const std::str
     const Nanos tf = fi < t.frames.size() ? t.frames[fi].arrival_ns : INT64_MAX;
     if (tg <= te && tg <= tf) raw(*t.glove[gi++], v1::CLIP_DEVICE_CYBERGLOVE);
     else if (te <= tf) raw(*t.exo[ei++], v1::CLIP_DEVICE_GYPSY);
-    else check((*w)->append_frame(clip_frame(t.frames[fi], sensors), t.frames[fi].arrival_ns)), ++fi;
+    else check((*w)->append_frame(recorder::to_clip_frame(t.frames[fi], sensors), t.frames[fi].arrival_ns)), ++fi;
   }
   ev.set_kind(v1::TRIAL_EVENT_STOP);
   ev.set_host_ns(end_ns);

@@ -13,6 +13,7 @@
 
 #include "core/subject.hpp"
 #include "daemon/device_manager.hpp"
+#include "daemon/session_host.hpp"
 #include "fusion/fuser.hpp"
 #include "recorder/session.hpp"
 #include "recorder/session_manifest.hpp"
@@ -36,23 +37,6 @@ void install_signals() {
   ::sigaction(SIGINT, &sa, nullptr);
   ::sigaction(SIGTERM, &sa, nullptr);
   ::sigaction(SIGHUP, &sa, nullptr);
-}
-
-v1::ClipDevice clip_device(std::string_view kind) {
-  return kind == "cyberglove" ? v1::CLIP_DEVICE_CYBERGLOVE : kind == "gypsy" ? v1::CLIP_DEVICE_GYPSY
-                                                                             : v1::CLIP_DEVICE_UNSPECIFIED;
-}
-
-v1::RawChunk raw_record(const daemon::RawChunk& c) {
-  v1::RawChunk r;
-  r.set_device(clip_device(c.kind));
-  r.set_device_name(std::string(c.device));
-  r.set_direction(c.direction == drivers::transport::Direction::from_device ? v1::RAW_DIRECTION_FROM_DEVICE
-                                                                             : v1::RAW_DIRECTION_TO_DEVICE);
-  r.set_host_ns(c.host_ns);
-  r.set_data(std::string(reinterpret_cast<const char*>(c.bytes.data()), c.bytes.size()));
-  if (c.is_can) r.set_can_id(c.can_id);
-  return r;
 }
 
 std::vector<v1::ClipDeviceInfo> device_infos(const Devices& d) {
@@ -130,7 +114,7 @@ void LiveSession::start_devices() {
     recorder_->on_device_status(s, core::monotonic_now_ns());
     prompt_.device(s);
   };
-  cb.on_raw = [this](const daemon::RawChunk& c) { recorder_->on_raw(raw_record(c), core::monotonic_now_ns()); };
+  cb.on_raw = [this](const daemon::RawChunk& c) { recorder_->on_raw(daemon::raw_chunk_record(c), core::monotonic_now_ns()); };
   std::vector<daemon::DeviceConfig> configs(2);
   configs[0].name = "glove";
   configs[0].kind = "cyberglove";

@@ -17,6 +17,7 @@
 #include "recorder/clip_replay_capture.hpp"
 #include "recorder/clip_writer.hpp"
 #include "recorder/file_sink.hpp"
+#include "recorder/session.hpp"
 
 namespace graspd::recorder {
 namespace {
@@ -39,20 +40,7 @@ v1::ClipHeader header_for(const core::Subject& s) {
   v1::ClipHeader h;
   h.set_format_version(1);
   h.set_subject_id(s.id);
-  v1::ClipCalibration& c = *h.mutable_calibration();
-  for (double v : {s.arm.shoulder_m.x, s.arm.shoulder_m.y, s.arm.shoulder_m.z}) c.add_shoulder_m(v);
-  c.set_upper_arm_m(s.arm.upper_arm_m);
-  c.set_forearm_m(s.arm.forearm_m);
-  c.set_hand_m(s.arm.hand_m);
-  c.set_hand(std::string(core::to_string(s.hand)));
-  for (std::size_t ch : s.exo.channel) c.add_exo_channel_map(static_cast<int>(ch));
-  for (double v : s.exo.offset) c.add_exo_offset(v);
-  for (double v : s.exo.gain_deg) c.add_exo_gain_deg(v);
-  c.set_glove_sensors(static_cast<int>(s.glove.sensors));
-  for (double v : s.glove.offset) c.add_glove_offset(v);
-  for (double v : s.glove.gain_rad) c.add_glove_gain_rad(v);
-  for (double v : s.glove.flat_raw) c.add_glove_flat_raw(v);
-  for (double v : s.glove.fist_raw) c.add_glove_fist_raw(v);
+  recorder::fill_clip_calibration(s, *h.mutable_calibration());
   auto* glove = h.add_devices();
   glove->set_device(v1::CLIP_DEVICE_CYBERGLOVE);
   glove->set_name("cyberglove");
