@@ -39,6 +39,11 @@ struct RecordingHostOptions {
 //   FAILED_PRECONDITION with its message; a note with no text is INVALID_ARGUMENT.
 // - GetSessionStatus: always ok, Reply.session = the recorder's status (active false when none).
 // - Destroying the host suspends a running session (a running take closes INCOMPLETE; resumable).
+// - Start-up exchanges: the recorder keeps each device's latest one (recorder/startup_capture.hpp) and copies it
+//   into every take, so the host must be fed from before the devices open (PipelineHost builds it before the
+//   DeviceManager starts) and for the daemon's lifetime, session or not. Per device, on_raw and on_device_status
+//   arrive on that device's own thread in the order they happened (the tap inside the read / write, the status
+//   after the driver's start() returns), which is what keeps an exchange whole.
 class RecordingHost final : public ControlHandler {
  public:
   RecordingHost(EventSink& sink, Pipeline& pipeline, RecordingHostOptions options);

@@ -48,6 +48,18 @@ class Scanner {
     ix.set_last_ns(std::max(ix.last_ns(), t_ns));
   }
 
+  void note_startup(const v1::RawChunk& r) {
+    const auto d = static_cast<std::size_t>(r.device());
+    if (d >= scan_.startup.size()) return;
+    StartupSeen& s = scan_.startup[d];
+    const bool to = r.direction() == v1::RAW_DIRECTION_TO_DEVICE;
+    if (s.chunks() == 0) s.first_ns = s.last_ns = r.host_ns();
+    s.first_ns = std::min(s.first_ns, r.host_ns());
+    s.last_ns = std::max(s.last_ns, r.host_ns());
+    (to ? s.chunks_to : s.chunks_from) += 1;
+    (to ? s.bytes_to : s.bytes_from) += r.data().size();
+  }
+
   bool accept(const ChunkView& c) {
     if (!scan_.header && c.type != ChunkType::header) {
       return reject(c.offset, fmt::format("first chunk is a {} chunk; a clip starts with its header",
@@ -80,7 +92,12 @@ class Scanner {
         ix.set_raw_count(ix.raw_count() + 1);
         const int d = static_cast<int>(r.device());
         if (d >= 0 && d < ix.raw_count_by_device_size()) ix.set_raw_count_by_device(d, ix.raw_count_by_device(d) + 1);
-        note_time(r.host_ns());
+        if (r.startup()) {
+          ix.set_startup_count(ix.startup_count() + 1);
+          note_startup(r);
+        } else {
+          note_time(r.host_ns());
+        }
         if (visitors_.on_raw) visitors_.on_raw(r, c.offset);
         return true;
       }

@@ -2,6 +2,7 @@
 // header first, the footer's counts against what the file holds). Never throws, never reads out of bounds.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -16,6 +17,14 @@ namespace graspd::recorder {
 
 inline constexpr std::uint64_t kFrameIndexStride = 256;  // the writer's default; the reader rebuilds with it
 
+// The start-up copies (RawChunk.startup) of one device a clip holds.
+struct StartupSeen {
+  std::uint64_t chunks_to = 0, chunks_from = 0;  // host→device, device→host
+  std::uint64_t bytes_to = 0, bytes_from = 0;
+  std::int64_t first_ns = 0, last_ns = 0;        // their original host times
+  std::uint64_t chunks() const { return chunks_to + chunks_from; }
+};
+
 struct ClipScan {
   std::uint64_t file_size = 0;
   std::uint32_t container_version = 0;
@@ -24,6 +33,7 @@ struct ClipScan {
   v1::ClipFooter index;                  // rebuilt from the good chunks before the footer (status unset)
   std::vector<v1::TrialEvent> events;
   std::int64_t first_frame_ns = 0, last_frame_ns = 0;
+  std::array<StartupSeen, 3> startup{};  // indexed by ClipDevice
   std::uint64_t good_end = 0;            // just past the last good chunk before the footer
   ScanEnd end = ScanEnd::running;
   std::optional<BadChunk> first_bad;

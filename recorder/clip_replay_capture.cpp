@@ -13,6 +13,23 @@ namespace {
 
 namespace tp = drivers::transport;
 
+struct Span {
+  core::Nanos first = 0, last = 0;
+  std::size_t chunks = 0;
+};
+
+// The host times of the device's start-up copies (chunks = 0 when it has none).
+Span startup_span(const ClipContents& clip, v1::ClipDevice device) {
+  Span s;
+  for (const OffsetRaw& o : clip.raw) {
+    if (!o.raw.startup() || o.raw.device() != device) continue;
+    if (s.chunks++ == 0) s.first = s.last = o.raw.host_ns();
+    s.first = std::min(s.first, o.raw.host_ns());
+    s.last = std::max(s.last, o.raw.host_ns());
+  }
+  return s;
+}
+
 tp::CaptureHeader capture_header(const ClipContents& clip, v1::ClipDevice device, core::Nanos origin_ns) {
   tp::CaptureHeader h;
   h.set("device", std::string(device_name(device)));
@@ -34,7 +51,7 @@ std::string candump_text(const ClipContents& clip, v1::ClipDevice device, std::s
   std::string text;
   for (const OffsetRaw& o : clip.raw) {
     const v1::RawChunk& r = o.raw;
-    if (r.device() != device || r.direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
+    if (r.device() != device || r.startup() || r.direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
     tp::CandumpEntry e;
     e.time_ns = r.host_ns();
     e.interface = "can0";
@@ -52,13 +69,24 @@ std::string candump_text(const ClipContents& clip, v1::ClipDevice device, std::s
 }  // namespace
 
 core::Nanos earliest_raw_ns(const ClipContents& clip) {
-  core::Nanos t = 0;
-  bool any = false;
+  core::Nanos t = 0, any_t = 0;
+  bool take = false, any = false;
   for (const OffsetRaw& o : clip.raw) {
-    if (!any || o.raw.host_ns() < t) t = o.raw.host_ns();
+    if (!any || o.raw.host_ns() < any_t) any_t = o.raw.host_ns();
     any = true;
+    if (o.raw.startup()) continue;
+    if (!take || o.raw.host_ns() < t) t = o.raw.host_ns();
+    take = true;
   }
-  return t;
+  return take ? t : any_t;
+}
+
+core::Nanos startup_lead_ns(const ClipContents& clip) {
+  core::Nanos longest = -1;
+  for (const v1::ClipDevice d : {v1::CLIP_DEVICE_CYBERGLOVE, v1::CLIP_DEVICE_GYPSY}) {
+    if (const Span s = startup_span(clip, d); s.chunks > 0) longest = std::max(longest, s.last - s.first);
+  }
+  return longest < 0 ? 0 : longest + kStartupGapNs;
 }
 
 std::optional<DeviceCapture> device_capture(const ClipContents& clip, v1::ClipDevice device, core::Nanos origin_ns) {
@@ -72,14 +100,26 @@ std::optional<DeviceCapture> device_capture(const ClipContents& clip, v1::ClipDe
     out.text = candump_text(clip, device, out.chunks);
     return out;
   }
+  const core::Nanos lead = startup_lead_ns(clip);
+  const Span startup = startup_span(clip, device);
+  tp::CaptureHeader header = capture_header(clip, device, origin_ns - lead);
+  if (startup.chunks > 0) {
+    header.set("startup", std::to_string(startup.chunks) + " chunks recorded at host_ns " +
+                              std::to_string(startup.first) + ".." + std::to_string(startup.last) +
+                              ", moved to open the capture");
+  }
   out.extension = "cap";
-  out.text = tp::format_capture_header(capture_header(clip, device, origin_ns));
+  out.text = tp::format_capture_header(header);
+  // The start-up copies come first in the clip; they end kStartupGapNs before the lead is over.
+  const auto capture_time = [&](const v1::RawChunk& r) {
+    return r.startup() ? lead - kStartupGapNs - (startup.last - r.host_ns()) : r.host_ns() - origin_ns + lead;
+  };
   core::Nanos last = 0;
   for (const OffsetRaw& o : clip.raw) {
     const v1::RawChunk& r = o.raw;
     if (r.device() != device || r.data().empty()) continue;
     tp::CaptureChunk c;
-    c.t_ns = std::max(last, r.host_ns() - origin_ns);  // the format wants non-decreasing times
+    c.t_ns = std::max(last, capture_time(r));  // the format wants non-decreasing times
     last = c.t_ns;
     c.dir = r.direction() == v1::RAW_DIRECTION_TO_DEVICE ? tp::Direction::to_device : tp::Direction::from_device;
     c.bytes.assign(r.data().begin(), r.data().end());

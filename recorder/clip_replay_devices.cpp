@@ -41,12 +41,18 @@ std::span<const std::uint8_t> bytes_of(const v1::RawChunk& r) {
   return {reinterpret_cast<const std::uint8_t*>(r.data().data()), r.data().size()};
 }
 
-// Counts per direction, the device's time span, and the index after the last host→device chunk.
+// Counts per direction, the device's time span, and the index after the last host→device chunk of the take (the
+// start-up copies at the head of the clip are counted apart).
 std::size_t count_chunks(const ClipContents& clip, v1::ClipDevice device, DeviceReplay& d) {
   std::size_t stream_from = 0;
   for (std::size_t i = 0; i < clip.raw.size(); ++i) {
     const v1::RawChunk& r = clip.raw[i].raw;
     if (r.device() != device) continue;
+    if (r.startup()) {  // the copied start-up exchange: counted, never decoded into samples
+      ++d.startup_chunks;
+      d.startup_bytes += r.data().size();
+      continue;
+    }
     if (r.direction() == v1::RAW_DIRECTION_TO_DEVICE) {
       ++d.chunks_to;
       d.bytes_to += r.data().size();
@@ -126,7 +132,7 @@ void decode_glove(const ClipContents& clip, DecodedDevices& out) {
   cg::TickClock ticks;
   for (std::size_t i = 0; i < clip.raw.size(); ++i) {
     const v1::RawChunk& r = clip.raw[i].raw;
-    if (r.device() != dev || r.direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
+    if (r.device() != dev || r.startup() || r.direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
     if (i < stream_from) {
       d.handshake_bytes += r.data().size();
       continue;
@@ -197,7 +203,7 @@ void decode_exo(const ClipContents& clip, DecodedDevices& out) {
   core::CounterUnwrapper<16> unwrap;
   for (const OffsetRaw& o : clip.raw) {
     const v1::RawChunk& r = o.raw;
-    if (r.device() != dev || r.direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
+    if (r.device() != dev || r.startup() || r.direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
     if (can) {
       const std::uint64_t before = reassembler.stats().bad_frames + reassembler.stats().malformed;
       gy::CanRecord rec{r.can_id(), r.can_id() > 0x7FF, static_cast<std::uint8_t>(std::min<std::size_t>(r.data().size(), 8)), {}};

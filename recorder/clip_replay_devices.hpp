@@ -1,7 +1,8 @@
 // Replay, device side: a clip's raw chunks of one device back through that device's real codec (CyberGlove
 // records in the format the clip header's options say; Gypsy serial frames or the CAN frame set) into core
 // samples stamped with the chunk's recorded host time, with the codec's counts and where in the clip it
-// found bad bytes.
+// found bad bytes. The start-up exchange a take carries (RawChunk.startup) is counted, never decoded: it is from
+// before the take, and its records would be frames the take does not hold.
 #pragma once
 
 #include <cstdint>
@@ -22,6 +23,8 @@ struct DeviceReplay {
   std::uint64_t chunks_from = 0, chunks_to = 0;  // raw chunks device→host / host→device
   std::uint64_t bytes_from = 0, bytes_to = 0;
   std::uint64_t handshake_bytes = 0;   // device→host bytes before the last host→device chunk (replies)
+  std::uint64_t startup_chunks = 0;    // the copied start-up exchange (RawChunk.startup), both directions:
+  std::uint64_t startup_bytes = 0;     // not decoded (its replies and early records are from before the take)
   std::uint64_t records = 0;           // good records (glove) or frames (gypsy) decoded
   std::uint64_t bad_records = 0;       // frames the codec rejected (wrong length, CRC, incomplete CAN set)
   std::uint64_t discarded_bytes = 0;   // bytes that made no good record

@@ -78,7 +78,7 @@ bool encode_deterministic(const google::protobuf::MessageLite& message, std::str
 }  // namespace
 
 core::Status ClipWriter::append(ChunkType type, const google::protobuf::MessageLite& message, core::Nanos t_ns,
-                                core::Nanos now_ns) {
+                                core::Nanos now_ns, bool timed) {
   if (error_) return *error_;
   if (finished_) return core::make_error(fmt::format("clip {}: append after finish", name_));
   if (!encode_deterministic(message, scratch_) || scratch_.size() > kMaxChunkPayload) {
@@ -89,7 +89,7 @@ core::Status ClipWriter::append(ChunkType type, const google::protobuf::MessageL
   append_chunk(buffer_, type, as_bytes(scratch_));
   footer_.set_chunk_count(footer_.chunk_count() + 1);
   footer_.set_payload_bytes(footer_.payload_bytes() + scratch_.size());
-  note_time(t_ns);
+  if (timed) note_time(t_ns);
   return after_append(type, offset, t_ns, now_ns);
 }
 
@@ -124,8 +124,10 @@ core::Status ClipWriter::append_raw(const v1::RawChunk& raw, core::Nanos now_ns)
     if (d >= 0 && d < footer_.raw_count_by_device_size()) {
       footer_.set_raw_count_by_device(d, footer_.raw_count_by_device(d) + 1);
     }
+    if (raw.startup()) footer_.set_startup_count(footer_.startup_count() + 1);
   }
-  return append(ChunkType::raw, raw, raw.host_ns(), now_ns);
+  // A start-up copy keeps its original (earlier) host time but is no part of the take's own span.
+  return append(ChunkType::raw, raw, raw.host_ns(), now_ns, !raw.startup());
 }
 
 core::Status ClipWriter::append_frame(const v1::ClipFrame& frame, core::Nanos now_ns) {

@@ -38,6 +38,8 @@ class ClipWriter {
   ClipWriter(const ClipWriter&) = delete;
   ClipWriter& operator=(const ClipWriter&) = delete;
 
+  // A chunk with startup set (a copy of the device's start-up exchange, CLIP_FORMAT.md) counts in raw_count and
+  // startup_count but not in the footer's first_ns / last_ns.
   core::Status append_raw(const v1::RawChunk& raw, core::Nanos now_ns);
   core::Status append_frame(const v1::ClipFrame& frame, core::Nanos now_ns);
   core::Status append_event(const v1::TrialEvent& event, core::Nanos now_ns);
@@ -59,8 +61,9 @@ class ClipWriter {
  private:
   ClipWriter(FileSystem& fs, std::unique_ptr<FileSink> sink, std::string dir, std::string name,
              ClipWriterOptions options);
+  // timed = false: the chunk does not move the footer's first_ns / last_ns (a start-up copy).
   core::Status append(ChunkType type, const google::protobuf::MessageLite& message, core::Nanos t_ns,
-                      core::Nanos now_ns);
+                      core::Nanos now_ns, bool timed = true);
   core::Status after_append(ChunkType type, std::uint64_t offset, core::Nanos t_ns, core::Nanos now_ns);
   core::Status flush(bool sync, core::Nanos now_ns);
   core::Status write_footer(const v1::ClipFooter& footer, core::Nanos now_ns);

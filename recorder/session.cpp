@@ -337,6 +337,7 @@ void SessionRecorder::on_raw(const v1::RawChunk& raw, core::Nanos now_ns) {
   {
     std::lock_guard lock(mutex_);
     Impl& s = *impl_;
+    s.startup.on_raw(raw);  // devices start long before a session does
     if (s.state != "active") return;
     if (s.take) s.after_append(s.take->writer->append_raw(raw, now_ns), now_ns);
     else if (s.plan.auto_trigger) s.preroll.push_raw(raw, now_ns);
@@ -362,6 +363,7 @@ void SessionRecorder::on_device_state(v1::ClipDevice device, bool live, const st
   std::vector<v1::SessionEvent> out;
   {
     std::lock_guard lock(mutex_);
+    impl_->startup.on_device_state(device, live, now_ns);
     impl_->device_change(device, live, message, now_ns);
     out.swap(impl_->events);
   }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "recorder/session.hpp"
+#include "recorder/startup_capture.hpp"
 
 namespace graspd::recorder {
 
@@ -37,6 +38,7 @@ struct SessionRecorder::Impl {
   std::array<std::optional<core::Nanos>, 3> lost_since;  // indexed by ClipDevice
   MotionTrigger trigger;
   PreRollBuffer preroll;
+  StartupCapture startup;  // fed every raw chunk and device change, session or not; copied into every take
   std::string last_message;
   std::vector<v1::SessionEvent> events;  // emitted once the lock is released
 
@@ -60,6 +62,8 @@ struct SessionRecorder::Impl {
   // Take-level steps.
   std::string choose_clip_name(const std::string& trial_id) const;
   core::Status begin_take(core::Nanos now_ns, std::optional<core::Nanos> pre_roll_since_ns);
+  std::vector<const StartupExchange*> startup_exchanges() const;  // the kept ones, glove first
+  void write_startup(const std::vector<const StartupExchange*>& exchanges, core::Nanos now_ns);
   // Closes the running take. forced_reason non-empty: INCOMPLETE with that reason whatever happened;
   // back_to_pending: the trial is to be recorded again (redo, suspend). Returns the trial's index.
   std::size_t close_take(core::Nanos now_ns, const std::string& forced_reason, bool back_to_pending);

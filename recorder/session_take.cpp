@@ -52,12 +52,34 @@ void SessionRecorder::Impl::after_append(const core::Status& st, core::Nanos now
   if (!st && take) fail_take(now_ns, st.error());
 }
 
+std::vector<const StartupExchange*> SessionRecorder::Impl::startup_exchanges() const {
+  std::vector<const StartupExchange*> out;
+  for (const v1::ClipDevice d : {v1::CLIP_DEVICE_CYBERGLOVE, v1::CLIP_DEVICE_GYPSY}) {
+    if (const auto& ex = startup.latest(d); ex && !ex->chunks.empty()) out.push_back(&*ex);
+  }
+  return out;
+}
+
+// The kept start-up exchanges right after the header, each chunk marked as a copy (RawChunk.startup).
+void SessionRecorder::Impl::write_startup(const std::vector<const StartupExchange*>& exchanges, core::Nanos now_ns) {
+  for (const StartupExchange* ex : exchanges) {
+    for (const v1::RawChunk& c : ex->chunks) {
+      if (!take) return;
+      v1::RawChunk copy = c;
+      copy.set_startup(true);
+      after_append(take->writer->append_raw(copy, now_ns), now_ns);
+    }
+  }
+}
+
 core::Status SessionRecorder::Impl::begin_take(core::Nanos now_ns, std::optional<core::Nanos> pre_roll_since_ns) {
   const std::size_t i = *cursor;
   const PlannedTrial& trial = trials[i];
   const std::string name = choose_clip_name(trial.trial_id);
-  const v1::ClipHeader header = session_detail::make_clip_header(plan, manifest.session_id, trial, name, options,
-                                                                 pre_roll_since_ns.value_or(now_ns));
+  v1::ClipHeader header = session_detail::make_clip_header(plan, manifest.session_id, trial, name, options,
+                                                           pre_roll_since_ns.value_or(now_ns));
+  const std::vector<const StartupExchange*> exchanges = startup_exchanges();
+  for (const StartupExchange* ex : exchanges) *header.add_startup() = startup_summary(*ex);
   auto writer = ClipWriter::open(fs, dir, name, header, now_ns, options.clip);
   ManifestTrial& m = manifest.trials[i];
   m.clip = name + ".clip";
@@ -76,6 +98,7 @@ core::Status SessionRecorder::Impl::begin_take(core::Nanos now_ns, std::optional
   m.frames = 0;
   m.duration_ns = 0;
   m.message.clear();
+  write_startup(exchanges, now_ns);
   std::vector<PreRollBuffer::Entry> before = pre_roll_since_ns ? preroll.take(*pre_roll_since_ns)
                                                                : std::vector<PreRollBuffer::Entry>{};
   preroll.clear();

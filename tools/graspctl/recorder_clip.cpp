@@ -45,6 +45,55 @@ json clip_json(const std::string& file, const rec::ClipScan& s) {
   return j;
 }
 
+// What the header says of the device's start-up exchange (nullptr when it says nothing).
+const v1::ClipStartup* startup_summary(const rec::ClipScan& s, v1::ClipDevice device) {
+  if (!s.header) return nullptr;
+  for (const v1::ClipStartup& st : s.header->startup()) {
+    if (st.device() == device) return &st;
+  }
+  return nullptr;
+}
+
+// One JSON object per device whose start-up exchange the clip carries (RawChunk.startup copies).
+json startup_json(const rec::ClipScan& s) {
+  json out = json::array();
+  for (const v1::ClipDevice d : {v1::CLIP_DEVICE_CYBERGLOVE, v1::CLIP_DEVICE_GYPSY}) {
+    const rec::StartupSeen& seen = s.startup[static_cast<std::size_t>(d)];
+    if (seen.chunks() == 0) continue;
+    json j = {{"device", rec::device_name(d)}, {"chunks", seen.chunks()}, {"chunks_to_device", seen.chunks_to},
+              {"chunks_from_device", seen.chunks_from}, {"bytes_to_device", seen.bytes_to},
+              {"bytes_from_device", seen.bytes_from}, {"first_ns", seen.first_ns}, {"last_ns", seen.last_ns}};
+    if (s.header) j["before_take_s"] = seconds(s.header->start_host_ns() - seen.last_ns);
+    if (const auto* h = startup_summary(s, d)) {
+      j["live_ns"] = h->live_ns();
+      j["dropped_chunks"] = h->dropped_chunks();
+      j["dropped_bytes"] = h->dropped_bytes();
+    }
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
+void print_startup_text(const rec::ClipScan& s) {
+  bool any = false;
+  for (const v1::ClipDevice d : {v1::CLIP_DEVICE_CYBERGLOVE, v1::CLIP_DEVICE_GYPSY}) {
+    const rec::StartupSeen& seen = s.startup[static_cast<std::size_t>(d)];
+    if (seen.chunks() == 0) continue;
+    any = true;
+    std::cout << fmt::format("startup: {} {} chunks ({} host->device, {} bytes; {} device->host, {} bytes), "
+                             "host_ns {}..{}",
+                             rec::device_name(d), seen.chunks(), seen.chunks_to, seen.bytes_to, seen.chunks_from,
+                             seen.bytes_from, seen.first_ns, seen.last_ns);
+    if (s.header) std::cout << fmt::format(", {:.3f} s before the take", seconds(s.header->start_host_ns() - seen.last_ns));
+    if (const auto* h = startup_summary(s, d); h && h->dropped_chunks() > 0) {
+      std::cout << fmt::format("; cut short: {} chunks ({} bytes) over the recorder's cap not kept",
+                               h->dropped_chunks(), h->dropped_bytes());
+    }
+    std::cout << "\n";
+  }
+  if (!any) std::cout << "startup: none in this clip (recorded before clips carried it, or simulated)\n";
+}
+
 std::optional<rec::ClipScan> load(const std::string& file) {
   auto data = rec::read_whole_file(file);
   if (!data) {
@@ -113,9 +162,10 @@ void print_info_text(const std::string& file, const rec::ClipScan& s) {
     }
   }
   const auto& ix = s.index;
-  std::cout << fmt::format("chunks: {}  raw: {} (cyberglove {}, gypsy {})  frames: {}  events: {}\n",
+  std::cout << fmt::format("chunks: {}  raw: {} (cyberglove {}, gypsy {}; {} start-up copies)  frames: {}  events: {}\n",
                            ix.chunk_count(), ix.raw_count(), ix.raw_count_by_device(1), ix.raw_count_by_device(2),
-                           ix.frame_count(), ix.event_count());
+                           ix.startup_count(), ix.frame_count(), ix.event_count());
+  print_startup_text(s);
   const double dur = seconds(s.last_frame_ns - s.first_frame_ns);
   std::cout << fmt::format("duration_s: {:.3f}  frames span_s: {:.3f}  frame rate_hz: {:.1f}\n",
                            seconds(duration_ns(s)), dur,
@@ -146,6 +196,8 @@ int clip_info(const InfoArgs& args) {
   j["raw"] = scan->index.raw_count();
   j["raw_cyberglove"] = scan->index.raw_count_by_device(1);
   j["raw_gypsy"] = scan->index.raw_count_by_device(2);
+  j["raw_startup"] = scan->index.startup_count();
+  j["startup"] = startup_json(*scan);
   j["events"] = scan->index.event_count();
   j["first_ns"] = scan->index.first_ns();
   j["last_ns"] = scan->index.last_ns();

@@ -118,7 +118,7 @@ void add_clip_replay(CLI::App& clip) {
   cmd->add_flag("--json", a->json, "One JSON object instead of text (with --serve: the pty paths as one JSON line)");
   cmd->add_option("--capture-out", a->capture_out,
                   "Also write each device's raw stream to DIR/<clip>.<device>.cap (graspd capture, options header) "
-                  "or .candump (CAN frames)")
+                  "or .candump (CAN frames); the start-up exchange a take carries opens each capture")
       ->type_name("DIR");
   cmd->add_option("--max-delay-ms", a->max_delay_ms, "Fuser: host time a glove record waits for the arm")
       ->capture_default_str();
@@ -131,8 +131,9 @@ void add_clip_replay(CLI::App& clip) {
   cmd->add_flag("--serve", a->serve,
                 "Open one pty per recorded device, print `glove PATH` and `exo PATH` (flushed; --json: one line "
                 "{\"glove\":...,\"exo\":...}) and play the recorded device bytes with their original spacing. The "
-                "glove's start-up commands are answered from the recording when it holds them, else as the "
-                "CyberGlove emulator does; playback starts once the glove streams. Ends (hanging up) after the "
+                "glove's start-up commands are answered from the start-up exchange the take carries (or, in older "
+                "clips, from host->device chunks the take holds), else as the CyberGlove emulator does; playback "
+                "starts once the glove streams. Ends (hanging up) after the "
                 "recording, or at SIGINT/SIGTERM");
   cmd->add_flag("--loop", a->serve_args.loop, "--serve: play the recording over and over until stopped");
   cmd->add_option("--speed", a->serve_args.speed, "--serve: playback speed (2 = twice as fast)")

@@ -43,8 +43,9 @@ struct PlayerStats {
 struct PlayerSpec {
   std::string device;                             // cyberglove | gypsy (messages)
   std::vector<TimedChunk> stream;                 // device→host chunks played on the timeline
-  std::optional<drivers::transport::Capture> recorded_handshake;      // glove: both directions, up to the last '>'
+  std::optional<drivers::transport::Capture> recorded_handshake;      // both directions: the start-up to answer
   std::optional<drivers::cyberglove::EmulatorConfig> emulated_handshake;  // glove without recorded commands
+  std::string handshake_source;                   // where recorded_handshake came from (messages)
   core::Nanos reply_timeout_ns = 5 * core::kNsPerSec;
 };
 

@@ -19,6 +19,10 @@ std::string device_text(const rec::DeviceReplay& d) {
   std::string s = fmt::format("{} ({}): {} chunks device->host ({} bytes), {} host->device ({} bytes)", d.name,
                               d.format, d.chunks_from, d.bytes_from, d.chunks_to, d.bytes_to);
   if (d.handshake_bytes) s += fmt::format(", {} bytes of start-up replies", d.handshake_bytes);
+  if (d.startup_chunks) {
+    s += fmt::format("\n  start-up exchange copied into the take: {} chunks ({} bytes), not decoded", d.startup_chunks,
+                     d.startup_bytes);
+  }
   s += fmt::format("\n  {} records, {} bad records, {} discarded bytes, {} resyncs, {} gaps", d.records,
                    d.bad_records, d.discarded_bytes, d.resyncs, d.gaps);
   if (d.lost_frames) s += fmt::format(" ({} frames lost by the counter)", d.lost_frames);
@@ -36,7 +40,8 @@ std::string field_value(const rec::FieldDelta& f) {
 nlohmann::json device_json(const rec::DeviceReplay& d) {
   return {{"device", d.name}, {"format", d.format}, {"in_header", d.in_header}, {"chunks_from_device", d.chunks_from},
           {"chunks_to_device", d.chunks_to}, {"bytes_from_device", d.bytes_from}, {"bytes_to_device", d.bytes_to},
-          {"handshake_bytes", d.handshake_bytes}, {"records", d.records}, {"bad_records", d.bad_records},
+          {"handshake_bytes", d.handshake_bytes}, {"startup_chunks", d.startup_chunks},
+          {"startup_bytes", d.startup_bytes}, {"records", d.records}, {"bad_records", d.bad_records},
           {"discarded_bytes", d.discarded_bytes}, {"resyncs", d.resyncs}, {"gaps", d.gaps},
           {"lost_frames", d.lost_frames}, {"gap_events", d.gap_events}, {"bad_chunk_offsets", d.bad_chunk_offsets}};
 }

@@ -63,35 +63,64 @@ cg::EmulatorConfig emulator_config(const rec::ClipContents& clip) {
   return c;
 }
 
-// Splits a device's chunks: the start-up exchange (up to its last host→device chunk) and the stream after it.
+// The device's start-up exchange as a script for the recorded handshake: its chunks, both directions, spaced as
+// recorded.
+tp::Capture handshake_script(const std::vector<const v1::RawChunk*>& chunks) {
+  tp::Capture hs;
+  const Nanos t0 = chunks.empty() ? 0 : chunks.front()->host_ns();
+  for (std::size_t i = 0; i < chunks.size(); ++i) {
+    tp::CaptureChunk c;
+    c.t_ns = std::max<Nanos>(0, chunks[i]->host_ns() - t0);
+    c.dir = chunks[i]->direction() == v1::RAW_DIRECTION_TO_DEVICE ? tp::Direction::to_device : tp::Direction::from_device;
+    c.bytes.assign(chunks[i]->data().begin(), chunks[i]->data().end());
+    c.line = static_cast<int>(i + 1);
+    hs.chunks.push_back(std::move(c));
+  }
+  return hs;
+}
+
+// The header says the device's start-up exchange was cut at the recorder's cap (then it is not used).
+bool startup_truncated(const rec::ClipContents& clip, v1::ClipDevice device) {
+  return std::any_of(clip.header->startup().begin(), clip.header->startup().end(), [&](const v1::ClipStartup& s) {
+    return s.device() == device && s.dropped_chunks() > 0;
+  });
+}
+
+// Splits a device's chunks into the start-up the player answers the driver with and the stream it plays. First
+// choice: the start-up exchange the take carries (RawChunk.startup), and then every device→host chunk of the
+// take is stream. A clip without one (older clips, `sim dataset`), or whose exchange was cut short: the take's
+// chunks up to its last host→device chunk are the start-up, the rest the stream; and a glove with no
+// host→device chunk at all is answered by the emulator.
 PlayerSpec make_spec(const rec::ClipContents& clip, v1::ClipDevice device, Nanos reply_timeout_ns) {
   PlayerSpec spec;
   spec.device = std::string(rec::device_name(device));
   spec.reply_timeout_ns = reply_timeout_ns;
-  std::vector<const v1::RawChunk*> mine;
+  std::vector<const v1::RawChunk*> startup, mine;
   for (const rec::OffsetRaw& o : clip.raw) {
-    if (o.raw.device() == device && !o.raw.data().empty()) mine.push_back(&o.raw);
+    if (o.raw.device() != device || o.raw.data().empty()) continue;
+    (o.raw.startup() ? startup : mine).push_back(&o.raw);
   }
+  const bool marked = !startup.empty() && !startup_truncated(clip, device) &&
+                      std::any_of(startup.begin(), startup.end(), [](const v1::RawChunk* r) {
+                        return r->direction() == v1::RAW_DIRECTION_TO_DEVICE;
+                      });
   std::size_t stream_from = 0;
-  for (std::size_t i = 0; i < mine.size(); ++i) {
-    if (mine[i]->direction() == v1::RAW_DIRECTION_TO_DEVICE) stream_from = i + 1;
-  }
-  if (stream_from > 0) {
-    tp::Capture hs;
-    const Nanos t0 = mine.front()->host_ns();
-    for (std::size_t i = 0; i < stream_from; ++i) {
-      tp::CaptureChunk c;
-      c.t_ns = std::max<Nanos>(0, mine[i]->host_ns() - t0);
-      c.dir = mine[i]->direction() == v1::RAW_DIRECTION_TO_DEVICE ? tp::Direction::to_device : tp::Direction::from_device;
-      c.bytes.assign(mine[i]->data().begin(), mine[i]->data().end());
-      c.line = static_cast<int>(i + 1);
-      hs.chunks.push_back(std::move(c));
+  if (marked) {
+    spec.recorded_handshake = handshake_script(startup);
+    spec.handshake_source = "the take's start-up copy";
+  } else {
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+      if (mine[i]->direction() == v1::RAW_DIRECTION_TO_DEVICE) stream_from = i + 1;
     }
-    spec.recorded_handshake = std::move(hs);
-  } else if (device == v1::CLIP_DEVICE_CYBERGLOVE) {
-    spec.emulated_handshake = emulator_config(clip);
+    if (stream_from > 0) {
+      spec.recorded_handshake = handshake_script({mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(stream_from)});
+      spec.handshake_source = "the take's own commands";
+    } else if (device == v1::CLIP_DEVICE_CYBERGLOVE) {
+      spec.emulated_handshake = emulator_config(clip);
+    }
   }
   for (std::size_t i = stream_from; i < mine.size(); ++i) {
+    if (mine[i]->direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
     spec.stream.push_back({mine[i]->host_ns(), {mine[i]->data().begin(), mine[i]->data().end()}});
   }
   return spec;
@@ -129,7 +158,9 @@ void print_totals(const std::vector<PlayerSpec>& specs, const std::vector<Player
                              "reading), at most {:.1f} ms late{}\n",
                              specs[i].device, s.chunks, specs[i].stream.size() * std::max<std::uint64_t>(s.passes, 1),
                              s.bytes, s.passes, s.dropped_chunks, static_cast<double>(s.max_late_ns) / 1e6,
-                             s.handshake.empty() ? "" : ", start-up " + s.handshake);
+                             s.handshake.empty() ? ""
+                             : ", start-up " + s.handshake +
+                                   (specs[i].handshake_source.empty() ? "" : " (" + specs[i].handshake_source + ")"));
     if (!s.problem.empty()) std::cerr << "clip replay --serve: " << s.problem << "\n";
   }
 }

@@ -114,6 +114,8 @@ void LiveSession::start_devices() {
     recorder_->on_device_status(s, core::monotonic_now_ns());
     prompt_.device(s);
   };
+  // Raw chunks and state changes both go to the recorder, which keeps each device's start-up exchange for every
+  // take (it exists before the devices start; per device, both arrive on that device's thread in order).
   cb.on_raw = [this](const daemon::RawChunk& c) { recorder_->on_raw(daemon::raw_chunk_record(c), core::monotonic_now_ns()); };
   std::vector<daemon::DeviceConfig> configs(2);
   configs[0].name = "glove";

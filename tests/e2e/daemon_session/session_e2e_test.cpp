@@ -121,6 +121,7 @@ void settle(double s) { std::this_thread::sleep_for(std::chrono::duration<double
 struct ClipContents {
   recorder::ClipScan scan;
   std::map<std::pair<std::string, v1::RawDirection>, std::size_t> raw;  // (device name, direction) → chunks
+  std::map<std::pair<std::string, v1::RawDirection>, std::size_t> startup;  // the start-up copies alike
   std::size_t frames = 0;
 };
 
@@ -129,7 +130,9 @@ ClipContents read_clip(const fs::path& path) {
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ClipContents c;
   recorder::ScanVisitors v;
-  v.on_raw = [&](const v1::RawChunk& r, std::uint64_t) { ++c.raw[{r.device_name(), r.direction()}]; };
+  v.on_raw = [&](const v1::RawChunk& r, std::uint64_t) {
+    ++(r.startup() ? c.startup : c.raw)[{r.device_name(), r.direction()}];
+  };
   v.on_frame = [&](const v1::ClipFrame&, std::uint64_t) { ++c.frames; };
   c.scan = recorder::scan_clip(bytes, v);
   return c;
@@ -280,10 +283,17 @@ TEST(DaemonSession, TrialsRecordBothDevicesAndAGloveUnpluggedMidTrialMakesItInco
     EXPECT_GT(k.frames, 40u) << clips[i];
     EXPECT_GT((k.raw[{"glove", v1::RAW_DIRECTION_FROM_DEVICE}]), 20u) << clips[i];
     EXPECT_GT((k.raw[{"exo", v1::RAW_DIRECTION_FROM_DEVICE}]), 20u) << clips[i];
+    // Every take carries the glove's latest start-up exchange (graspd opened the glove before the session began),
+    // the uninterrupted ones too; the exoskeleton is never written to, so it has none.
+    EXPECT_GT((k.startup[{"glove", v1::RAW_DIRECTION_TO_DEVICE}]), 3u) << clips[i];
+    EXPECT_GT((k.startup[{"glove", v1::RAW_DIRECTION_FROM_DEVICE}]), 0u) << clips[i];
+    EXPECT_EQ((k.startup[{"exo", v1::RAW_DIRECTION_TO_DEVICE}]), 0u) << clips[i];
+    EXPECT_LT(k.scan.startup[v1::CLIP_DEVICE_CYBERGLOVE].last_ns, k.scan.header->start_host_ns()) << clips[i];
+    EXPECT_GT(k.scan.footer->first_ns(), k.scan.startup[v1::CLIP_DEVICE_CYBERGLOVE].last_ns) << clips[i];  // not in the span
     if (k.scan.footer->status() == v1::CLIP_STATUS_COMPLETE) ++complete;
     if (k.scan.footer->status() != v1::CLIP_STATUS_INCOMPLETE) continue;
     ++incomplete;
-    // The reconnect's start-up exchange was recorded: the host's commands to the glove and its answers.
+    // The reconnect's start-up exchange was recorded in the take itself: the host's commands to the glove.
     EXPECT_GT((k.raw[{"glove", v1::RAW_DIRECTION_TO_DEVICE}]), 0u) << clips[i];
     std::map<v1::TrialEventKind, int> kinds;
     for (const auto& e : k.scan.events) ++kinds[e.kind()];

@@ -1,13 +1,17 @@
 // `graspctl session` end to end over ptys: emulated devices (`graspctl emulate subject`, or the glove and the
 // exoskeleton emulators apart) feeding `graspctl session start|resume` driven by piped commands. Two trials
-// recorded and verified; --auto records on motion onset / offset; kill -9 mid-trial, then resume recovers the
+// recorded and verified, each clip carrying the glove's start-up exchange, from which `clip replay --serve`
+// answers the real driver; --auto records on motion onset / offset; kill -9 mid-trial, then resume recovers the
 // clip (≤ 100 ms lost) and continues; the glove emulator killed and restarted mid-trial makes that trial
-// incomplete with a GAP, the glove reconnects and the next trial is complete.
+// incomplete with a GAP, the glove reconnects and the next trial is complete and carries the new start-up.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
+#include "drivers/cyberglove/driver.hpp"
+#include "drivers/transport/serial.hpp"
 #include "recorder/clip_reader.hpp"
+#include "recorder/clip_replay_walk.hpp"
 #include "recorder/file_sink.hpp"
 #include "recorder/session_manifest.hpp"
 #include "tests/e2e/session/session_proc.hpp"
@@ -109,6 +113,57 @@ bool has_event(const recorder::ClipScan& c, v1::TrialEventKind kind) {
   return std::any_of(c.events.begin(), c.events.end(), [&](const auto& e) { return e.kind() == kind; });
 }
 
+// The host→device bytes of the glove's start-up exchange the clip carries (RawChunk.startup), in order.
+std::string startup_commands(const std::string& clip) {
+  auto data = recorder::read_whole_file(clip);
+  if (!data) return "";
+  std::string out;
+  for (const auto& o : recorder::walk_clip(*data).raw) {
+    if (o.raw.startup() && o.raw.device() == v1::CLIP_DEVICE_CYBERGLOVE &&
+        o.raw.direction() == v1::RAW_DIRECTION_TO_DEVICE) {
+      out += o.raw.data();
+    }
+  }
+  return out;
+}
+
+// `graspctl clip replay CLIP --serve`, the real CyberGlove driver on its glove pty: the driver's start-up must be
+// answered from the clip's own recorded exchange, then the take's records stream. Returns the records read.
+std::size_t serve_to_the_driver(const std::string& clip, std::string& serve_log) {
+  Proc serve({kGraspctl, "clip", "replay", clip, "--serve"}, /*merge_stderr=*/true);
+  const std::string line = serve.wait_for("glove ", 10 * kSec);
+  if (line.empty()) {
+    serve_log = serve.output();
+    return 0;
+  }
+  const std::string port = line.substr(6);
+  drivers::cyberglove::DriverConfig config;
+  config.max_reconnect_attempts = 0;
+  drivers::cyberglove::Driver driver(
+      [port]() -> core::Result<std::unique_ptr<drivers::transport::ByteTransport>> {
+        auto p = drivers::transport::SerialPort::open(port, drivers::transport::SerialConfig{});
+        if (!p) return p.error();
+        return std::unique_ptr<drivers::transport::ByteTransport>(std::move(p.value()));
+      },
+      config);
+  std::size_t records = 0;
+  if (auto st = driver.start(); st) {
+    const core::Nanos end = core::monotonic_now_ns() + 5 * kSec;
+    while (core::monotonic_now_ns() < end) {
+      auto r = driver.next_sample(20 * kMs);
+      if (!r) break;  // the served glove hung up after the recording
+      if (r->has_value()) ++records;
+    }
+  } else {
+    serve_log = "driver: " + st.error().message + "\n";
+  }
+  driver.stop();
+  serve.signal(SIGTERM);
+  (void)serve.wait_exit(5 * kSec);
+  serve_log += serve.output();
+  return records;
+}
+
 TEST(SessionCli, TwoTrialsRecordedEachClipVerifiesManifestComplete) {
   Subject subject;
   ASSERT_FALSE(subject.glove.empty() || subject.exo.empty()) << subject.proc.output();
@@ -128,6 +183,21 @@ TEST(SessionCli, TwoTrialsRecordedEachClipVerifiesManifestComplete) {
     EXPECT_GT(c.footer->frame_count(), 50u) << clip;   // ~1 s of glove frames
     EXPECT_GT(c.footer->raw_count_by_device_size(), 2);
   }
+  // Both takes of this uninterrupted session carry the glove's start-up (Ctrl-C first, S last), and the first
+  // one, served, answers the real driver from it.
+  for (const char* clip : {"S01-a00-t01.clip", "S01-a00-t02.clip"}) {
+    const std::string commands = startup_commands(dir + "/" + clip);
+    ASSERT_GE(commands.size(), 4u) << clip;
+    EXPECT_EQ(commands.front(), '\x03') << clip;
+    EXPECT_NE(commands.find("?G"), std::string::npos) << clip;
+    EXPECT_EQ(commands.back(), 'S') << clip;
+  }
+  std::string log;
+  const std::size_t records = serve_to_the_driver(dir + "/S01-a00-t01.clip", log);
+  EXPECT_GT(records, 50u) << log;  // ~1 s of glove records
+  EXPECT_NE(log.find("start-up recorded (the take's start-up copy)"), std::string::npos) << log;
+  EXPECT_EQ(log.find("matched no recorded command"), std::string::npos) << log;
+  EXPECT_EQ(log.find("never sent the recorded command"), std::string::npos) << log;
   auto m = recorder::load_manifest(dir);
   ASSERT_TRUE(m) << m.error().message;
   EXPECT_EQ(m->state, "finished");
@@ -239,6 +309,13 @@ TEST(SessionCli, GloveLostMidTrialMakesItIncompleteWithAGapThenTheNextTrialIsCom
   const auto second = scan(dir + "/clips/S01-a00-t02.clip");
   ASSERT_TRUE(second.footer);
   EXPECT_EQ(second.footer->status(), v1::CLIP_STATUS_COMPLETE);
+  // The first take carries the start-up from before it; the second the reconnect's, which came after the loss.
+  const auto& before = first.startup[v1::CLIP_DEVICE_CYBERGLOVE];
+  const auto& after = second.startup[v1::CLIP_DEVICE_CYBERGLOVE];
+  ASSERT_GT(before.chunks_to, 0u);
+  ASSERT_GT(after.chunks_to, 0u);
+  EXPECT_LT(before.last_ns, first.header->start_host_ns());
+  EXPECT_GT(after.first_ns, gap->host_ns() - gap->gap_ns());
   auto m = recorder::load_manifest(dir + "/clips");
   EXPECT_EQ(m->trials[0].status, "incomplete");
   EXPECT_NE(m->trials[0].message.find("cyberglove lost"), std::string::npos) << m->trials[0].message;

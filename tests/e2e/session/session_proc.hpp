@@ -18,13 +18,15 @@ namespace graspd::e2e {
 
 class Proc {
  public:
-  explicit Proc(const std::vector<std::string>& argv) {
+  // merge_stderr: the child's stderr goes to the same pipe as its stdout (read as lines alike).
+  explicit Proc(const std::vector<std::string>& argv, bool merge_stderr = false) {
     int in[2], out[2];
     if (::pipe(in) != 0 || ::pipe(out) != 0) return;
     pid_ = ::fork();
     if (pid_ == 0) {
       ::dup2(in[0], 0);
       ::dup2(out[1], 1);
+      if (merge_stderr) ::dup2(out[1], 2);
       ::close(in[1]);
       ::close(out[0]);
       std::vector<char*> args;

@@ -143,7 +143,39 @@ v1::ClipFrame to_clip(const fusion::FusedFrame& f) {
 struct ClipOptions {
   bool with_exo = true;
   int garbage_glove_record = -1;  // this glove record's bytes are garbled before writing (CRC stays good)
+  bool with_startup = false;      // the glove's start-up exchange copied after the header (RawChunk.startup)
 };
+
+constexpr Nanos kStartupNs = kT0 - 3 * core::kNsPerSec;  // the glove started 3 s before the take
+
+// The glove's start-up as a take carries it: commands, answers, and two records that streamed before the device
+// was reported live (valid records: a replay that decoded them would find frames the take does not hold).
+std::vector<v1::RawChunk> startup_chunks() {
+  std::vector<v1::RawChunk> out;
+  auto add = [&](v1::RawDirection dir, Nanos t, std::vector<std::uint8_t> bytes) {
+    v1::RawChunk r;
+    r.set_device(v1::CLIP_DEVICE_CYBERGLOVE);
+    r.set_direction(dir);
+    r.set_host_ns(t);
+    r.set_data(std::string(bytes.begin(), bytes.end()));
+    r.set_startup(true);
+    out.push_back(r);
+  };
+  add(v1::RAW_DIRECTION_TO_DEVICE, kStartupNs, {0x03});
+  add(v1::RAW_DIRECTION_TO_DEVICE, kStartupNs + 50 * core::kNsPerMs, {'?', 'G'});
+  add(v1::RAW_DIRECTION_FROM_DEVICE, kStartupNs + 52 * core::kNsPerMs, {'?', 'G', 0x03, 0x00});
+  add(v1::RAW_DIRECTION_TO_DEVICE, kStartupNs + 60 * core::kNsPerMs, {'S'});
+  for (int i = 0; i < 2; ++i) {
+    cg::RecordSpec spec;
+    for (int k = 0; k < 22; ++k) spec.raw.push_back(static_cast<std::uint16_t>(60 + k));
+    spec.ticks = static_cast<std::uint32_t>(1000 + i);
+    spec.status = cg::GloveStatus{true, false, false};
+    std::vector<std::uint8_t> bytes;
+    cg::encode_record(bytes, cg::RecordFormat{22, true, true, false}, spec);
+    add(v1::RAW_DIRECTION_FROM_DEVICE, kStartupNs + (70 + 10 * i) * core::kNsPerMs, bytes);
+  }
+  return out;
+}
 
 std::vector<std::uint8_t> write_clip(const std::string& dir, const core::Subject& subject,
                                      const std::vector<fusion::FusedFrame>& frames, ClipOptions opt = {}) {
@@ -151,6 +183,9 @@ std::vector<std::uint8_t> write_clip(const std::string& dir, const core::Subject
   PosixFileSystem fs;
   auto w = ClipWriter::open(fs, dir, "T01", header_for(subject), kT0);
   EXPECT_TRUE(w);
+  if (opt.with_startup) {
+    for (const v1::RawChunk& r : startup_chunks()) EXPECT_TRUE((*w)->append_raw(r, kT0));
+  }
   std::vector<std::tuple<Nanos, int, std::size_t>> order;  // time, kind (0 glove, 1 exo, 2 frame), index
   for (std::size_t i = 0; i < s.glove_bytes.size(); ++i) order.emplace_back(s.glove_bytes[i].first, 0, i);
   if (opt.with_exo) for (std::size_t i = 0; i < s.exo_bytes.size(); ++i) order.emplace_back(s.exo_bytes[i].first, 1, i);
@@ -335,6 +370,56 @@ TEST(ClipReplayCompare, AMissingFrameInsideTheClipIsAMismatchButOneAtTheEndIsNot
   ASSERT_TRUE(c.first_mismatch);
   EXPECT_EQ(c.first_mismatch->frame, 15u);
   EXPECT_EQ(c.first_mismatch->field, "unpaired");
+}
+
+}  // namespace
+}  // namespace graspd::recorder
+
+namespace graspd::recorder {
+namespace {
+
+TEST_F(ClipReplayTest, TheStartUpCopyIsCountedButNeverDecodedIntoFrames) {
+  const auto frames = reference_frames(subject_, make_streams());
+  auto r = replay_clip(write_clip(dir(), subject_, frames, {true, -1, true}));
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->glove.startup_chunks, startup_chunks().size());
+  EXPECT_EQ(r->glove.records, static_cast<std::uint64_t>(kGloveRecords));  // the 2 start-up records are not here
+  EXPECT_EQ(r->glove.chunks_to, 0u);
+  EXPECT_EQ(r->glove.first_host_ns, make_streams().glove_bytes.front().first);
+  EXPECT_EQ(r->frames.size(), frames.size());
+  EXPECT_TRUE(r->comparison.match) << (r->comparison.first_mismatch ? r->comparison.first_mismatch->field : "");
+}
+
+TEST_F(ClipReplayTest, TheStartUpCopyOpensTheCaptureJustBeforeTheStream) {
+  const auto frames = reference_frames(subject_, make_streams());
+  const ClipContents clip = walk_clip(write_clip(dir(), subject_, frames, {true, -1, true}));
+  const Nanos origin = earliest_raw_ns(clip);
+  EXPECT_EQ(origin, std::min(make_streams().glove_bytes.front().first, make_streams().exo_bytes.front().first));
+  const std::vector<v1::RawChunk> startup = startup_chunks();
+  const Nanos span = startup.back().host_ns() - startup.front().host_ns();
+  const Nanos lead = startup_lead_ns(clip);
+  EXPECT_EQ(lead, span + kStartupGapNs);
+  const auto cap = device_capture(clip, v1::CLIP_DEVICE_CYBERGLOVE, origin);
+  ASSERT_TRUE(cap);
+  auto parsed = drivers::transport::parse_capture(cap->text);
+  ASSERT_TRUE(parsed) << parsed.error().message;
+  ASSERT_EQ(parsed->chunks.size(), startup.size() + kGloveRecords);
+  EXPECT_EQ(parsed->header.get_int("host_start_ns"), origin - lead);
+  EXPECT_TRUE(parsed->header.get("startup"));
+  for (std::size_t i = 0; i < startup.size(); ++i) {  // the exchange, spaced as recorded, from t = 0
+    EXPECT_EQ(parsed->chunks[i].t_ns / core::kNsPerUs, (startup[i].host_ns() - startup.front().host_ns()) / core::kNsPerUs);
+    EXPECT_EQ(parsed->chunks[i].dir == drivers::transport::Direction::to_device,
+              startup[i].direction() == v1::RAW_DIRECTION_TO_DEVICE);
+  }
+  const auto& first_stream = parsed->chunks[startup.size()];  // the stream keeps host = host_start_ns + t
+  EXPECT_EQ(first_stream.t_ns / core::kNsPerUs,
+            (make_streams().glove_bytes.front().first - (origin - lead)) / core::kNsPerUs);
+  const auto exo = device_capture(clip, v1::CLIP_DEVICE_GYPSY, origin);  // no start-up: same lead, lines up
+  ASSERT_TRUE(exo);
+  auto exo_parsed = drivers::transport::parse_capture(exo->text);
+  ASSERT_TRUE(exo_parsed) << exo_parsed.error().message;
+  EXPECT_EQ(exo_parsed->header.get_int("host_start_ns"), origin - lead);
+  EXPECT_FALSE(exo_parsed->header.get("startup"));
 }
 
 }  // namespace
