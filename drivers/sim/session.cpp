@@ -36,11 +36,6 @@ std::vector<core::Vec3> default_object_sizes() {
   return {{0.025, 0.025, 0.15}, {0.06, 0.06, 0.12}, {0.09, 0.09, 0.12}};
 }
 
-void cycle_object_sizes(std::vector<TrialSpec>& specs, const std::vector<core::Vec3>& sizes) {
-  if (sizes.empty()) return;
-  for (std::size_t i = 0; i < specs.size(); ++i) specs[i].object.size_m = sizes[i % sizes.size()];
-}
-
 core::Result<TrialSequence> TrialSequence::create(const core::Subject& subject, const SubjectStyle& style,
                                                   const std::vector<TrialSpec>& specs, bool loop) {
   if (specs.empty()) return core::make_error("sim: a session needs at least one trial");

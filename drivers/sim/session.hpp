@@ -25,10 +25,9 @@ struct DeviceClockModel {
 std::vector<TrialSpec> protocol_trials(const GraspObject& object, int attempts, std::uint64_t seed);
 
 // The simulated protocol's default objects (box extents dx, dy, dz, metres), thin to large: a 2.5 cm handle (its
-// power grasp closes to a fist-like cf < 0.1), a 6 cm box and a 9 cm box (the hand stays open wider).
+// power grasp closes to a fist-like cf < 0.1), a 6 cm box and a 9 cm box (the hand stays open wider). A session
+// takes one of them (`sim dataset` gives each subject one in turn; `emulate subject` object_for's 6 cm box).
 std::vector<core::Vec3> default_object_sizes();
-// Trial i grasps an object of sizes[i % sizes.size()] (same centre): the protocol cycles its objects.
-void cycle_object_sizes(std::vector<TrialSpec>& specs, const std::vector<core::Vec3>& sizes);
 
 struct SessionSample {
   GroundTruth truth;

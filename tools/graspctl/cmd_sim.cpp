@@ -72,12 +72,15 @@ struct EmulateArgs {
   double jitter_ms = 2.0;
   int priority = 0;
   bool poses = false;
+  bool list_trials = false;
 };
 
-int run_emulate_subject(const EmulateArgs& a) {
-  auto subject = core::load_subject(a.subject);
-  if (!subject) fail("emulate subject: " + subject.error().message, 2);
-  sim::GraspObject object = sim::object_for(*subject);
+std::vector<double> vec3(const core::Vec3& v) { return {v.x, v.y, v.z}; }
+
+// The protocol's trials, every one with the same object (a recorded session names one object): the subject's
+// default object (sim::object_for) unless --object-center / --object-size say otherwise.
+std::vector<sim::TrialSpec> emulated_trials(const EmulateArgs& a, const core::Subject& subject) {
+  sim::GraspObject object = sim::object_for(subject);
   if (!a.center.empty()) object.center_m = {a.center[0], a.center[1], a.center[2]};
   if (!a.size.empty()) object.size_m = {a.size[0], a.size[1], a.size[2]};
   std::vector<sim::TrialSpec> specs;
@@ -86,10 +89,35 @@ int run_emulate_subject(const EmulateArgs& a) {
       specs.push_back(s);
     }
   }
-  if (a.size.empty()) sim::cycle_object_sizes(specs, sim::default_object_sizes());
   if (specs.empty()) fail("emulate subject: --angle: only 0, 30, 60 and 90 are protocol angles", 2);
+  return specs;
+}
+
+// --list-trials: one JSON line a trial, what one pass plays.
+void print_trials(const std::vector<sim::TrialSpec>& specs, const sim::TrialSequence& seq) {
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const nlohmann::json j = {{"trial", i}, {"angle_deg", specs[i].angle_deg}, {"attempt", specs[i].attempt + 1},
+                              {"object_center_m", vec3(specs[i].object.center_m)},
+                              {"object_size_m", vec3(specs[i].object.size_m)},
+                              {"start_s", static_cast<double>(seq.trial_start_ns(i)) / 1e9},
+                              {"duration_s", static_cast<double>(seq.trial_start_ns(i + 1) - seq.trial_start_ns(i)) / 1e9}};
+    std::cout << j.dump() << "\n";
+  }
+}
+
+int run_emulate_subject(const EmulateArgs& a) {
+  auto subject = core::load_subject(a.subject);
+  if (!subject) fail("emulate subject: " + subject.error().message, 2);
+  const std::vector<sim::TrialSpec> specs = emulated_trials(a, *subject);
   auto seq = sim::TrialSequence::create(*subject, sim::SubjectStyle{}, specs, a.loop);
   if (!seq) fail("emulate subject: " + a.subject + ": " + seq.error().message, 2);
+  if (a.list_trials) {
+    print_trials(specs, *seq);
+    return 0;
+  }
+  const core::Vec3 c = specs.front().object.center_m, z = specs.front().object.size_m;
+  std::cerr << "emulate subject: " << subject->id << " grasps one object in every trial: a " << z.x << " x " << z.y
+            << " x " << z.z << " m box centred at " << c.x << "," << c.y << "," << c.z << " m\n";
   sim::RigOptions options = rig_options(a.drift_ppm, a.jitter_ms, a.seed);
   options.realtime_priority = a.priority;
   if (a.poses) options.initial_pose = sim::HeldPose::null_pose;
@@ -120,7 +148,7 @@ void add_emulate_subject(CLI::App& emulate) {
       "protocol) and a Gypsy exoskeleton (streaming serial frames), both read from one timeline. Prints "
       "`glove /dev/pts/N` then `exo /dev/pts/M` (one line each, flushed) and streams until SIGINT/SIGTERM: the "
       "trials (0°, 30°, 60°, 90° about the object's Z axis, --attempts each) once and then rest, or over and "
-      "over with --loop. The glove's clock runs −P ppm and the exoskeleton's +P ppm (--drift-ppm P); every "
+      "over with --loop. Every trial grasps the same object, as a recorded session does (stderr says which). The glove's clock runs −P ppm and the exoskeleton's +P ppm (--drift-ppm P); every "
       "record or frame arrives within ±J ms of its sampling instant (--jitter-ms J). With --poses the subject "
       "instead holds the null pose and then does what stdin says, one word a line: `null` (every arm joint at "
       "0, hand relaxed), `flat` or `fist` (arm at rest, the glove at the subject's flat_raw / fist_raw), `reach` "
@@ -131,14 +159,17 @@ void add_emulate_subject(CLI::App& emulate) {
                   "(default: 0.40 m in front of the shoulder, 0.25 m below, 0.06 m toward the midline)")
       ->delimiter(',')->expected(3);
   cmd->add_option("--object-size", a->size,
-                  "Object box extents dx,dy,dz, metres, for every trial (default: the trials cycle through a "
-                  "0.025,0.025,0.15 handle, a 0.06,0.06,0.12 box and a 0.09,0.09,0.12 box)")
+                  "Object box extents dx,dy,dz, metres, for every trial (default: the subject's default object, "
+                  "a 0.06,0.06,0.12 box)")
       ->delimiter(',')->expected(3);
   cmd->add_option("--angle", a->angles, "Only these approach angles (repeatable; 0, 30, 60, 90)");
   cmd->add_option("--attempts", a->attempts, "Attempts per angle in one pass")->capture_default_str()
       ->check(CLI::Range(1, 100));
   cmd->add_option("--seed", a->seed, "Seed of the trial-to-trial variation and of the jitter")->capture_default_str();
   cmd->add_flag("--loop", a->loop, "Repeat the trials until stopped (default: one pass, then rest)");
+  cmd->add_flag("--list-trials", a->list_trials,
+                "Print the trials one pass plays, one JSON line each (trial, angle_deg, attempt, object_center_m, "
+                "object_size_m, start_s, duration_s), and exit without opening the ptys");
   cmd->add_flag("--poses", a->poses, "Hold calibration poses read from stdin (null|flat|fist|reach a line); "
                 "starts in the null pose");
   cmd->add_option("--drift-ppm", a->drift_ppm, "Device clock drift P: glove −P ppm, exoskeleton +P ppm")
@@ -162,8 +193,6 @@ struct DatasetArgs {
   double jitter_ms = 2.0;
   int interval = 10;
 };
-
-std::vector<double> vec3(const core::Vec3& v) { return {v.x, v.y, v.z}; }
 
 // The name a dataset gives its object: what it is and its width in millimetres ("handle-25mm", "box-60mm").
 std::string object_name(const core::Vec3& size_m) {

@@ -1,5 +1,6 @@
 // graspctl's simulated-subject commands as an operator runs them: `emulate subject` prints the two pty paths
-// and streams until SIGTERM; `sim dataset` writes subject files, verifiable clips and tag lines.
+// and streams until SIGTERM, and every trial it plays grasps the same object (the subject's default one unless
+// told); `sim dataset` writes subject files, verifiable clips and tag lines.
 #include <gtest/gtest.h>
 
 #include <poll.h>
@@ -13,9 +14,13 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "core/subject.hpp"
 #include "core/time.hpp"
+#include "drivers/sim/subject_gen.hpp"
 
 namespace {
 
@@ -65,6 +70,44 @@ TEST(GraspctlSim, EmulateSubjectPrintsGloveThenExoPtyAndStopsOnSigterm) {
   ASSERT_EQ(text.rfind("glove /dev/pts/", 0), 0u) << text;
   EXPECT_NE(text.find("\nexo /dev/pts/"), std::string::npos) << text;
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+}
+
+std::vector<nlohmann::json> json_lines(const std::string& text) {
+  std::vector<nlohmann::json> out;
+  std::size_t at = 0;
+  for (std::size_t nl = text.find('\n'); nl != std::string::npos; at = nl + 1, nl = text.find('\n', at)) {
+    out.push_back(nlohmann::json::parse(text.substr(at, nl - at), nullptr, false));
+  }
+  return out;
+}
+
+std::vector<double> xyz(const graspd::core::Vec3& v) { return {v.x, v.y, v.z}; }
+
+TEST(GraspctlSim, EmulateSubjectPlaysOneObjectInEveryTrialTheSubjectsDefaultUnlessTold) {
+  const std::string subject_file = std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml";
+  auto subject = graspd::core::load_subject(subject_file);
+  ASSERT_TRUE(subject.ok()) << subject.error().message;
+  const graspd::drivers::sim::GraspObject expected = graspd::drivers::sim::object_for(*subject);
+  int rc = -1;
+  const std::string g = GRASPCTL_PATH;
+  const auto trials = json_lines(run(g + " emulate subject --subject " + subject_file + " --attempts 2 --list-trials", &rc));
+  ASSERT_EQ(rc, 0);
+  ASSERT_EQ(trials.size(), 8u);  // 4 angles × 2 attempts
+  for (const auto& t : trials) {
+    ASSERT_TRUE(t.is_object()) << t.dump();
+    EXPECT_EQ(t["object_size_m"].get<std::vector<double>>(), xyz(expected.size_m)) << t.dump();
+    EXPECT_EQ(t["object_center_m"].get<std::vector<double>>(), xyz(expected.center_m)) << t.dump();
+    EXPECT_GT(t["duration_s"].get<double>(), 1.0) << t.dump();
+  }
+  EXPECT_EQ(trials[7]["angle_deg"], 90);
+  EXPECT_EQ(trials[7]["attempt"], 2);
+  const auto told = json_lines(run(g + " emulate subject --subject " + subject_file +
+                                       " --object-size 0.025,0.025,0.15 --angle 30 --list-trials", &rc));
+  ASSERT_EQ(rc, 0);
+  ASSERT_EQ(told.size(), 1u);
+  EXPECT_EQ(told[0]["object_size_m"].get<std::vector<double>>(), (std::vector<double>{0.025, 0.025, 0.15}));
+  const std::string help = run(g + " emulate subject --help", &rc);
+  EXPECT_NE(help.find("default object"), std::string::npos) << help;
 }
 
 TEST(GraspctlSim, DatasetWritesSubjectFilesVerifiableClipsAndTagLines) {
