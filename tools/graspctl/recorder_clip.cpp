@@ -74,12 +74,11 @@ json startup_json(const rec::ClipScan& s) {
   return out;
 }
 
+// One line per device whose start-up exchange the clip carries (none for clips without: as they always read).
 void print_startup_text(const rec::ClipScan& s) {
-  bool any = false;
   for (const v1::ClipDevice d : {v1::CLIP_DEVICE_CYBERGLOVE, v1::CLIP_DEVICE_GYPSY}) {
     const rec::StartupSeen& seen = s.startup[static_cast<std::size_t>(d)];
     if (seen.chunks() == 0) continue;
-    any = true;
     std::cout << fmt::format("startup: {} {} chunks ({} host->device, {} bytes; {} device->host, {} bytes), "
                              "host_ns {}..{}",
                              rec::device_name(d), seen.chunks(), seen.chunks_to, seen.bytes_to, seen.chunks_from,
@@ -91,7 +90,6 @@ void print_startup_text(const rec::ClipScan& s) {
     }
     std::cout << "\n";
   }
-  if (!any) std::cout << "startup: none in this clip (recorded before clips carried it, or simulated)\n";
 }
 
 std::optional<rec::ClipScan> load(const std::string& file) {
@@ -162,9 +160,10 @@ void print_info_text(const std::string& file, const rec::ClipScan& s) {
     }
   }
   const auto& ix = s.index;
-  std::cout << fmt::format("chunks: {}  raw: {} (cyberglove {}, gypsy {}; {} start-up copies)  frames: {}  events: {}\n",
+  std::cout << fmt::format("chunks: {}  raw: {} (cyberglove {}, gypsy {}){}  frames: {}  events: {}\n",
                            ix.chunk_count(), ix.raw_count(), ix.raw_count_by_device(1), ix.raw_count_by_device(2),
-                           ix.startup_count(), ix.frame_count(), ix.event_count());
+                           ix.startup_count() ? fmt::format(" incl. {} start-up copies", ix.startup_count()) : "",
+                           ix.frame_count(), ix.event_count());
   print_startup_text(s);
   const double dur = seconds(s.last_frame_ns - s.first_frame_ns);
   std::cout << fmt::format("duration_s: {:.3f}  frames span_s: {:.3f}  frame rate_hz: {:.1f}\n",

@@ -76,6 +76,35 @@ TEST(ClipCli, InfoPrintsHeaderCountsAndDuration) {
   }
 }
 
+TEST(ClipCli, InfoShowsTheStartUpExchangeATakeCarriesPerDevice) {
+  TempDir dir;
+  v1::ClipHeader h = make_header("t06", 5 * core::kNsPerSec);
+  auto w = ClipWriter::open(PosixFileSystem::instance(), dir.path(), "t06", h, h.start_host_ns());
+  ASSERT_TRUE(w) << w.error().message;
+  for (int i = 0; i < 3; ++i) {  // ?G, its answer, S: 2 s before the take
+    v1::RawChunk r = make_raw(v1::CLIP_DEVICE_CYBERGLOVE, static_cast<std::uint64_t>(i), (3000 + i) * core::kNsPerMs);
+    r.set_direction(i == 1 ? v1::RAW_DIRECTION_FROM_DEVICE : v1::RAW_DIRECTION_TO_DEVICE);
+    r.set_startup(true);
+    ASSERT_TRUE((*w)->append_raw(r, h.start_host_ns()));
+  }
+  for (int i = 0; i < 10; ++i) {
+    const core::Nanos t = h.start_host_ns() + i * core::kNsPerMs;
+    ASSERT_TRUE((*w)->append_raw(make_raw(v1::CLIP_DEVICE_GYPSY, static_cast<std::uint64_t>(i), t), t));
+  }
+  ASSERT_TRUE((*w)->finish(v1::CLIP_STATUS_COMPLETE, "", h.start_host_ns() + 100 * core::kNsPerMs));
+  const e2e::Run info = e2e::info(dir.file("t06.clip"));
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  for (const char* want : {"raw: 13 (cyberglove 3, gypsy 10) incl. 3 start-up copies",
+                           "startup: cyberglove 3 chunks (2 host->device", "1 device->host",
+                           "host_ns 3000000000..3002000000, 1.998 s before the take", "duration_s: 0.009"}) {  // the take only
+    EXPECT_NE(info.output.find(want), std::string::npos) << want << "\n" << info.output;
+  }
+  EXPECT_EQ(info.output.find("startup: gypsy"), std::string::npos) << info.output;
+  const e2e::Run json = e2e::run([&] { return e2e::cli::clip_info(e2e::cli::InfoArgs{dir.file("t06.clip"), true}); });
+  EXPECT_NE(json.output.find(R"("chunks_to_device":2)"), std::string::npos) << json.output;
+  EXPECT_NE(json.output.find(R"("raw_startup":3)"), std::string::npos) << json.output;
+}
+
 TEST(ClipCli, ExportCsvBvhAndPlot) {
   TempDir dir;
   write_clip(dir.path(), "t04", 40, true);
