@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "core/geometry.hpp"
+#include "recorder/clip_frame.hpp"
 
 namespace graspd::recorder {
 namespace {
@@ -81,20 +82,18 @@ std::array<double, 3> euler_zxy_deg(const Mat3& r) {
 }
 
 // Lab metres (Z up) to BVH centimetres (Y up).
-Vec3 to_bvh(const google::protobuf::RepeatedField<double>& v, int i) {
-  if (v.size() < 3 * i + 3) return {};
-  return Vec3{v[3 * i], v[3 * i + 2], -v[3 * i + 1]} * 100.0;
-}
+Vec3 to_bvh(const Vec3& lab_m) { return Vec3{lab_m.x, lab_m.z, -lab_m.y} * 100.0; }
 
 struct Pose {
   Vec3 shoulder, elbow, wrist;
   std::array<Vec3, 8> hand;  // 5 fingertips, 3 palm points
 };
 
-Pose pose_of(const v1::ClipFrame& f) {
-  Pose p{to_bvh(f.shoulder(), 0), to_bvh(f.elbow(), 0), to_bvh(f.wrist(), 0), {}};
-  for (int i = 0; i < 5; ++i) p.hand[static_cast<std::size_t>(i)] = to_bvh(f.fingertips(), i);
-  for (int i = 0; i < 3; ++i) p.hand[static_cast<std::size_t>(5 + i)] = to_bvh(f.palm(), i);
+Pose pose_of(const v1::ClipFrame& c) {
+  const fusion::FusedFrame f = from_clip_frame(c);  // a point the clip lacks is 0
+  Pose p{to_bvh(f.shoulder), to_bvh(f.elbow), to_bvh(f.wrist), {}};
+  for (std::size_t i = 0; i < 5; ++i) p.hand[i] = to_bvh(f.fingertips[i]);
+  for (std::size_t i = 0; i < 3; ++i) p.hand[5 + i] = to_bvh(f.palm[i]);
   return p;
 }
 

@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 
+#include "recorder/clip_frame.hpp"
 #include "recorder/clip_replay.hpp"
 
 namespace graspd::recorder {
@@ -38,18 +39,28 @@ std::array<double, 3 * N> flat(const std::array<core::Vec3, N>& pts) {
   return out;
 }
 
-std::array<double, kFieldCount> deltas(const v1::ClipFrame& s, const fusion::FusedFrame& r, bool positions) {
+template <std::size_t N>
+double max_abs_diff(const std::array<double, N>& a, const std::array<double, N>& b) {
+  double m = 0.0;
+  for (std::size_t i = 0; i < N; ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return m;
+}
+
+// Positions through the one ClipFrame → FusedFrame conversion (a point the clip lacks is 0, so a mismatch);
+// joint angles over the ones the clip stores (the glove's sensor count).
+std::array<double, kFieldCount> deltas(const v1::ClipFrame& stored, const fusion::FusedFrame& r, bool positions) {
+  const fusion::FusedFrame s = from_clip_frame(stored);
   std::array<double, kFieldCount> d{};
-  d[kT] = static_cast<double>(std::llabs(s.t_ns() - r.t_ns));
+  d[kT] = static_cast<double>(std::llabs(s.t_ns - r.t_ns));
   if (positions) {
-    d[kShoulder] = max_abs_diff(s.shoulder(), flat(r.shoulder));
-    d[kElbow] = max_abs_diff(s.elbow(), flat(r.elbow));
-    d[kWrist] = max_abs_diff(s.wrist(), flat(r.wrist));
-    d[kFingertips] = max_abs_diff(s.fingertips(), flat(r.fingertips));
-    d[kPalm] = max_abs_diff(s.palm(), flat(r.palm));
+    d[kShoulder] = max_abs_diff(flat(s.shoulder), flat(r.shoulder));
+    d[kElbow] = max_abs_diff(flat(s.elbow), flat(r.elbow));
+    d[kWrist] = max_abs_diff(flat(s.wrist), flat(r.wrist));
+    d[kFingertips] = max_abs_diff(flat(s.fingertips), flat(r.fingertips));
+    d[kPalm] = max_abs_diff(flat(s.palm), flat(r.palm));
   }
-  d[kHand] = max_abs_diff(s.hand_rad(), r.hand_rad);
-  d[kCf] = std::abs(s.cf() - r.cf);
+  d[kHand] = max_abs_diff(stored.hand_rad(), r.hand_rad);
+  d[kCf] = std::abs(s.cf - r.cf);
   return d;
 }
 

@@ -35,6 +35,7 @@
 #include "fusion/fuser.hpp"
 #include "graspd/v1/clip.pb.h"
 #include "graspd/v1/graspd.pb.h"
+#include "recorder/clip_frame.hpp"  // to_clip_frame: the frames a take stores
 #include "recorder/clip_writer.hpp"
 #include "recorder/file_sink.hpp"
 #include "recorder/motion_trigger.hpp"
@@ -76,8 +77,6 @@ core::Status validate_plan(const SessionPlan& plan);
 
 // The subject file's calibration as the clip header records it.
 void fill_clip_calibration(const core::Subject& subject, v1::ClipCalibration& calibration);
-// A fused frame as a clip record (sensors = the glove's sensor count).
-v1::ClipFrame to_clip_frame(const fusion::FusedFrame& frame, std::size_t sensors);
 
 struct SessionRecorderOptions {
   ClipWriterOptions clip;

@@ -88,22 +88,6 @@ void fill_clip_calibration(const core::Subject& s, v1::ClipCalibration& c) {
   for (double v : s.glove.fist_raw) c.add_glove_fist_raw(v);
 }
 
-v1::ClipFrame to_clip_frame(const fusion::FusedFrame& f, std::size_t sensors) {
-  v1::ClipFrame c;
-  c.set_t_ns(f.t_ns);
-  for (double v : vec3(f.shoulder)) c.add_shoulder(v);
-  for (double v : vec3(f.elbow)) c.add_elbow(v);
-  for (double v : vec3(f.wrist)) c.add_wrist(v);
-  for (const core::Vec3& p : f.fingertips)
-    for (double v : vec3(p)) c.add_fingertips(v);
-  for (const core::Vec3& p : f.palm)
-    for (double v : vec3(p)) c.add_palm(v);
-  for (std::size_t i = 0; i < sensors && i < f.hand_rad.size(); ++i) c.add_hand_rad(f.hand_rad[i]);
-  c.set_cf(f.cf);
-  c.set_stale(f.stale);
-  return c;
-}
-
 namespace session_detail {
 
 v1::ClipHeader make_clip_header(const SessionPlan& plan, const std::string& session_id, const PlannedTrial& trial,

@@ -123,23 +123,6 @@ std::vector<fusion::FusedFrame> reference_frames(const core::Subject& subject, c
   return out;
 }
 
-v1::ClipFrame to_clip(const fusion::FusedFrame& f) {
-  v1::ClipFrame c;
-  c.set_t_ns(f.t_ns);
-  auto add = [](google::protobuf::RepeatedField<double>* r, const core::Vec3& v) {
-    r->Add(v.x), r->Add(v.y), r->Add(v.z);
-  };
-  add(c.mutable_shoulder(), f.shoulder);
-  add(c.mutable_elbow(), f.elbow);
-  add(c.mutable_wrist(), f.wrist);
-  for (const core::Vec3& p : f.fingertips) add(c.mutable_fingertips(), p);
-  for (const core::Vec3& p : f.palm) add(c.mutable_palm(), p);
-  for (double v : f.hand_rad) c.add_hand_rad(v);
-  c.set_cf(f.cf);
-  c.set_stale(f.stale);
-  return c;
-}
-
 struct ClipOptions {
   bool with_exo = true;
   int garbage_glove_record = -1;  // this glove record's bytes are garbled before writing (CRC stays good)
@@ -193,7 +176,7 @@ std::vector<std::uint8_t> write_clip(const std::string& dir, const core::Subject
   std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
   for (const auto& [t, kind, i] : order) {
     if (kind == 2) {
-      EXPECT_TRUE((*w)->append_frame(to_clip(frames[i]), t));
+      EXPECT_TRUE((*w)->append_frame(to_clip_frame(frames[i], 22), t));
       continue;
     }
     const auto& tb = kind == 0 ? s.glove_bytes[i] : s.exo_bytes[i];
@@ -340,7 +323,7 @@ TEST(ClipReplayCompare, AMovedWristIsTheFirstMismatchAtItsFrame) {
   for (std::size_t i = 0; i < replayed.size(); ++i) {
     replayed[i].t_ns = static_cast<Nanos>(i) * 10 * core::kNsPerMs;
     replayed[i].wrist = {0.1 * static_cast<double>(i), 0.2, 0.3};
-    stored.push_back(to_clip(replayed[i]));
+    stored.push_back(to_clip_frame(replayed[i], 22));
   }
   stored[12].set_wrist(2, 0.3 + 0.006);  // 6 mm: over the 5 mm tolerance
   stored[15].set_wrist(2, 0.3 + 0.004);  // 4 mm: within it
@@ -358,7 +341,7 @@ TEST(ClipReplayCompare, AMissingFrameInsideTheClipIsAMismatchButOneAtTheEndIsNot
   std::vector<v1::ClipFrame> stored;
   for (std::size_t i = 0; i < replayed.size(); ++i) {
     replayed[i].t_ns = static_cast<Nanos>(i) * 10 * core::kNsPerMs;
-    stored.push_back(to_clip(replayed[i]));
+    stored.push_back(to_clip_frame(replayed[i], 22));
   }
   std::vector<fusion::FusedFrame> short_end(replayed.begin(), replayed.end() - 1);
   EXPECT_TRUE(compare_frames(stored, short_end, ReplayTolerance{}).match);
