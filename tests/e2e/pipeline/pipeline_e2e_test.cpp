@@ -156,6 +156,10 @@ TEST(PipelineE2E, PredictionsEqualGraspctlMatchOnThePublishedFrames) {
     lat.push_back(p.latency_ns());
     end_to_end.push_back(c.got.received_ns[i] - c.published_ns[i] + p.latency_ns());
     EXPECT_GT(p.latency_ns(), 0);
+    // arrival_ns is on the host clock the subscriber reads: arrival, then publish, then receipt.
+    EXPECT_GT(p.arrival_ns(), 0) << "prediction " << p.sequence();
+    // latency_ns is taken just before the publish the harness stamps.
+    EXPECT_LE(p.arrival_ns() + p.latency_ns(), c.published_ns[i]) << "prediction " << p.sequence();
   }
   std::printf("glove record arrival -> prediction published: p50 %.3f ms, p99 %.3f ms; arrival -> received by a "
               "subscriber: p50 %.3f ms, p99 %.3f ms (%zu predictions, 1 subscriber)\n",

@@ -51,6 +51,7 @@ TEST(Schema, EnvelopeFieldNumbersAreStable) {
   EXPECT_EQ(field_number(p, "sequence"), 2);
   EXPECT_EQ(field_number(p, "latency_ns"), 10);
   EXPECT_EQ(field_number(p, "dropped_before"), 12);
+  EXPECT_EQ(field_number(p, "arrival_ns"), 13);
 }
 
 TEST(Schema, EveryEnvelopeBodyIsInTheOneof) {
