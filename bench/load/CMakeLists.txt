@@ -1,6 +1,6 @@
 # bench/load: graspd_load, the whole-daemon load tool (graspd as a child on ptys this tool writes; N subscribers).
 if(TARGET graspd_daemon AND TARGET graspd_matcher AND TARGET graspd)
-  add_executable(graspd_load graspd_load.cpp load_devices.cpp load_subscribers.cpp)
+  add_executable(graspd_load graspd_load.cpp load_devices.cpp load_subscribers.cpp prediction_scan.cpp)
   target_compile_options(graspd_load PRIVATE ${GRASPD_WARNINGS})
   target_link_libraries(graspd_load PRIVATE graspd::daemon graspd::matcher graspd::cyberglove graspd::gypsy
                         graspd::transport graspd::protocol graspd::core CLI11::CLI11 fmt::fmt Threads::Threads)

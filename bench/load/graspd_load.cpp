@@ -139,6 +139,34 @@ void set_object(const std::string& address) {
   if (!r || r->reply().has_error()) throw std::runtime_error("set_object refused");
 }
 
+// Where the time goes: the device path (record written -> graspd read it), graspd's pipeline (read -> published,
+// the prediction's latency_ns) and delivery (published -> received: fan-out, socket, this client); and the first
+// and last tenth of subscribers in connection order (graspd writes to them in that order).
+void print_breakdown(const graspd::bench::LoadSubscribers& subs) {
+  std::vector<Nanos> device, daemon, delivery, first, last;
+  const std::size_t tenth = std::max<std::size_t>(1, subs.count() / 10);
+  for (const auto& s : subs.samples()) {
+    daemon.push_back(s.daemon_ns);
+    if (s.device_ns >= 0) {
+      device.push_back(s.device_ns);
+      delivery.push_back(s.total_ns - s.device_ns - s.daemon_ns);
+    }
+    if (s.subscriber < tenth) first.push_back(s.total_ns);
+    if (s.subscriber >= subs.count() - tenth) last.push_back(s.total_ns);
+  }
+  auto pair = [](const std::vector<Nanos>& v) {
+    return v.empty() ? std::string("n/a") : fmt::format("{:.3f}/{:.3f}", percentile_ms(v, 0.5), percentile_ms(v, 0.99));
+  };
+  std::cout << fmt::format("        p50/p99 ms: device path {}, pipeline {}, delivery {}; first {} subscribers p99 "
+                           "{:.3f}, last {} p99 {:.3f}; {:.1f} % fallback{}\n",
+                           pair(device), pair(daemon), pair(delivery), tenth, percentile_ms(first, 0.99), tenth,
+                           percentile_ms(last, 0.99),
+                           subs.predictions() ? 100.0 * static_cast<double>(subs.fallbacks()) /
+                                                    static_cast<double>(subs.predictions())
+                                              : 0.0,
+                           subs.malformed() ? fmt::format(" ({} malformed frames)", subs.malformed()) : "");
+}
+
 // One latency run with n subscribers: until seconds pass or every subscriber had max_predictions.
 void latency_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevices& d, std::size_t n) {
   graspd::bench::LoadSubscribers subs(sock.string(), n, d);
@@ -154,6 +182,7 @@ void latency_run(const Args& a, const fs::path& sock, const graspd::bench::LoadD
                            "closed {}; loadavg {})\n",
                            n, l.size(), percentile_ms(l, 0.5), percentile_ms(l, 0.99), percentile_ms(l, 1.0),
                            subs.unmatched(), subs.closed(), loadavg());
+  print_breakdown(subs);
 }
 
 void cpu_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevices& d, pid_t graspd) {

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "graspd/v1/graspd.pb.h"
+#include "prediction_scan.hpp"
 #include "protocol/framing.hpp"
 
 namespace graspd::bench {
@@ -57,6 +58,7 @@ LoadSubscribers::LoadSubscribers(const std::string& socket_path, std::size_t cou
     fds_.push_back(fd);
   }
   latencies_.reserve(count * 4096);
+  samples_.reserve(count * 4096);
 }
 
 LoadSubscribers::~LoadSubscribers() {
@@ -76,13 +78,12 @@ void LoadSubscribers::stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-// The receipt time of a batch is when epoll_wait returned it: every socket in it was readable by then.
+// The receipt time of a batch is when epoll_wait returned it: every socket in it was readable by then. Frames
+// are scanned, not parsed, so the client's own work per socket stays small next to the daemon's.
 void LoadSubscribers::run() {
-  std::vector<std::unique_ptr<protocol::FrameDecoder>> decoders;
-  for (std::size_t i = 0; i < fds_.size(); ++i) decoders.push_back(std::make_unique<protocol::FrameDecoder>());
+  std::vector<FrameSplitter> splitters(fds_.size());
   std::vector<epoll_event> events(1024);
   std::vector<std::uint8_t> buf(1 << 16);
-  v1::ServerMessage msg;
   while (!stop_.load()) {
     const int n = ::epoll_wait(epoll_, events.data(), static_cast<int>(events.size()), 20);
     const Nanos received = core::monotonic_now_ns();
@@ -94,18 +95,30 @@ void LoadSubscribers::run() {
         ++closed_;
         continue;
       }
-      decoders[i]->feed(buf.data(), static_cast<std::size_t>(got));
-      while (decoders[i]->next(msg).status == protocol::DecodeStatus::frame) {
-        if (!msg.has_prediction() || received < count_from_ns_) continue;
+      splitters[i].feed(buf.data(), static_cast<std::size_t>(got));
+      bool bad = false;
+      while (auto body = splitters[i].next(bad)) {
+        const auto f = scan_server_message(*body);
+        if (!f) {
+          ++malformed_;
+          continue;
+        }
+        if (!f->prediction || received < count_from_ns_) continue;
         ++predictions_;
-        const Nanos arrival_bound = received - msg.prediction().latency_ns();
+        if (f->fallback) ++fallbacks_;
+        // The record it answers is the last one written before graspd read it (arrival_ns), or, from a server
+        // without arrival_ns, before received - latency_ns (a bound: arrival is no later than that).
+        const Nanos arrival_bound = f->arrival_ns > 0 ? f->arrival_ns : received - f->latency_ns;
         const Nanos written = devices_.record_written_before(arrival_bound);
         if (written == 0) {
           ++unmatched_;
           continue;
         }
         latencies_.push_back(received - written);
+        samples_.push_back({received - written, f->arrival_ns > 0 ? f->arrival_ns - written : -1, f->latency_ns,
+                            static_cast<std::uint32_t>(i)});
       }
+      if (bad) ++malformed_;
     }
   }
 }

@@ -1,5 +1,5 @@
 // The load tool's subscribers: N Unix-socket connections to graspd subscribed to predictions, read by one epoll
-// thread; every prediction's latency is taken from the write of the glove record it answers to its receipt.
+// thread that scans frames rather than parsing them; every prediction's latency is taken from the write of the glove record it answers to its receipt.
 #pragma once
 
 #include <atomic>
@@ -13,6 +13,16 @@
 
 namespace graspd::bench {
 
+// One prediction received: the whole latency (record written -> received), split into the device path (written
+// -> graspd read it; -1 when the server sends no arrival_ns), graspd's pipeline (read -> published: latency_ns)
+// and what is left (fan-out, socket, this client), and which subscriber (connection order) got it.
+struct LoadSample {
+  core::Nanos total_ns = 0;
+  core::Nanos device_ns = -1;
+  core::Nanos daemon_ns = 0;
+  std::uint32_t subscriber = 0;
+};
+
 class LoadSubscribers {
  public:
   LoadSubscribers(const std::string& socket_path, std::size_t count, const LoadDevices& devices);
@@ -22,6 +32,10 @@ class LoadSubscribers {
   void stop();
   // Latencies (ns) of the predictions received so far (call after stop()).
   const std::vector<core::Nanos>& latencies() const { return latencies_; }
+  const std::vector<LoadSample>& samples() const { return samples_; }
+  std::size_t count() const { return fds_.size(); }
+  std::uint64_t malformed() const { return malformed_; }
+  std::uint64_t fallbacks() const { return fallbacks_; }  // predictions with fallback set (the matcher's slower paths)
   std::uint64_t predictions() const { return predictions_.load(); }
   std::uint64_t unmatched() const { return unmatched_; }
   std::uint64_t closed() const { return closed_; }
@@ -34,8 +48,9 @@ class LoadSubscribers {
   std::atomic<bool> stop_{false};
   core::Nanos count_from_ns_ = 0;
   std::atomic<std::uint64_t> predictions_{0};
-  std::uint64_t unmatched_ = 0, closed_ = 0;
+  std::uint64_t unmatched_ = 0, closed_ = 0, malformed_ = 0, fallbacks_ = 0;
   std::vector<core::Nanos> latencies_;
+  std::vector<LoadSample> samples_;
   std::thread thread_;
 };
 
