@@ -7,6 +7,7 @@
 
 #include "drivers/cyberglove/codec.hpp"
 #include "drivers/gypsy/codec.hpp"
+#include "recorder/clip_replay_startup.hpp"
 
 namespace graspd::recorder {
 namespace {
@@ -78,13 +79,28 @@ void note_bad(DeviceReplay& d, std::uint64_t offset, std::uint64_t before, std::
   if (after > before && d.bad_chunk_offsets.size() < kMaxBadOffsets) d.bad_chunk_offsets.push_back(offset);
 }
 
-cg::RecordFormat glove_format(const v1::ClipDeviceInfo* info, const v1::ClipHeader* header) {
+// The header's device options first; what the start-up exchange the clip carries says where they are silent
+// (recorded clips name the port, not the negotiated format); then the calibration's sensor count.
+// used_startup: the exchange decided something.
+cg::RecordFormat glove_format(const v1::ClipDeviceInfo* info, const v1::ClipHeader* header,
+                              const GloveStartupFormat& startup, bool& used_startup) {
   cg::RecordFormat f;
+  used_startup = false;
   if (header && header->calibration().glove_sensors() > 0) f.sensors = header->calibration().glove_sensors();
-  if (auto n = option_int(info, "sensors")) f.sensors = static_cast<int>(*n);
-  f.timestamp = option_int(info, "timestamp").value_or(0) != 0;
-  f.status = option_int(info, "status").value_or(0) != 0;
-  f.hires = option_int(info, "hires").value_or(0) != 0;
+  if (auto n = option_int(info, "sensors")) {
+    f.sensors = static_cast<int>(*n);
+  } else if (startup.sensors) {
+    f.sensors = *startup.sensors;
+    used_startup = true;
+  }
+  const auto flag = [&](const char* key, std::optional<bool> from_startup) {
+    if (auto v = option_int(info, key)) return *v != 0;
+    used_startup = used_startup || from_startup.has_value();
+    return from_startup.value_or(false);
+  };
+  f.timestamp = flag("timestamp", startup.timestamp);
+  f.status = flag("status", startup.status);
+  f.hires = flag("hires", startup.hires ? std::optional<bool>(true) : std::nullopt);
   if (f.hires) f.sensors = static_cast<int>(cg::kHiresSensors);
   f.sensors = std::clamp(f.sensors, 1, static_cast<int>(cg::kMaxSensors));
   return f;
@@ -124,9 +140,12 @@ void decode_glove(const ClipContents& clip, DecodedDevices& out) {
   d.name = "cyberglove";
   d.in_header = info != nullptr;
   const std::size_t stream_from = count_chunks(clip, dev, d);
-  const cg::RecordFormat format = glove_format(info, clip.header ? &*clip.header : nullptr);
+  bool used_startup = false;
+  const cg::RecordFormat format =
+      glove_format(info, clip.header ? &*clip.header : nullptr, glove_format_from_startup(clip), used_startup);
   d.format = "sensors " + std::to_string(format.sensors) + (format.timestamp ? ", timestamp" : "") +
-             (format.status ? ", status" : "") + (format.hires ? ", hires" : "");
+             (format.status ? ", status" : "") + (format.hires ? ", hires" : "") +
+             (used_startup ? "; from the start-up exchange" : "");
   cg::Decoder dec(format);
   dec.expect_records();
   cg::TickClock ticks;

@@ -42,7 +42,8 @@ struct DecodedDevices {
   std::vector<core::ExoSample> exo_samples;
 };
 
-// Decodes every raw chunk of `clip` (header options: glove sensors / timestamp / status / hires; gypsy channels,
+// Decodes every raw chunk of `clip` (header options: glove sensors / timestamp / status / hires, where they are
+// silent what the clip's start-up exchange says (clip_replay_startup.hpp); gypsy channels,
 // rate_hz (default 120), can_base_id (default 0x300); CAN when the device's transport is "can" or a chunk has a
 // CAN id). Never fails: what cannot be decoded is counted.
 DecodedDevices decode_devices(const ClipContents& clip);

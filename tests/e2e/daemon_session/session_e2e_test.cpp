@@ -290,7 +290,18 @@ TEST(DaemonSession, TrialsRecordBothDevicesAndAGloveUnpluggedMidTrialMakesItInco
     EXPECT_EQ((k.startup[{"exo", v1::RAW_DIRECTION_TO_DEVICE}]), 0u) << clips[i];
     EXPECT_LT(k.scan.startup[v1::CLIP_DEVICE_CYBERGLOVE].last_ns, k.scan.header->start_host_ns()) << clips[i];
     EXPECT_GT(k.scan.footer->first_ns(), k.scan.startup[v1::CLIP_DEVICE_CYBERGLOVE].last_ns) << clips[i];  // not in the span
-    if (k.scan.footer->status() == v1::CLIP_STATUS_COMPLETE) ++complete;
+    if (k.scan.footer->status() == v1::CLIP_STATUS_COMPLETE) {
+      ++complete;
+      // A fixture as it is: the glove's record format comes from that start-up exchange (the header names the
+      // port only), every byte decodes and the angles and cf re-fuse exactly (frame times: see session_cli_test).
+      const std::string replay = read_command(binary("tools/graspctl/graspctl") + " clip replay " + clips[i].string());
+      const auto glove_at = replay.find("cyberglove (");
+      const std::string glove = glove_at == std::string::npos ? "" : replay.substr(glove_at, replay.find("gypsy (") - glove_at);
+      EXPECT_NE(glove.find("; from the start-up exchange"), std::string::npos) << replay;
+      EXPECT_NE(glove.find(" 0 bad records, 0 discarded bytes"), std::string::npos) << replay;
+      EXPECT_EQ(glove.find("\n  0 records"), std::string::npos) << replay;
+      EXPECT_NE(replay.find("hand_rad 0 (frame"), std::string::npos) << replay;
+    }
     if (k.scan.footer->status() != v1::CLIP_STATUS_INCOMPLETE) continue;
     ++incomplete;
     // The reconnect's start-up exchange was recorded in the take itself: the host's commands to the glove.

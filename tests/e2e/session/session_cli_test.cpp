@@ -192,6 +192,20 @@ TEST(SessionCli, TwoTrialsRecordedEachClipVerifiesManifestComplete) {
     EXPECT_NE(commands.find("?G"), std::string::npos) << clip;
     EXPECT_EQ(commands.back(), 'S') << clip;
   }
+  // Replayed offline, every glove byte decodes (the exchange says the record format; the header names the port
+  // only) and the joint angles and cf, pure functions of the bytes, re-fuse exactly. (Frame times are not
+  // checked here: a loaded host's arrival jitter can pass the replay's 4 ms tolerance.)
+  Proc replay({kGraspctl, "clip", "replay", dir + "/S01-a00-t01.clip"});
+  replay.wait_exit(10 * kSec);
+  const std::string replayed = replay.output();
+  const auto glove_at = replayed.find("cyberglove (");
+  const std::string glove =  // the glove's report lines
+      glove_at == std::string::npos ? "" : replayed.substr(glove_at, replayed.find("gypsy (") - glove_at);
+  EXPECT_NE(glove.find("timestamp, status; from the start-up exchange"), std::string::npos) << replayed;
+  EXPECT_NE(glove.find(" 0 bad records, 0 discarded bytes"), std::string::npos) << replayed;
+  EXPECT_EQ(glove.find("\n  0 records"), std::string::npos) << replayed;
+  EXPECT_NE(replayed.find("hand_rad 0 (frame"), std::string::npos) << replayed;
+  EXPECT_NE(replayed.find("cf 0 (frame"), std::string::npos) << replayed;
   std::string log;
   const std::size_t records = serve_to_the_driver(dir + "/S01-a00-t01.clip", log);
   EXPECT_GT(records, 50u) << log;  // ~1 s of glove records
