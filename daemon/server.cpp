@@ -1,6 +1,11 @@
 // Server: the event loop, accepting, Hello, fan-out of published events, status and the watchdog.
 #include "daemon/server.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <optional>
+
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -12,8 +17,102 @@ namespace graspd::daemon {
 
 namespace v1 = graspd::v1;
 
+// One delivery shard: an event loop (the server's own for shard 0), the clients it owns (touched on that loop
+// only) and the SessionHost those clients call, from that loop.
+class Server::Shard final : public SessionHost {
+ public:
+  Shard(Server& server, asio::io_context* own) : server_(server), own_(own), io(own ? *own : server.io_) {
+    if (own_) work_.emplace(asio::make_work_guard(*own_));
+  }
+  ~Shard() override { join(); }
+
+  void start_thread() {
+    if (own_) thread_ = std::thread([this] { own_->run(); });
+  }
+  void join() {
+    if (thread_.joinable()) thread_.join();
+  }
+  // On this shard's loop: close every client; a shard with its own loop then lets it end.
+  void close_all() {
+    auto all = sessions;  // close_now() calls back into session_closed
+    for (auto& [id, s] : all) s->close_now();
+    if (own_) {
+      work_.reset();
+      own_->stop();
+    }
+  }
+  void deliver(const Outgoing& out, v1::Stream stream) {
+    for (const auto& [id, s] : sessions) s->deliver(out, stream);
+  }
+  void add(std::uint64_t id, std::shared_ptr<ClientSession> session) {
+    sessions[id] = std::move(session);
+    ++clients;
+  }
+
+  // SessionHost
+  const Config& config() const override { return server_.config_; }
+  ControlHandler& control() override { return server_.serialized_control_; }
+  void fill_status(v1::ServerStatus& status) override { server_.fill_status(status); }
+  void session_closed(std::uint64_t id) override {
+    // Called from inside the session; erase later so the session is not destroyed under its own feet.
+    asio::post(io, [this, id] {
+      const auto it = sessions.find(id);
+      if (it == sessions.end()) return;
+      server_.dropped_total_ += it->second->dropped_total();
+      sessions.erase(it);
+      --clients;
+      subscriptions_changed();
+      spdlog::debug("client {}: closed", id);
+      asio::post(server_.io_, [s = &server_, id] { s->client_closed(id); });
+    });
+  }
+  void subscriptions_changed() override {
+    std::size_t n = 0;
+    for (const auto& [id, s] : sessions) n += (s->has_subscriptions() && !s->closing()) ? 1 : 0;
+    subscribers = n;
+  }
+  core::Nanos close_linger_ns() const override { return server_.options_.close_linger_ns; }
+  core::Nanos partial_frame_timeout_ns() const override { return server_.options_.partial_frame_timeout_ns; }
+
+  std::atomic<std::size_t> clients{0};
+  std::atomic<std::size_t> subscribers{0};
+
+ private:
+  Server& server_;
+  std::unique_ptr<asio::io_context> own_;
+  std::optional<asio::executor_work_guard<asio::io_context::executor_type>> work_;
+  std::thread thread_;
+
+ public:
+  asio::io_context& io;
+  std::map<std::uint64_t, std::shared_ptr<ClientSession>> sessions;  // this shard's loop only
+};
+
+void Server::SerializedControl::handle(const v1::ClientMessage& request, v1::Reply& reply) {
+  std::lock_guard lock(mutex_);
+  inner_.handle(request, reply);
+}
+
+void Server::SerializedControl::fill_status(v1::ServerStatus& status) {
+  std::lock_guard lock(mutex_);
+  inner_.fill_status(status);
+}
+
+namespace {
+
+std::size_t delivery_thread_count(std::uint32_t configured) {
+  if (configured > 0) return configured;
+  return std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, 4);
+}
+
+}  // namespace
+
 Server::Server(Config config, ControlHandler& control, ServerOptions options)
-    : config_(std::move(config)), control_(control), options_(options), watchdog_timer_(io_) {
+    : config_(std::move(config)),
+      control_(control),
+      options_(options),
+      serialized_control_(control),
+      watchdog_timer_(io_) {
   for (const auto& d : config_.devices) {
     v1::DeviceStatus s;
     s.set_device(d.name);
@@ -25,11 +124,21 @@ Server::Server(Config config, ControlHandler& control, ServerOptions options)
     device_order_.push_back(d.name);
   }
   started_ns_ = core::monotonic_now_ns();
+  const std::size_t n = delivery_thread_count(config_.delivery_threads);
+  for (std::size_t i = 0; i < n; ++i) {
+    shards_.push_back(std::make_unique<Shard>(*this, i == 0 ? nullptr : new asio::io_context(1)));
+  }
 }
 
 Server::~Server() {
   stop();
   if (thread_.joinable()) thread_.join();
+  // The other shards end on their own loops (also when the server's loop never ran to pass stop() on).
+  for (std::size_t i = 1; i < shards_.size(); ++i) {
+    Shard* sh = shards_[i].get();
+    asio::post(sh->io, [sh] { sh->close_all(); });
+    sh->join();
+  }
   for (const auto& path : unix_paths_to_remove_) ::unlink(path.c_str());
 }
 
@@ -48,10 +157,31 @@ void Server::stop() {
     for (auto& a : unix_acceptors_) a->close(ignored);
     for (auto& a : tcp_acceptors_) a->close(ignored);
     watchdog_timer_.cancel();
-    auto sessions = sessions_;  // close_now() calls back into session_closed
-    for (auto& [id, s] : sessions) s->close_now();
+    for (std::size_t i = 1; i < shards_.size(); ++i) {
+      Shard* sh = shards_[i].get();
+      asio::post(sh->io, [sh] { sh->close_all(); });
+    }
+    shards_[0]->close_all();
     io_.stop();
   });
+}
+
+std::size_t Server::subscriber_count() const {
+  std::size_t n = 0;
+  for (const auto& sh : shards_) n += sh->subscribers.load();
+  return n;
+}
+
+Server::Shard& Server::least_loaded_shard() {
+  // A few clients stay on the server's loop (one wake-up per event, as with a single thread); past that, each
+  // new client goes to the shard with the fewest.
+  constexpr std::size_t kOnLoopFirst = 32;
+  Shard* best = shards_[0].get();
+  if (best->clients.load() < kOnLoopFirst) return *best;
+  for (const auto& sh : shards_) {
+    if (sh->clients.load() < best->clients.load()) best = sh.get();
+  }
+  return *best;
 }
 
 void Server::add_listening(std::string what) {
@@ -81,6 +211,7 @@ core::Status Server::start() {
   }
   for (auto& a : unix_acceptors_) accept_loop(*a, Transport::unix_socket);
   for (auto& a : tcp_acceptors_) accept_loop(*a, Transport::tcp);
+  for (auto& sh : shards_) sh->start_thread();
   return core::ok_status();
 }
 
@@ -114,11 +245,12 @@ void Server::on_accept(ClientSession::Socket socket, Transport transport, std::s
     socket.set_option(asio::socket_base::send_buffer_size(static_cast<int>(config_.send_buffer_bytes)), ignored);
   }
   const auto id = next_id_++;
-  auto session = std::make_shared<ClientSession>(static_cast<SessionHost&>(*this), std::move(socket), id, transport, peer);
-  sessions_[id] = session;
   if (admitted_ >= config_.max_clients) {
     spdlog::warn("client {} ({}): refused, {} clients is the cap (server.max_clients)", id, peer, config_.max_clients);
     counted_[id] = false;
+    Shard& sh = *shards_[0];
+    auto session = std::make_shared<ClientSession>(sh, std::move(socket), id, transport, peer);
+    sh.add(id, session);
     session->reject(v1::ERROR_TOO_MANY_CLIENTS,
                     fmt::format("this server takes at most {} clients (server.max_clients)", config_.max_clients));
     return;
@@ -127,31 +259,51 @@ void Server::on_accept(ClientSession::Socket socket, Transport transport, std::s
   ++admitted_;
   clients_ = admitted_;
   spdlog::debug("client {} ({}): connected", id, peer);
-  session->start(make_hello());
-}
-
-void Server::session_closed(std::uint64_t id) {
-  // Called from inside the session; erase later so the session is not destroyed under its own feet.
-  asio::post(io_, [this, id] {
-    const auto it = sessions_.find(id);
-    if (it == sessions_.end()) return;
-    dropped_total_ += it->second->dropped_total();
-    sessions_.erase(it);
-    if (counted_[id]) --admitted_;
+  Shard& sh = least_loaded_shard();
+  if (&sh.io == &io_) {
+    auto session = std::make_shared<ClientSession>(sh, std::move(socket), id, transport, peer);
+    sh.add(id, session);
+    session->start(make_hello());
+    return;
+  }
+  // Another shard's loop owns this client: its socket moves there by descriptor.
+  asio::error_code ec;
+  const auto protocol = socket.local_endpoint(ec).protocol();
+  const int fd = ec ? -1 : socket.release(ec);
+  if (ec || fd < 0) {
+    spdlog::warn("client {} ({}): cannot hand the connection to a delivery thread: {}", id, peer, ec.message());
     counted_.erase(id);
+    --admitted_;
     clients_ = admitted_;
-    subscriptions_changed();
-    spdlog::debug("client {}: closed", id);
+    return;
+  }
+  ++sh.clients;  // counted now, so the next accept sees this shard's load
+  asio::post(sh.io, [&sh, fd, protocol, id, transport, peer = std::move(peer), hello = make_hello()] {
+    --sh.clients;
+    ClientSession::Socket s(sh.io);
+    asio::error_code aec;
+    s.assign(protocol, fd, aec);
+    if (aec) {
+      ::close(fd);
+      spdlog::warn("client {} ({}): delivery thread: {}", id, peer, aec.message());
+      return;
+    }
+    auto session = std::make_shared<ClientSession>(sh, std::move(s), id, transport, peer);
+    sh.add(id, session);
+    session->start(hello);
   });
 }
 
-void Server::subscriptions_changed() {
-  std::size_t n = 0;
-  for (const auto& [id, s] : sessions_) n += (s->has_subscriptions() && !s->closing()) ? 1 : 0;
-  subscribers_ = n;
+void Server::client_closed(std::uint64_t id) {
+  const auto it = counted_.find(id);
+  if (it == counted_.end()) return;
+  if (it->second) --admitted_;
+  counted_.erase(it);
+  clients_ = admitted_;
 }
 
 v1::ServerMessage Server::make_hello() const {
+  std::lock_guard lock(devices_mutex_);
   v1::ServerMessage m;
   auto* h = m.mutable_hello();
   h->set_protocol_version(protocol::kProtocolVersion);
@@ -172,10 +324,13 @@ v1::ServerMessage Server::make_hello() const {
 void Server::fill_status(v1::ServerStatus& status) {
   status.set_server_version(core::kVersion);
   status.set_uptime_ns(core::monotonic_now_ns() - started_ns_);
-  for (const auto& name : device_order_) *status.add_devices() = devices_.at(name);
+  {
+    std::lock_guard lock(devices_mutex_);
+    for (const auto& name : device_order_) *status.add_devices() = devices_.at(name);
+  }
   status.set_clients(static_cast<std::uint32_t>(clients_.load()));
-  status.set_subscribers(static_cast<std::uint32_t>(subscribers_.load()));
-  control_.fill_status(status);
+  status.set_subscribers(static_cast<std::uint32_t>(subscriber_count()));
+  serialized_control_.fill_status(status);
 }
 
 void Server::post_event(std::shared_ptr<v1::ServerMessage> message, v1::Stream stream) {
@@ -185,9 +340,10 @@ void Server::post_event(std::shared_ptr<v1::ServerMessage> message, v1::Stream s
     spdlog::warn("publish: an event over {} bytes (server.max_message_bytes) was not sent", config_.max_message_bytes);
     return;
   }
-  asio::post(io_, [this, out = std::move(out), stream] {
-    for (const auto& [id, s] : sessions_) s->deliver(out, stream);
-  });
+  for (const auto& sh : shards_) {
+    if (sh->clients.load() == 0) continue;  // an idle delivery thread is not woken
+    asio::post(sh->io, [s = sh.get(), out, stream] { s->deliver(out, stream); });
+  }
 }
 
 void Server::publish(const v1::Prediction& prediction) {
@@ -203,11 +359,12 @@ void Server::publish(const v1::FusedFrame& frame) {
 }
 
 void Server::publish(const v1::DeviceStatus& status) {
-  asio::post(io_, [this, status] {
+  {
+    std::lock_guard lock(devices_mutex_);
     auto [it, added] = devices_.try_emplace(status.device(), status);
     if (added) device_order_.push_back(status.device());
     else it->second = status;
-  });
+  }
   auto m = std::make_shared<v1::ServerMessage>();
   *m->mutable_device_status() = status;
   post_event(std::move(m), v1::STREAM_DEVICE_STATUS);
@@ -221,7 +378,7 @@ void Server::publish(const v1::SessionEvent& event) {
 
 std::string Server::status_line() const {
   return fmt::format("{} clients, {} subscribers, {} events dropped for slow clients", clients_.load(),
-                     subscribers_.load(), dropped_total_.load());
+                     subscriber_count(), dropped_total_.load());
 }
 
 void Server::enable_watchdog(core::Nanos interval_ns) {

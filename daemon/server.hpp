@@ -1,5 +1,8 @@
 // graspd's server: Unix and TCP listeners (or systemd-activated ones), Hello, subscriptions fanned out under each
 // client's policy, control routed to a ControlHandler, limits on clients and message size, the sd_notify watchdog.
+// Clients are spread over delivery shards (server.delivery_threads): each shard is an event loop with its own
+// thread (the first is the server's loop) that owns its clients, so a published event is written to all of them
+// by several threads at once. Control requests from every shard are handled one at a time.
 #pragma once
 
 #include <atomic>
@@ -27,7 +30,7 @@ struct ServerOptions {
   core::Nanos partial_frame_timeout_ns = 10 * core::kNsPerSec;  // a frame begun must be complete by then
 };
 
-class Server final : public EventSink, private SessionHost {
+class Server final : public EventSink {
  public:
   Server(Config config, ControlHandler& control, ServerOptions options = {});
   ~Server() override;
@@ -49,7 +52,8 @@ class Server final : public EventSink, private SessionHost {
 
   // Thread-safe observations.
   std::size_t client_count() const { return clients_.load(); }
-  std::size_t subscriber_count() const { return subscribers_.load(); }
+  std::size_t subscriber_count() const;
+  std::size_t delivery_threads() const { return shards_.size(); }
   std::uint64_t dropped_total() const { return dropped_total_.load(); }
   std::vector<std::string> listening_on() const;  // "unix:/run/graspd/graspd.sock", "tcp:127.0.0.1:7390"
   std::uint16_t tcp_port() const { return tcp_port_.load(); }  // the bound port (useful with port = 0)
@@ -58,14 +62,22 @@ class Server final : public EventSink, private SessionHost {
   asio::io_context& io() { return io_; }
 
  private:
-  // SessionHost
-  const Config& config() const override { return config_; }
-  ControlHandler& control() override { return control_; }
-  void fill_status(graspd::v1::ServerStatus& status) override;
-  void session_closed(std::uint64_t id) override;
-  void subscriptions_changed() override;
-  core::Nanos close_linger_ns() const override { return options_.close_linger_ns; }
-  core::Nanos partial_frame_timeout_ns() const override { return options_.partial_frame_timeout_ns; }
+  class Shard;
+  // Control requests and status from any shard, one at a time.
+  class SerializedControl final : public ControlHandler {
+   public:
+    explicit SerializedControl(ControlHandler& inner) : inner_(inner) {}
+    void handle(const graspd::v1::ClientMessage& request, graspd::v1::Reply& reply) override;
+    void fill_status(graspd::v1::ServerStatus& status) override;
+
+   private:
+    ControlHandler& inner_;
+    std::mutex mutex_;
+  };
+
+  void fill_status(graspd::v1::ServerStatus& status);  // any thread
+  void client_closed(std::uint64_t id);                // on the server's loop: the client cap's bookkeeping
+  Shard& least_loaded_shard();
 
   core::Status open_activated();
   core::Status open_unix(const UnixListenerConfig& c);
@@ -85,19 +97,20 @@ class Server final : public EventSink, private SessionHost {
   std::vector<std::unique_ptr<asio::local::stream_protocol::acceptor>> unix_acceptors_;
   std::vector<std::unique_ptr<asio::ip::tcp::acceptor>> tcp_acceptors_;
   std::vector<std::string> unix_paths_to_remove_;
-  std::map<std::uint64_t, std::shared_ptr<ClientSession>> sessions_;  // loop thread only
-  std::map<std::string, graspd::v1::DeviceStatus> devices_;           // loop thread only, by name
+  SerializedControl serialized_control_;
+  mutable std::mutex devices_mutex_;
+  std::map<std::string, graspd::v1::DeviceStatus> devices_;  // by name, under devices_mutex_
   std::vector<std::string> device_order_;
   std::uint64_t next_id_ = 1;
   std::size_t admitted_ = 0;  // sessions counted against max_clients
-  std::map<std::uint64_t, bool> counted_;
+  std::map<std::uint64_t, bool> counted_;  // loop thread only
+  std::vector<std::unique_ptr<Shard>> shards_;  // shards_[0] runs on io_; the others on their own threads
   asio::steady_timer watchdog_timer_;
   core::Nanos watchdog_interval_ns_ = 0;
   core::Nanos started_ns_ = 0;
   std::thread thread_;
   std::atomic<bool> stopping_{false};
   std::atomic<std::size_t> clients_{0};
-  std::atomic<std::size_t> subscribers_{0};
   std::atomic<std::uint64_t> dropped_total_{0};
   std::atomic<std::uint16_t> tcp_port_{0};
   mutable std::mutex listening_mutex_;

@@ -20,6 +20,7 @@ TEST(Config, DocumentedExampleLoadsWithTheDefaultsItShows) {
   const Config defaults;
   EXPECT_EQ(c.server_name, defaults.server_name);
   EXPECT_EQ(c.max_clients, defaults.max_clients);
+  EXPECT_EQ(c.delivery_threads, defaults.delivery_threads);
   EXPECT_EQ(c.max_message_bytes, 1u << 20);
   EXPECT_EQ(c.unix_listener.path, "/run/graspd/graspd.sock");
   EXPECT_EQ(c.unix_listener.mode, 0660u);
@@ -64,6 +65,7 @@ TEST(Config, ErrorsNameTheKey) {
   EXPECT_NE(error_of("[server]\nmax_clients = \"many\"\n").find("server.max_clients: must be an integer"),
             std::string::npos);
   EXPECT_NE(error_of("[server]\nlog_level = \"loud\"\n").find("server.log_level"), std::string::npos);
+  EXPECT_NE(error_of("[server]\ndelivery_threads = 65\n").find("server.delivery_threads"), std::string::npos);
   EXPECT_NE(error_of("[listen.unix]\nmode = \"0999\"\n").find("listen.unix.mode"), std::string::npos);
   EXPECT_NE(error_of("[listen.unix]\npath = \"relative.sock\"\n").find("listen.unix.path"), std::string::npos);
   EXPECT_NE(error_of("[listen.tcp]\nport = 70000\n").find("listen.tcp.port"), std::string::npos);
