@@ -23,6 +23,8 @@ using namespace graspd;
 void print_config(const daemon::Config& c) {
   std::cout << "server.name = " << c.server_name << "\nserver.log_level = " << c.log_level
             << "\nserver.max_clients = " << c.max_clients << "\nserver.max_message_bytes = " << c.max_message_bytes
+            << "\nserver.delivery_threads = "
+            << (c.delivery_threads ? std::to_string(c.delivery_threads) : "0 (one per core but one)")
             << "\nserver.token = " << (c.token.empty() ? "(none: no control over TCP)" : "(set)")
             << "\nlisten.unix = " << (c.unix_listener.enabled ? c.unix_listener.path : "(disabled)")
             << "\nlisten.tcp = "

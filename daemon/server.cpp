@@ -100,9 +100,12 @@ void Server::SerializedControl::fill_status(v1::ServerStatus& status) {
 
 namespace {
 
+// The default leaves one core to the device threads and to clients on the same host: on 2 cores, where the
+// load tool measured a second delivery thread slower at 1000 subscribers (bench/RESULTS.md), that is one.
 std::size_t delivery_thread_count(std::uint32_t configured) {
   if (configured > 0) return configured;
-  return std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, 4);
+  const std::size_t cores = std::thread::hardware_concurrency();
+  return std::clamp<std::size_t>(cores > 1 ? cores - 1 : 1, 1, 4);
 }
 
 }  // namespace
