@@ -74,6 +74,8 @@ class Server::Shard final : public SessionHost {
   core::Nanos close_linger_ns() const override { return server_.options_.close_linger_ns; }
   core::Nanos partial_frame_timeout_ns() const override { return server_.options_.partial_frame_timeout_ns; }
 
+  Server& server() { return server_; }
+
   std::atomic<std::size_t> clients{0};
   std::atomic<std::size_t> subscribers{0};
 
@@ -289,6 +291,7 @@ void Server::on_accept(ClientSession::Socket socket, Transport transport, std::s
     if (aec) {
       ::close(fd);
       spdlog::warn("client {} ({}): delivery thread: {}", id, peer, aec.message());
+      asio::post(sh.server().io_, [srv = &sh.server(), id] { srv->client_closed(id); });  // frees its place
       return;
     }
     auto session = std::make_shared<ClientSession>(sh, std::move(s), id, transport, peer);
