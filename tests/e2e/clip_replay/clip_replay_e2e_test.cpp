@@ -21,6 +21,7 @@
 #include "drivers/cyberglove/driver.hpp"
 #include "drivers/gypsy/driver.hpp"
 #include "drivers/transport/serial.hpp"
+#include "tests/support/run_command.hpp"
 
 namespace {
 
@@ -32,16 +33,10 @@ using graspd::core::Nanos;
 using graspd::core::kNsPerSec;
 using graspd::core::kNsPerMs;
 
-std::string run(const std::string& cmd, int* rc) {
-  std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return out;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = ::pclose(p);
-  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
+std::string run(const std::string& cmd, int* rc) {  // *rc: the exit code
+  auto r = graspd::testing::run_command(cmd);
+  *rc = r.exit_code();
+  return r.out;
 }
 
 // One simulated session (1 subject, 1 attempt per angle), made once for every test here.

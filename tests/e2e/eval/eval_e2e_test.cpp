@@ -12,19 +12,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/run_command.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string run(const std::string& cmd, int* rc) {
-  std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return out;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  *rc = ::pclose(p);
-  return out;
+std::string run(const std::string& cmd, int* rc) {  // *rc: the wait status
+  auto r = graspd::testing::run_command(cmd);
+  *rc = r.status;
+  return r.out;
 }
 
 std::vector<std::string> split(const std::string& text, char sep) {

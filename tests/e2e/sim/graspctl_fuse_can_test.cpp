@@ -16,6 +16,7 @@
 #include <string>
 
 #include "core/time.hpp"
+#include "tests/support/run_command.hpp"
 
 namespace {
 
@@ -31,15 +32,10 @@ bool kernel_has_can() {
   return true;
 }
 
-std::string run(const std::string& cmd, int* rc) {
-  std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return out;
-  char buf[4096];
-  for (std::size_t n = 0; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
-  const int status = ::pclose(p);
-  *rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
+std::string run(const std::string& cmd, int* rc) {  // *rc: the exit code
+  auto r = graspd::testing::run_command(cmd);
+  *rc = r.exit_code();
+  return r.out;
 }
 
 // The simulated subject's emulators; only the glove pty is used. Bounded wait for the first line.

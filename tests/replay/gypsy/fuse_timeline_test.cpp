@@ -22,6 +22,7 @@
 #include "drivers/gypsy/codec.hpp"
 #include "drivers/transport/candump.hpp"
 #include "drivers/transport/capture.hpp"
+#include "tests/support/run_command.hpp"
 
 namespace graspd::drivers::gypsy {
 namespace {
@@ -38,15 +39,14 @@ struct FuseRun {
 };
 
 FuseRun fuse(const std::string& glove, const std::string& exo) {
-  const std::string err_path = std::string(GRASPD_BINARY_DIR) + "/fuse-timeline.err";
+  // One stderr file per test process: ctest runs this suite's cases side by side.
+  const std::string err_path = std::string(GRASPD_BINARY_DIR) + "/fuse-timeline-" + std::to_string(::getpid()) + ".err";
   const std::string cmd = std::string(GRASPCTL_PATH) + " fuse --subject " + kSubject + " --glove " + glove +
                           " --exo " + exo + " 2>" + err_path;
   FuseRun r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  char buf[4096];
-  for (std::size_t n = 0; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  r.rc = ::pclose(p);
+  const auto c = graspd::testing::run_command(cmd);
+  r.out = c.out;
+  r.rc = c.status;
   std::ifstream e(err_path);
   std::stringstream ss;
   ss << e.rdbuf();
