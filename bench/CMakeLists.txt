@@ -14,4 +14,5 @@ foreach(src ${GRASPD_BENCHES})
     target_link_libraries(${name} PRIVATE graspd::daemon)
   endif()
 endforeach()
-add_subdirectory(load)  # the whole-daemon load tool
+add_subdirectory(load)   # the whole-daemon load tool
+add_subdirectory(floor)  # the same path with no daemon work: its latency floor
