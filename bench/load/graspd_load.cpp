@@ -1,8 +1,10 @@
 // graspd_load: whole-daemon load. Starts graspd as a child on a glove and an exoskeleton pty pair that this tool
-// writes itself, with a synthetic move tree; measures, for N subscribers on the Unix socket, the latency from the
-// last byte of a glove record written to the pty to the prediction received by each subscriber (p50 / p99), then
-// the daemon's CPU (% of one core, /proc/<pid>/stat) and peak RSS (VmHWM) with 10 subscribers. Every run is
-// bounded in time and in predictions. Built only with -DGRASPD_BENCH=ON; never part of ctest.
+// writes itself (--tree sim: the simulated subject, and a tree built from simulated clips of other trials of that
+// subject; --tree synthetic: the Gypsy's one reach and a tree of random walks far from it, the worst case);
+// measures, for N subscribers on the Unix socket, the latency from the last byte of a glove record written to the
+// pty to the prediction received by each subscriber (p50 / p99), then the daemon's CPU (% of one core,
+// /proc/<pid>/stat) and peak RSS (VmHWM) with 10 subscribers. Every run is bounded in time and in predictions.
+// Built only with -DGRASPD_BENCH=ON; never part of ctest.
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -21,14 +23,15 @@
 
 #include "daemon/client.hpp"
 #include "load_devices.hpp"
+#include "load_setup.hpp"
 #include "load_subscribers.hpp"
-#include "matcher/move_tree.hpp"
-#include "matcher/synthetic.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 namespace v1 = graspd::v1;
+using graspd::bench::LoadObject;
+using graspd::bench::LoadSetup;
 using graspd::core::Nanos;
 
 struct Args {
@@ -36,6 +39,7 @@ struct Args {
   double seconds = 5.0;                 // per run
   std::uint64_t max_predictions = 500;  // per subscriber and run
   std::size_t tags = 100000;
+  std::string tree = "sim";
   std::size_t cpu_subscribers = 10;
   double cpu_seconds = 10.0;
   std::string graspd = GRASPD_LOAD_GRASPD;
@@ -43,32 +47,56 @@ struct Args {
   std::string work = "/tmp/graspd-load";
 };
 
-pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::FILE* f = std::fopen(log.c_str(), "w");
-    if (f) {
-      ::dup2(fileno(f), STDOUT_FILENO);
-      ::dup2(fileno(f), STDERR_FILENO);
+// graspd as a child: started once, reaped once; alive() reports an exit as it happens.
+class Child {
+ public:
+  Child(const std::vector<std::string>& argv, const fs::path& log) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      std::FILE* f = std::fopen(log.c_str(), "w");
+      if (f) {
+        ::dup2(fileno(f), STDOUT_FILENO);
+        ::dup2(fileno(f), STDERR_FILENO);
+      }
+      std::vector<char*> a;
+      for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+      a.push_back(nullptr);
+      ::execv(a[0], a.data());
+      ::_exit(127);
     }
-    std::vector<char*> a;
-    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
-    ::execv(a[0], a.data());
-    ::_exit(127);
+    if (pid_ < 0) throw std::runtime_error("fork: cannot start " + argv[0]);
   }
-  return pid;
-}
+  ~Child() { stop(); }
+  pid_t pid() const { return pid_; }
+  bool alive() {
+    if (!exited_ && ::waitpid(pid_, &status_, WNOHANG) == pid_) exited_ = true;
+    return !exited_;
+  }
+  // Throws, saying how graspd ended, when it is no longer running.
+  void check(const std::string& during) {
+    if (alive()) return;
+    const std::string how = WIFEXITED(status_)     ? fmt::format("exited with status {}", WEXITSTATUS(status_))
+                            : WIFSIGNALED(status_) ? fmt::format("was killed by signal {}", WTERMSIG(status_))
+                                                   : std::string("stopped");
+    throw std::runtime_error(fmt::format("graspd {} {}", how, during));
+  }
+  void stop() {
+    if (!alive()) return;
+    ::kill(pid_, SIGTERM);
+    for (int i = 0; i < 500; ++i) {
+      if (!alive()) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, &status_, 0);
+    exited_ = true;
+  }
 
-void stop_child(pid_t pid) {
-  ::kill(pid, SIGTERM);
-  for (int i = 0; i < 500; ++i) {
-    if (::waitpid(pid, nullptr, WNOHANG) == pid) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, nullptr, 0);
-}
+ private:
+  pid_t pid_ = -1;
+  int status_ = 0;
+  bool exited_ = false;
+};
 
 double cpu_seconds_of(pid_t pid) {  // utime + stime
   std::ifstream in(fmt::format("/proc/{}/stat", pid));
@@ -105,13 +133,8 @@ double percentile_ms(std::vector<Nanos> v, double q) {
   return static_cast<double>(v[k]) / 1e6;
 }
 
-std::string build_tree(const Args& a) {
-  const std::string path = (fs::path(a.work) / "tree.gmt").string();
-  auto tree = graspd::matcher::MoveTree::build(graspd::matcher::synthetic_tags(a.tags, 42));
-  if (!tree) throw std::runtime_error("tree: " + tree.error().message);
-  if (auto st = tree->save(path); !st) throw std::runtime_error("tree: " + st.error().message);
-  std::cout << fmt::format("tree: {} tags ({} requested) -> {}\n", tree->size(), a.tags, path);
-  return path;
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void write_config(const Args& a, const graspd::bench::LoadDevices& d, const std::string& tree, const fs::path& sock) {
@@ -123,20 +146,24 @@ void write_config(const Args& a, const graspd::bench::LoadDevices& d, const std:
       << "\"\n[[device]]\nname = \"exo\"\nkind = \"gypsy\"\npath = \"" << d.exo_path() << "\"\n";
 }
 
-void set_object(const std::string& address) {
+void set_object(const std::string& address, const LoadObject& object) {
   auto c = graspd::daemon::Client::connect(address);
   if (!c) throw std::runtime_error(c.error().message);
   v1::ClientMessage m;
   auto* o = m.mutable_set_object();
-  o->set_name("load-box");
-  o->mutable_center()->set_x(0.40);
-  o->mutable_center()->set_y(-0.06);
-  o->mutable_center()->set_z(-0.25);
-  o->mutable_size()->set_x(0.3);
-  o->mutable_size()->set_y(0.3);
-  o->mutable_size()->set_z(0.3);
+  o->set_name(object.name);
+  o->mutable_center()->set_x(object.center_m.x);
+  o->mutable_center()->set_y(object.center_m.y);
+  o->mutable_center()->set_z(object.center_m.z);
+  o->mutable_size()->set_x(object.size_m.x);
+  o->mutable_size()->set_y(object.size_m.y);
+  o->mutable_size()->set_z(object.size_m.z);
   auto r = c->request(m);
-  if (!r || r->reply().has_error()) throw std::runtime_error("set_object refused");
+  if (!r) throw std::runtime_error("set_object: " + r.error().message);
+  if (r->reply().has_error()) throw std::runtime_error("set_object refused: " + r->reply().error().message());
+  std::cout << fmt::format("object: {}, centre {:.3f},{:.3f},{:.3f} m, size {:.3f},{:.3f},{:.3f} m\n", object.name,
+                           object.center_m.x, object.center_m.y, object.center_m.z, object.size_m.x,
+                           object.size_m.y, object.size_m.z);
 }
 
 // Where the time goes: the device path (record written -> graspd read it), graspd's pipeline (read -> published,
@@ -168,13 +195,17 @@ void print_breakdown(const graspd::bench::LoadSubscribers& subs) {
 }
 
 // One latency run with n subscribers: until seconds pass or every subscriber had max_predictions.
-void latency_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevices& d, std::size_t n) {
+void latency_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevices& d, std::size_t n,
+                 Child& graspd) {
+  const std::string during = fmt::format("during the run with {} subscribers", n);
+  graspd.check(during);
   graspd::bench::LoadSubscribers subs(sock.string(), n, d);
   subs.start(graspd::core::monotonic_now_ns() + 500 * graspd::core::kNsPerMs);  // 0.5 s warm-up, not counted
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.seconds);
   while (std::chrono::steady_clock::now() < end && subs.predictions() < n * a.max_predictions) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    graspd.check(during);
   }
   subs.stop();
   const auto& l = subs.latencies();
@@ -185,15 +216,22 @@ void latency_run(const Args& a, const fs::path& sock, const graspd::bench::LoadD
   print_breakdown(subs);
 }
 
-void cpu_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevices& d, pid_t graspd) {
+void cpu_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevices& d, Child& child) {
+  const std::string during = "during the CPU/RSS run";
+  child.check(during);
+  const pid_t graspd = child.pid();
   graspd::bench::LoadSubscribers subs(sock.string(), a.cpu_subscribers, d);
   subs.start();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  child.check(during);
   const double cpu0 = cpu_seconds_of(graspd);
   const auto t0 = std::chrono::steady_clock::now();
   const std::uint64_t g0 = d.glove_records(), e0 = d.exo_frames();
-  std::this_thread::sleep_for(std::chrono::duration<double>(a.cpu_seconds));
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (double left = a.cpu_seconds; left > 0.0; left = a.cpu_seconds - seconds_since(t0)) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(std::min(left, 0.1)));
+    child.check(during);
+  }
+  const double wall = seconds_since(t0);
   const double cpu = cpu_seconds_of(graspd) - cpu0;
   subs.stop();
   std::cout << fmt::format("CPU with {} subscribers: {:.2f} % of one core over {:.1f} s (glove {:.1f} Hz, exo {:.1f} "
@@ -204,33 +242,61 @@ void cpu_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevic
                            status_field(graspd, "VmHWM"), status_field(graspd, "VmRSS"), loadavg());
 }
 
+// graspd's socket, or why it is not there within 10 s.
+void wait_for_socket(const fs::path& sock, Child& graspd) {
+  for (int i = 0; i < 400 && !fs::exists(sock); ++i) {
+    graspd.check("before its socket appeared");
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  if (!fs::exists(sock)) throw std::runtime_error("graspd made no socket at " + sock.string() + " within 10 s");
+}
+
+void measure(const Args& a, const LoadSetup& setup, graspd::bench::LoadDevices& devices, Child& graspd,
+             const fs::path& sock) {
+  wait_for_socket(sock, graspd);
+  set_object("unix:" + sock.string(), setup.object);
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // devices connect and stream, the tree's pages warm
+  graspd.check("after the object was set");
+  std::cout << fmt::format("devices: {}; glove {} records, exo {} frames written so far\n", devices.motion().describe(),
+                           devices.glove_records(), devices.exo_frames());
+  for (std::size_t n : a.subscribers) latency_run(a, sock, devices, n, graspd);
+  cpu_run(a, sock, devices, graspd);
+  if (devices.hand_failures()) {
+    std::cout << fmt::format("warning: {} glove records went out with the emulator's own values (the subject's hand "
+                             "could not be written into them)\n", devices.hand_failures());
+  }
+}
+
 int run(const Args& a) {
   rlimit nofile{8192, 8192};
   (void)::setrlimit(RLIMIT_NOFILE, &nofile);  // 1000 subscribers: the tool's and graspd's sockets
+  (void)::signal(SIGPIPE, SIG_IGN);            // a graspd that died: a write fails, it does not kill the tool
   fs::remove_all(a.work);
   fs::create_directories(a.work);
-  std::cout << fmt::format("machine: nproc {}, loadavg {}\n", std::thread::hardware_concurrency(), loadavg());
-  const std::string tree = build_tree(a);
-  graspd::bench::LoadDevices devices;
+  std::cout << fmt::format("machine: nproc {}, loadavg {}; --tree {}\n", std::thread::hardware_concurrency(),
+                           loadavg(), a.tree);
+  LoadSetup setup;
+  try {
+    setup = a.tree == "sim" ? graspd::bench::sim_setup(a.work, a.tags, a.subject)
+                            : graspd::bench::synthetic_setup(a.work, a.tags);
+  } catch (const std::exception& e) {
+    std::cerr << "graspd_load: --tree " << a.tree << ": " << e.what() << "\n";
+    return 1;
+  }
+  graspd::bench::LoadDevices devices(std::move(setup.motion));
   devices.start();
   const fs::path sock = fs::path(a.work) / "graspd.sock";
-  write_config(a, devices, tree, sock);
-  const pid_t pid = spawn({a.graspd, "--config", (fs::path(a.work) / "graspd.toml").string()},
-                          fs::path(a.work) / "graspd.log");
-  for (int i = 0; i < 400 && !fs::exists(sock); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  write_config(a, devices, setup.tree_path, sock);
   int rc = 0;
-  try {
-    set_object("unix:" + sock.string());
-    std::this_thread::sleep_for(std::chrono::seconds(2));  // devices connect and stream, the tree's pages warm
-    std::cout << fmt::format("devices: glove {} records, exo {} frames written so far\n", devices.glove_records(),
-                             devices.exo_frames());
-    for (std::size_t n : a.subscribers) latency_run(a, sock, devices, n);
-    cpu_run(a, sock, devices, pid);
-  } catch (const std::exception& e) {
-    std::cerr << "graspd_load: " << e.what() << " (graspd log: " << a.work << "/graspd.log)\n";
-    rc = 1;
-  }
-  stop_child(pid);
+  {
+    Child graspd({a.graspd, "--config", (fs::path(a.work) / "graspd.toml").string()}, fs::path(a.work) / "graspd.log");
+    try {
+      measure(a, setup, devices, graspd, sock);
+    } catch (const std::exception& e) {
+      std::cerr << "graspd_load: " << e.what() << " (graspd log: " << a.work << "/graspd.log)\n";
+      rc = 1;
+    }
+  }  // graspd stopped (SIGTERM, then SIGKILL after 5 s)
   devices.stop();
   return rc;
 }
@@ -244,11 +310,18 @@ int main(int argc, char** argv) {
   app.add_option("--subscribers", a.subscribers, "Subscriber counts, one latency run each")->delimiter(',')->capture_default_str();
   app.add_option("--seconds", a.seconds, "Longest latency run")->capture_default_str()->check(CLI::Range(0.5, 120.0));
   app.add_option("--max-predictions", a.max_predictions, "A run ends when every subscriber had this many")->capture_default_str();
-  app.add_option("--tags", a.tags, "Synthetic tree size")->capture_default_str();
+  app.add_option("--tags", a.tags, "Tags in the tree")->capture_default_str();
+  app.add_option("--tree", a.tree,
+                 "sim: the devices play the simulated subject (--subject, its default object, 12 trials looping) "
+                 "and the tree is built from simulated clips of other trials of that subject, as graspd would "
+                 "record them; synthetic: the Gypsy's one raised-cosine reach and a tree of random walks far from "
+                 "it (the worst case: most predictions fall back)")
+      ->capture_default_str()->check(CLI::IsMember({"sim", "synthetic"}));
   app.add_option("--cpu-subscribers", a.cpu_subscribers, "Subscribers during the CPU/RSS run")->capture_default_str();
   app.add_option("--cpu-seconds", a.cpu_seconds, "Length of the CPU/RSS run")->capture_default_str()->check(CLI::Range(1.0, 120.0));
   app.add_option("--graspd", a.graspd, "The graspd binary")->capture_default_str();
-  app.add_option("--subject", a.subject, "Subject file (fusion calibration)")->capture_default_str();
+  app.add_option("--subject", a.subject, "Subject file: graspd's fusion calibration and, with --tree sim, the "
+                 "simulated subject")->capture_default_str();
   app.add_option("--work", a.work, "Scratch directory (recreated)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   return run(a);

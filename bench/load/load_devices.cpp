@@ -7,7 +7,6 @@
 #include <stdexcept>
 
 #include "drivers/cyberglove/emulator.hpp"
-#include "drivers/gypsy/channel_source.hpp"
 #include "drivers/gypsy/codec.hpp"
 #include "drivers/gypsy/emulator.hpp"
 
@@ -16,7 +15,7 @@ namespace graspd::bench {
 namespace tp = drivers::transport;
 using core::Nanos;
 
-LoadDevices::LoadDevices() {
+LoadDevices::LoadDevices(std::unique_ptr<LoadMotion> motion) : motion_(std::move(motion)) {
   auto g = tp::PtyPair::open();
   auto e = tp::PtyPair::open();
   if (!g || !e) throw std::runtime_error("pty: " + (g ? e.error().message : g.error().message));
@@ -50,26 +49,45 @@ std::uint64_t LoadDevices::glove_records() const {
   return record_written_ns_.size();
 }
 
+// The glove's records due by now. The synthetic motion leaves the emulator's values; the simulated subject's
+// hand is written into each record at the session time it is due (one record at a time, as sim::SimRig does).
+std::size_t LoadDevices::emit_glove(drivers::cyberglove::GloveEmulator& glove, Nanos t0, Nanos now,
+                                    std::vector<std::uint8_t>& out) {
+  const std::uint64_t before = glove.records_sent();
+  if (!motion_->sets_hand()) {
+    glove.advance(now, out);
+    return glove.records_sent() - before;
+  }
+  std::vector<std::uint8_t> chunk;
+  for (int i = 0; i < 64 && glove.next_due_ns() <= now; ++i) {  // bounded: a late loop catches up over calls
+    const Nanos due = glove.next_due_ns();
+    const std::uint64_t n = glove.records_sent();
+    chunk.clear();
+    glove.advance(due, chunk);
+    if (glove.records_sent() != n && !motion_->set_hand(chunk, glove.format(), due - t0)) ++hand_failures_;
+    out.insert(out.end(), chunk.begin(), chunk.end());
+  }
+  return glove.records_sent() - before;
+}
+
 // One loop for both devices: answer the host's glove commands, emit what is due, sleep until the next due time
 // or host input (poll), bounded at 2 ms.
 void LoadDevices::run() {
-  drivers::cyberglove::GloveEmulator glove(drivers::cyberglove::EmulatorConfig{}, core::monotonic_now_ns());
-  drivers::gypsy::ArmMotionSource arm;
-  drivers::gypsy::FrameGenerator exo(drivers::gypsy::EmulatorConfig{}, arm);
-  const Nanos t0 = core::monotonic_now_ns();
+  const Nanos t0 = core::monotonic_now_ns();  // session time 0 of the motion
+  drivers::cyberglove::GloveEmulator glove(motion_->glove_config(), t0);
+  drivers::gypsy::FrameGenerator exo(motion_->exo_config(), motion_->exo_source());
   std::vector<std::uint8_t> out, in(4096);
   while (!stop_.load()) {
     Nanos now = core::monotonic_now_ns();
     out.clear();
     auto r = glove_->read_some(in, 0);
     if (r.status == tp::IoStatus::ok) glove.receive(std::span(in.data(), r.bytes), now, out);
-    const std::uint64_t before = glove.records_sent();
-    glove.advance(now, out);
+    const std::size_t records = emit_glove(glove, t0, now, out);
     if (!out.empty()) {
       // Stamped just before write(2): stamped after it, a preemption of this thread between the write and the
       // stamp (common on a loaded host) would date the record after the daemon had already read it.
       const Nanos writing = core::monotonic_now_ns();
-      if (glove.records_sent() != before) {
+      if (records != 0) {
         std::lock_guard lock(mutex_);
         record_written_ns_.push_back(writing);
       }

@@ -1,0 +1,83 @@
+// graspd_load's two setups (see load_setup.hpp).
+#include "load_setup.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "core/subject.hpp"
+#include "drivers/sim/subject_gen.hpp"
+#include "load_tree.hpp"
+#include "matcher/move_tree.hpp"
+#include "matcher/synthetic.hpp"
+
+namespace graspd::bench {
+
+namespace {
+
+namespace sim = drivers::sim;
+
+constexpr int kLiveAttempts = 3;        // per angle: 12 live trials a pass, looping
+constexpr std::uint64_t kLiveSeed = 1;  // as `graspctl emulate subject` by default
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string save_tree(const std::string& work_dir, std::size_t requested, std::vector<matcher::Tag> tags) {
+  const std::string path = (std::filesystem::path(work_dir) / "tree.gmt").string();
+  const auto t0 = std::chrono::steady_clock::now();
+  auto tree = matcher::MoveTree::build(std::move(tags));
+  if (!tree) throw std::runtime_error("tree: " + tree.error().message);
+  const double build_s = seconds_since(t0);
+  if (auto st = tree->save(path); !st) throw std::runtime_error("tree: " + st.error().message);
+  std::cout << fmt::format("tree: {} tags ({} requested), {} clips, MoveTree::build {:.2f} s -> {}\n", tree->size(),
+                           requested, tree->clip_count(), build_s, path);
+  return path;
+}
+
+}  // namespace
+
+LoadSetup synthetic_setup(const std::string& work_dir, std::size_t tags) {
+  LoadSetup s;
+  s.motion = synthetic_motion();
+  s.object = {"load-box", {0.40, -0.06, -0.25}, {0.3, 0.3, 0.3}};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto made = matcher::synthetic_tags(tags, 42);
+  std::cout << fmt::format("tree: synthetic (random walks in joint space, seed 42): {} tags made in {:.2f} s\n",
+                           made.size(), seconds_since(t0));
+  s.tree_path = save_tree(work_dir, tags, std::move(made));
+  return s;
+}
+
+LoadSetup sim_setup(const std::string& work_dir, std::size_t tags, const std::string& subject_file) {
+  auto subject = core::load_subject(subject_file);
+  if (!subject) throw std::runtime_error("sim: " + subject.error().message);
+  const sim::GraspObject object = sim::object_for(*subject);
+  const std::vector<sim::TrialSpec> specs = sim::protocol_trials(object, kLiveAttempts, kLiveSeed);
+  auto seq = sim::TrialSequence::create(*subject, sim::SubjectStyle{}, specs, true);
+  if (!seq) throw std::runtime_error("sim: " + subject_file + ": live trials: " + seq.error().message);
+  LoadSetup s;
+  s.live = std::make_unique<sim::TrialSequence>(std::move(*seq));
+  s.motion = sim_motion(*s.live);
+  s.object = {"box-60mm", object.center_m, object.size_m};
+  SimTreeInput in;
+  in.subject = *subject;
+  in.object = object;
+  in.tags = tags;
+  for (const sim::TrialSpec& t : specs) in.live_seeds.push_back(t.seed);
+  const auto t0 = std::chrono::steady_clock::now();
+  SimTreeTags made = sim_tree_tags(in);
+  std::cout << fmt::format("tree: simulated {} ({} sessions, {} clips, none of the {} live trials; {} stale frames, "
+                           "{} bytes rejected by the codecs): {} tags made in {:.2f} s (simulation, codecs, fusion, "
+                           "tagging)\n",
+                           subject->id, made.sessions, made.clips, specs.size(), made.stale_frames,
+                           made.rejected_bytes, made.tags.size(), seconds_since(t0));
+  s.tree_path = save_tree(work_dir, tags, std::move(made.tags));
+  return s;
+}
+
+}  // namespace graspd::bench
