@@ -114,7 +114,7 @@ double cpu_seconds_of(pid_t pid) {  // utime + stime
 std::string status_field(pid_t pid, const std::string& key) {
   std::ifstream in(fmt::format("/proc/{}/status", pid));
   for (std::string line; std::getline(in, line);) {
-    if (line.rfind(key + ":", 0) == 0) return line.substr(key.size() + 1);
+    if (line.rfind(key + ":", 0) == 0) return " " + line.substr(line.find_first_not_of(" \t", key.size() + 1));
   }
   return "?";
 }
@@ -235,11 +235,13 @@ void cpu_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevic
   const double cpu = cpu_seconds_of(graspd) - cpu0;
   subs.stop();
   std::cout << fmt::format("CPU with {} subscribers: {:.2f} % of one core over {:.1f} s (glove {:.1f} Hz, exo {:.1f} "
-                           "Hz, {} predictions); VmHWM{} VmRSS{} (loadavg {})\n",
+                           "Hz, {} predictions); VmHWM{} VmRSS{} (RssAnon{}, RssFile{}: the mapped tree, graspd and its libraries) "
+                           "(loadavg {})\n",
                            a.cpu_subscribers, 100.0 * cpu / wall, wall,
                            static_cast<double>(d.glove_records() - g0) / wall,
                            static_cast<double>(d.exo_frames() - e0) / wall, subs.predictions(),
-                           status_field(graspd, "VmHWM"), status_field(graspd, "VmRSS"), loadavg());
+                           status_field(graspd, "VmHWM"), status_field(graspd, "VmRSS"), status_field(graspd, "RssAnon"),
+                           status_field(graspd, "RssFile"), loadavg());
 }
 
 // graspd's socket, or why it is not there within 10 s.
