@@ -235,8 +235,8 @@ void cpu_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevic
   const double cpu = cpu_seconds_of(graspd) - cpu0;
   subs.stop();
   std::cout << fmt::format("CPU with {} subscribers: {:.2f} % of one core over {:.1f} s (glove {:.1f} Hz, exo {:.1f} "
-                           "Hz, {} predictions); VmHWM{} VmRSS{} (RssAnon{}, RssFile{}: the mapped tree, graspd and its libraries) "
-                           "(loadavg {})\n",
+                           "Hz, {} predictions); VmHWM{} VmRSS{} (RssAnon{}, RssFile{}: the mapped tree, graspd and its "
+                           "libraries) (loadavg {})\n",
                            a.cpu_subscribers, 100.0 * cpu / wall, wall,
                            static_cast<double>(d.glove_records() - g0) / wall,
                            static_cast<double>(d.exo_frames() - e0) / wall, subs.predictions(),
