@@ -184,13 +184,15 @@ void print_breakdown(const graspd::bench::LoadSubscribers& subs) {
   auto pair = [](const std::vector<Nanos>& v) {
     return v.empty() ? std::string("n/a") : fmt::format("{:.3f}/{:.3f}", percentile_ms(v, 0.5), percentile_ms(v, 0.99));
   };
+  const auto share = [&subs](std::uint64_t k) {
+    return subs.predictions() ? 100.0 * static_cast<double>(k) / static_cast<double>(subs.predictions()) : 0.0;
+  };
+  const auto& z = subs.zones();
   std::cout << fmt::format("        p50/p99 ms: device path {}, pipeline {}, delivery {}; first {} subscribers p99 "
-                           "{:.3f}, last {} p99 {:.3f}; {:.1f} % fallback{}\n",
+                           "{:.3f}, last {} p99 {:.3f}; {:.1f} % fallback; zones far/near/inside {:.1f}/{:.1f}/{:.1f} "
+                           "%{}\n",
                            pair(device), pair(daemon), pair(delivery), tenth, percentile_ms(first, 0.99), tenth,
-                           percentile_ms(last, 0.99),
-                           subs.predictions() ? 100.0 * static_cast<double>(subs.fallbacks()) /
-                                                    static_cast<double>(subs.predictions())
-                                              : 0.0,
+                           percentile_ms(last, 0.99), share(subs.fallbacks()), share(z[1]), share(z[2]), share(z[3]),
                            subs.malformed() ? fmt::format(" ({} malformed frames)", subs.malformed()) : "");
 }
 

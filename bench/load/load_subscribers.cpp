@@ -106,6 +106,7 @@ void LoadSubscribers::run() {
         if (!f->prediction || received < count_from_ns_) continue;
         ++predictions_;
         if (f->fallback) ++fallbacks_;
+        ++zones_[f->zone < zones_.size() ? f->zone : 0];
         // The record it answers is the last one written before graspd read it (arrival_ns), or, from a server
         // without arrival_ns, before received - latency_ns (a bound: arrival is no later than that).
         const Nanos arrival_bound = f->arrival_ns > 0 ? f->arrival_ns : received - f->latency_ns;

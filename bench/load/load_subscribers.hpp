@@ -2,6 +2,7 @@
 // thread that scans frames rather than parsing them; every prediction's latency is taken from the write of the glove record it answers to its receipt.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <string>
@@ -37,6 +38,8 @@ class LoadSubscribers {
   std::uint64_t malformed() const { return malformed_; }
   std::uint64_t fallbacks() const { return fallbacks_; }  // predictions with fallback set (the matcher's slower paths)
   std::uint64_t predictions() const { return predictions_.load(); }
+  // Predictions per graspd.v1.Zone (0 unspecified, 1 far, 2 near, 3 inside; anything else counts as 0).
+  const std::array<std::uint64_t, 4>& zones() const { return zones_; }
   std::uint64_t unmatched() const { return unmatched_; }
   std::uint64_t closed() const { return closed_; }
 
@@ -49,6 +52,7 @@ class LoadSubscribers {
   core::Nanos count_from_ns_ = 0;
   std::atomic<std::uint64_t> predictions_{0};
   std::uint64_t unmatched_ = 0, closed_ = 0, malformed_ = 0, fallbacks_ = 0;
+  std::array<std::uint64_t, 4> zones_{};
   std::vector<core::Nanos> latencies_;
   std::vector<LoadSample> samples_;
   std::thread thread_;

@@ -39,12 +39,13 @@ bool scan_prediction(const std::uint8_t* p, const std::uint8_t* end, ScannedFram
     auto key = varint(p, end);
     if (!key) return false;
     const auto field = static_cast<std::uint32_t>(*key >> 3), wire = static_cast<std::uint32_t>(*key & 7);
-    if ((field == 10 || field == 2 || field == 13 || field == 6) && wire == 0) {
+    if ((field == 10 || field == 2 || field == 13 || field == 6 || field == 4) && wire == 0) {
       auto v = varint(p, end);
       if (!v) return false;
       if (field == 10) out.latency_ns = static_cast<std::int64_t>(*v);
       else if (field == 13) out.arrival_ns = static_cast<std::int64_t>(*v);
       else if (field == 6) out.fallback = *v != 0;
+      else if (field == 4) out.zone = static_cast<std::uint32_t>(*v);
       else out.sequence = *v;
     } else if (!skip(wire, p, end)) {
       return false;

@@ -17,6 +17,7 @@ struct ScannedFrame {
   std::int64_t latency_ns = 0;      // Prediction.latency_ns (field 10)
   std::uint64_t sequence = 0;       // Prediction.sequence (field 2)
   bool fallback = false;            // Prediction.fallback (field 6)
+  std::uint32_t zone = 0;           // Prediction.zone (field 4): graspd.v1.Zone, 1 far, 2 near, 3 inside
   std::int64_t arrival_ns = 0;      // Prediction.arrival_ns (field 13; 0 from protocol version 1 servers)
 };
 
