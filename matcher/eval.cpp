@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <set>
 
@@ -27,6 +28,19 @@ std::string_view method_name(Method m) {
     case Method::distance: return "distance-only";
   }
   return "move-tree";
+}
+
+std::string_view path_name(Path p) {
+  switch (p) {
+    case Path::main: return "main";
+    case Path::no_tag_within_tau: return "no-tag-within-tau";
+    case Path::band_empty: return "cf-band-empty";
+  }
+  return "main";
+}
+
+std::string_view band_call_name(BandCall b) {
+  return b == BandCall::nearest_in_band ? "nn-in-band" : "nn-outside-band";
 }
 
 std::vector<Fold> make_folds(std::span<const EvalClip> clips, Holdout holdout) {
@@ -87,28 +101,43 @@ FrameError frame_error(std::span<const double> predicted_rad, const EvalFrame& r
 
 namespace {
 
+// One method at one scored frame.
+struct Step {
+  FrameError error;
+  bool changed = false, clip_changed = false, fallback = false, no_tag_within_tau = false;
+};
+
 struct Sums {
-  std::size_t frames = 0, changes = 0;
+  std::size_t frames = 0, changes = 0, clip_changes = 0, fallbacks = 0, no_tag = 0;
   double angle = 0, tip = 0, cf = 0, seconds = 0;
-  void add(const FrameError& e, bool changed, double dt_s) {
+  void add(const Step& s, double dt_s) {
     ++frames;
-    angle += e.joint_angle_deg;
-    tip += e.fingertip_mm;
-    cf += e.cf_error;
+    angle += s.error.joint_angle_deg;
+    tip += s.error.fingertip_mm;
+    cf += s.error.cf_error;
     seconds += dt_s;
-    changes += changed ? 1 : 0;
+    changes += s.changed ? 1 : 0;
+    clip_changes += s.clip_changed ? 1 : 0;
+    fallbacks += s.fallback ? 1 : 0;
+    no_tag += s.no_tag_within_tau ? 1 : 0;
   }
   Metrics mean(bool has_choice) const {
     Metrics m;
     m.frames = frames;
     m.seconds = seconds;
     m.changes = changes;
+    m.clip_changes = clip_changes;
+    m.fallback_frames = fallbacks;
+    m.no_tag_within_tau_frames = no_tag;
     if (frames == 0) return m;
     const double n = static_cast<double>(frames);
     m.joint_angle_deg = angle / n;
     m.fingertip_mm = tip / n;
     m.cf_error = cf / n;
-    if (has_choice && seconds > 0) m.flicker_per_s = static_cast<double>(changes) / seconds;
+    if (has_choice && seconds > 0) {
+      m.flicker_per_s = static_cast<double>(changes) / seconds;
+      m.clip_flicker_per_s = static_cast<double>(clip_changes) / seconds;
+    }
     return m;
   }
 };
@@ -123,13 +152,41 @@ struct FoldModels {
 
 struct Totals {
   Table table;
+  std::array<std::array<Sums, kPathCount>, kMethodCount> paths;
+  std::array<std::array<Sums, kBandCallCount>, kMethodCount> band_calls;
+  std::map<std::string, std::array<Sums, kMethodCount>> objects;
+  std::map<std::string, std::size_t> object_clips;
   std::size_t unscored = 0;
   double fit_rms_max = 0.0;
 };
 
-void add(Totals& t, Method m, Zone z, const FrameError& e, bool changed, double dt_s) {
-  t.table[static_cast<int>(m)][static_cast<int>(z)].add(e, changed, dt_s);
-  t.table[static_cast<int>(m)][kZoneCount].add(e, changed, dt_s);
+// Where a frame is counted: its recorded zone, the move tree's path, the clip's object.
+struct Cell {
+  Zone zone = Zone::far;
+  Path path = Path::main;
+  BandCall band_call = BandCall::nearest_in_band;
+  std::array<Sums, kMethodCount>* object = nullptr;
+};
+
+void add(Totals& t, Method m, const Cell& cell, const Step& s, double dt_s) {
+  const int k = static_cast<int>(m);
+  t.table[k][static_cast<int>(cell.zone)].add(s, dt_s);
+  t.table[k][kZoneCount].add(s, dt_s);
+  t.paths[k][static_cast<int>(cell.path)].add(s, dt_s);
+  t.band_calls[k][static_cast<int>(cell.band_call)].add(s, dt_s);
+  (*cell.object)[k].add(s, dt_s);
+}
+
+// A live prediction as one method's step; `last_clip` is the clip chosen at the previous scored frame.
+Step live_step(const Prediction& p, const FrameError& e, std::string& last_clip, bool first) {
+  Step s{e, p.switched, !first && p.clip != last_clip, p.fallback, false};
+  last_clip = p.clip;
+  return s;
+}
+
+Path path_of(const Prediction& tree, const Prediction& nearest) {
+  if (!tree.fallback) return Path::main;
+  return nearest.fallback ? Path::no_tag_within_tau : Path::band_empty;  // C1 is the same set in both trees
 }
 
 // The held-out clip in time order through the three methods, as graspd's pipeline feeds its live matcher.
@@ -138,6 +195,10 @@ void run_clip(const EvalClip& clip, const EvalSubject& subject, const FoldModels
   LiveMatcher tree(models.tree, o.live), nearest(models.nearest, o.live);
   const EvalFrame* previous = nullptr;
   std::optional<core::Nanos> last_ns;
+  std::string tree_clip, nearest_clip;
+  Cell cell;
+  cell.object = &totals.objects[clip.object_name];
+  ++totals.object_clips[clip.object_name];
   for (const EvalFrame& f : clip.frames) {
     if (f.stale) {
       ++totals.unscored;
@@ -150,15 +211,25 @@ void run_clip(const EvalClip& clip, const EvalSubject& subject, const FoldModels
     in.object = clip.object;
     in.time_ns = f.t_ns;
     const Prediction a = tree.update(in), b = nearest.update(in);
-    const Zone zone = classify_zone(f.arm.wrist_m, clip.object, o.tree.zones);
+    cell.zone = classify_zone(f.arm.wrist_m, clip.object, o.tree.zones);
+    cell.path = path_of(a, b);
+    const bool outside = b.valid && band_gap(models.nearest->cf(b.tag), o.tree.bands.of(cell.zone)) > 0.0;
+    cell.band_call = outside ? BandCall::nearest_outside_band : BandCall::nearest_in_band;
     const FittedWrist wrist = fit_recorded_wrist(f.angles_rad, f.keypoints_m, subject.model.hand_m(), subject.hand);
     totals.fit_rms_max = std::max(totals.fit_rms_max, wrist.rms_m);
     const double dt_s = last_ns ? static_cast<double>(f.t_ns - *last_ns) * 1e-9 : 0.0;
+    const bool first = !last_ns;
     last_ns = f.t_ns;
-    add(totals, Method::move_tree, zone, frame_error(a.blended.angles_rad, f, subject, wrist.frame), a.switched, dt_s);
-    add(totals, Method::nearest, zone, frame_error(b.blended.angles_rad, f, subject, wrist.frame), b.switched, dt_s);
+    Step sa = live_step(a, frame_error(a.blended.angles_rad, f, subject, wrist.frame), tree_clip, first);
+    sa.no_tag_within_tau = cell.path == Path::no_tag_within_tau;
+    add(totals, Method::move_tree, cell, sa, dt_s);
+    Step sb = live_step(b, frame_error(b.blended.angles_rad, f, subject, wrist.frame), nearest_clip, first);
+    sb.no_tag_within_tau = b.fallback;
+    add(totals, Method::nearest, cell, sb, dt_s);
     const std::vector<double> hand = models.distance.at(box_distance(f.arm.wrist_m, clip.object));
-    add(totals, Method::distance, zone, frame_error(hand, f, subject, wrist.frame), false, dt_s);
+    Step sd;
+    sd.error = frame_error(hand, f, subject, wrist.frame);
+    add(totals, Method::distance, cell, sd, dt_s);
     previous = &f;
   }
 }
@@ -230,6 +301,13 @@ core::Result<EvalReport> evaluate(std::span<const EvalClip> clips, const EvalSub
     r.methods[m].method = static_cast<Method>(m);
     r.methods[m].all = totals.table[m][kZoneCount].mean(has_choice);
     for (int z = 0; z < kZoneCount; ++z) r.methods[m].zones[z] = totals.table[m][z].mean(has_choice);
+    for (int p = 0; p < kPathCount; ++p) r.methods[m].paths[p] = totals.paths[m][p].mean(has_choice);
+    for (int b = 0; b < kBandCallCount; ++b) r.methods[m].band_calls[b] = totals.band_calls[m][b].mean(has_choice);
+  }
+  for (const auto& [name, sums] : totals.objects) {
+    ObjectReport o{name, totals.object_clips[name], {}};
+    for (int m = 0; m < kMethodCount; ++m) o.methods[m] = sums[m].mean(static_cast<Method>(m) != Method::distance);
+    r.objects.push_back(std::move(o));
   }
   return r;
 }

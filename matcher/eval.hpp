@@ -36,6 +36,7 @@ struct EvalClip {
   std::string id;       // the clip (trial) id, unique in the data set: the tags' clip
   std::string subject;  // subject id: the unit of holdout=subject
   ObjectBox object;     // the clip header's object box
+  std::string object_name;  // the clip header's object name (the report's per-object rows); may be empty
   std::vector<EvalFrame> frames;  // time order
 };
 
@@ -62,6 +63,19 @@ enum class Method { move_tree = 0, nearest = 1, distance = 2 };
 inline constexpr int kMethodCount = 3;
 std::string_view method_name(Method m);  // move-tree | nearest-neighbour | distance-only
 
+// How the move tree's query reached its answer at a frame (DESIGN.md's query): the main path (C1 = the tags within
+// τ, C2 = those in the zone's band), or a fallback. No tag within τ is the same event for both trees, as C1 does not
+// depend on the bands: it is nearest-neighbour's fallback.
+enum class Path { main = 0, no_tag_within_tau = 1, band_empty = 2 };
+inline constexpr int kPathCount = 3;
+std::string_view path_name(Path p);  // main | no-tag-within-tau | cf-band-empty
+
+// Whether the zone's cf band disagreed with plain nearest-neighbour at the frame: the tag nearest-neighbour chose
+// lies in the band of the recorded zone (the band changes nothing there) or outside it (the band overrides it).
+enum class BandCall { nearest_in_band = 0, nearest_outside_band = 1 };
+inline constexpr int kBandCallCount = 2;
+std::string_view band_call_name(BandCall b);  // nn-in-band | nn-outside-band
+
 // Frame-by-frame means over the scored frames.
 struct Metrics {
   std::size_t frames = 0;
@@ -71,12 +85,25 @@ struct Metrics {
   double seconds = 0.0;          // time covered by the scored frames
   std::size_t changes = 0;       // frames where the chosen tag (clip, frame) changed
   std::optional<double> flicker_per_s;  // changes / seconds; none for a method without a chosen tag
+  std::size_t clip_changes = 0;         // frames where the chosen tag's clip changed (next tag of a clip is none)
+  std::optional<double> clip_flicker_per_s;  // clip_changes / seconds; none for a method without a chosen tag
+  std::size_t fallback_frames = 0;      // frames answered by a fallback (either kind)
+  std::size_t no_tag_within_tau_frames = 0;  // of those, frames with no tag within τ (C1 = all tags)
 };
 
 struct MethodReport {
   Method method = Method::move_tree;
   Metrics all;
   std::array<Metrics, kZoneCount> zones;  // by the recorded frame's zone (far, near, inside)
+  std::array<Metrics, kPathCount> paths;  // by the move tree's path at the frame (the same frames for every method)
+  std::array<Metrics, kBandCallCount> band_calls;  // by BandCall at the frame (the same frames for every method)
+};
+
+// The methods on the clips of one object (by the clip header's object name).
+struct ObjectReport {
+  std::string object;
+  std::size_t clips = 0;
+  std::array<Metrics, kMethodCount> methods;
 };
 
 struct EvalReport {
@@ -86,6 +113,7 @@ struct EvalReport {
   double training_tags_mean = 0.0;              // tags per fold's tree
   double wrist_fit_rms_max_m = 0.0;             // worst residual of the recorded wrist pose fit (eval_pose.hpp)
   std::array<MethodReport, kMethodCount> methods;
+  std::vector<ObjectReport> objects;  // object name order
 };
 
 // A fold: the clips held out together and the clips their tree is built from (indices into the clip list).

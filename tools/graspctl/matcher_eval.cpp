@@ -26,6 +26,9 @@ struct EvalArgs {
   double switch_margin = 0.05;
   double fraction = 0.1;
   double box_margin_m = 0.0;
+  std::vector<double> weights{1.0, 1.0, 1.0};
+  matcher::BandParams bands;  // --far-min, --near-min, --near-max, --inside-max (as `tree build`)
+  double near_scale = matcher::ZoneParams{}.near_scale;
   std::string json;
 };
 
@@ -46,6 +49,10 @@ void run_eval(const EvalArgs& a) {
   matcher::EvalOptions& o = run.options;
   o.holdout = *holdout;
   o.interval = a.interval;
+  if (a.weights.size() != 3) fail("--weights takes three numbers: velocity,pole,forearm", 2);
+  o.tree.weights = {a.weights[0], a.weights[1], a.weights[2]};
+  o.tree.bands = a.bands;
+  o.tree.zones.near_scale = a.near_scale;
   o.tree.default_threshold = a.threshold;
   o.live.threshold = a.threshold;
   o.live.blend_time_ns = static_cast<core::Nanos>(a.blend_ms * 1e6);
@@ -87,8 +94,28 @@ constexpr const char* kEvalHelp =
     "the --baseline-fraction of training tags with the lowest cf, open = that of those with the highest cf, "
     "d_closed and d_open = the mean wrist-to-box distance of the same tags, and the hand = closed + s*(open - "
     "closed) with s = clamp((d - d_closed)/(d_open - d_closed), 0, 1) for the wrist's distance d to the object's "
-    "box. Prints one row per zone (all, far, near, inside; the recorded wrist's zone) and method; --json writes "
-    "the same as JSON. Progress on stderr when it is a terminal.";
+    "box. The move tree's parameters (--weights, --far-min, --near-min, --near-max, --inside-max, --near-scale) "
+    "have `tree build`'s names and meaning. Prints one row per zone (all, far, near, inside; the recorded wrist's "
+    "zone) and method; then, per method, the share of frames the move tree answered by a fallback and the clip "
+    "flicker (changes of the chosen clip per second: moving on to the next tag of the same clip is not one); then "
+    "rows per path of the move tree's query at the frame (main, no-tag-within-tau: C1 fell back, cf-band-empty: "
+    "C2 fell back), every method scored on those frames; then rows by whether nearest-neighbour's chosen tag lies "
+    "in the recorded zone's cf band (nn-in-band) or outside it (nn-outside-band: the band overrides it); then "
+    "rows per object (the clip header's object name). "
+    "--json writes the same as JSON. Progress on stderr when it is a terminal.";
+
+// The move tree's own parameters, with `graspctl tree build`'s names and meaning; the nearest-neighbour baseline
+// takes the weights and the zones (it has no bands).
+void add_tree_options(CLI::App& cmd, EvalArgs& a) {
+  cmd.add_option("--weights", a.weights, "Arm distance weights velocity,pole,forearm (both trees)")->delimiter(',')
+      ->expected(3)->capture_default_str();
+  cmd.add_option("--far-min", a.bands.far.lo, "cf band of the far zone: cf >= this")->capture_default_str();
+  cmd.add_option("--near-min", a.bands.near.lo, "cf band of the near zone: lower edge")->capture_default_str();
+  cmd.add_option("--near-max", a.bands.near.hi, "cf band of the near zone: upper edge")->capture_default_str();
+  cmd.add_option("--inside-max", a.bands.inside.hi, "cf band of the inside zone: cf <= this")->capture_default_str();
+  cmd.add_option("--near-scale", a.near_scale, "Box scale about its centre that counts as near (after "
+                 "--box-margin)")->capture_default_str()->check(CLI::NonNegativeNumber);
+}
 
 }  // namespace
 
@@ -111,6 +138,7 @@ void add_eval(CLI::App& app) {
   cmd->add_option("--box-margin", a->box_margin_m, "Grow each clip header's object box by this much on every side "
                   "(metres) before the zones and the distance-only hand use it")->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  add_tree_options(*cmd, *a);
   cmd->add_option("--json", a->json, "Also write the report as JSON to this file");
   cmd->callback([a] { run_eval(*a); });
 }

@@ -62,6 +62,7 @@ core::Status read_clip(const fs::path& path, EvalData& data) {
   if (auto st = add_subject(path, h, data); !st) return st;
   clip.id = !h.trial_id().empty() ? h.trial_id() : (!h.clip_name().empty() ? h.clip_name() : path.stem().string());
   clip.subject = h.subject_id();
+  clip.object_name = h.object_name();
   clip.object.center_m = {h.object_center_m(0), h.object_center_m(1), h.object_center_m(2)};
   clip.object.size_m = {h.object_size_m(0), h.object_size_m(1), h.object_size_m(2)};
   for (const matcher::EvalFrame& f : clip.frames) data.stale_frames += f.stale ? 1 : 0;

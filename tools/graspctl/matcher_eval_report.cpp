@@ -16,10 +16,11 @@ std::string fmt(const char* format, double v) {
   return buf;
 }
 
-std::string row(std::string_view zone, std::string_view method, const Metrics& m) {
+// `width`: of the first column (7 for zones, 17 for paths and objects).
+std::string row(std::string_view zone, std::string_view method, const Metrics& m, int width = 7) {
   char buf[200];
   const bool any = m.frames > 0;
-  std::snprintf(buf, sizeof buf, "%-7s %-18s %8zu %14s %13s %9s %11s\n", std::string(zone).c_str(),
+  std::snprintf(buf, sizeof buf, "%-*s %-18s %8zu %14s %13s %9s %11s\n", width, std::string(zone).c_str(),
                 std::string(method).c_str(), m.frames, any ? fmt("%.2f", m.joint_angle_deg).c_str() : "-",
                 any ? fmt("%.1f", m.fingertip_mm).c_str() : "-", any ? fmt("%.3f", m.cf_error).c_str() : "-",
                 m.flicker_per_s ? fmt("%.2f", *m.flicker_per_s).c_str() : "-");
@@ -33,7 +34,79 @@ nlohmann::json metrics_json(const Metrics& m) {
   j["fingertip_mm"] = any ? nlohmann::json(m.fingertip_mm) : nlohmann::json(nullptr);
   j["cf_error"] = any ? nlohmann::json(m.cf_error) : nlohmann::json(nullptr);
   j["flicker_per_s"] = m.flicker_per_s ? nlohmann::json(*m.flicker_per_s) : nlohmann::json(nullptr);
+  j["clip_changes"] = m.clip_changes;
+  j["clip_flicker_per_s"] = m.clip_flicker_per_s ? nlohmann::json(*m.clip_flicker_per_s) : nlohmann::json(nullptr);
+  j["fallback_frames"] = m.fallback_frames;
+  j["no_tag_within_tau_frames"] = m.no_tag_within_tau_frames;
   return j;
+}
+
+std::string share(std::size_t part, std::size_t whole) {
+  return whole ? fmt("%.3f", static_cast<double>(part) / static_cast<double>(whole)) : "-";
+}
+
+// Per method: the share of frames answered by a fallback, of which with no tag within τ, and the clip flicker.
+std::string summary_table(const EvalReport& r) {
+  std::string out = "\n";
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%-18s %9s %18s %16s\n", "method", "fallback", "no-tag-within-tau", "clip-flicker/s");
+  out += buf;
+  for (const auto& m : r.methods) {
+    if (m.method == matcher::Method::distance) continue;
+    std::snprintf(buf, sizeof buf, "%-18s %9s %18s %16s\n", std::string(matcher::method_name(m.method)).c_str(),
+                  share(m.all.fallback_frames, m.all.frames).c_str(),
+                  share(m.all.no_tag_within_tau_frames, m.all.frames).c_str(),
+                  m.all.clip_flicker_per_s ? fmt("%.2f", *m.all.clip_flicker_per_s).c_str() : "-");
+    out += buf;
+  }
+  return out;
+}
+
+// Rows per path of the move tree's query (main, no-tag-within-tau, cf-band-empty) and method.
+std::string path_table(const EvalReport& r) {
+  std::string out = "\n";
+  char cols[200];
+  std::snprintf(cols, sizeof cols, "%-17s %-18s %8s %14s %13s %9s %11s\n", "path", "method", "frames", "joint-deg",
+                "fingertip-mm", "cf-error", "flicker/s");
+  out += cols;
+  for (int p = 0; p < matcher::kPathCount; ++p) {
+    for (const auto& m : r.methods) {
+      out += row(matcher::path_name(static_cast<matcher::Path>(p)), matcher::method_name(m.method), m.paths[p], 17);
+    }
+  }
+  return out;
+}
+
+// Rows per band call (nearest-neighbour's choice in or outside the zone's band) and method.
+std::string band_table(const EvalReport& r) {
+  std::string out = "\n";
+  char cols[200];
+  std::snprintf(cols, sizeof cols, "%-17s %-18s %8s %14s %13s %9s %11s\n", "band", "method", "frames", "joint-deg",
+                "fingertip-mm", "cf-error", "flicker/s");
+  out += cols;
+  for (int b = 0; b < matcher::kBandCallCount; ++b) {
+    for (const auto& m : r.methods) {
+      out += row(matcher::band_call_name(static_cast<matcher::BandCall>(b)), matcher::method_name(m.method),
+                 m.band_calls[b], 17);
+    }
+  }
+  return out;
+}
+
+// Rows per object (clip header's object name) and method.
+std::string object_table(const EvalReport& r) {
+  std::string out = "\n";
+  char cols[200];
+  std::snprintf(cols, sizeof cols, "%-17s %-18s %8s %14s %13s %9s %11s\n", "object", "method", "frames", "joint-deg",
+                "fingertip-mm", "cf-error", "flicker/s");
+  out += cols;
+  for (const auto& o : r.objects) {
+    for (int m = 0; m < matcher::kMethodCount; ++m) {
+      out += row(o.object.empty() ? "-" : o.object, matcher::method_name(static_cast<matcher::Method>(m)),
+                 o.methods[m], 17);
+    }
+  }
+  return out;
 }
 
 double threshold_of(const matcher::EvalOptions& o) {
@@ -44,14 +117,17 @@ double threshold_of(const matcher::EvalOptions& o) {
 
 std::string eval_table(const EvalReport& r, const EvalRun& run) {
   const matcher::EvalOptions& o = run.options;
-  char head[400];
+  char head[700];
   std::snprintf(head, sizeof head,
                 "eval %s: holdout %s, %zu clips of %zu subjects, %zu folds (%.0f tags a tree), %zu frames scored "
-                "(%zu stale skipped); interval %u, threshold %.2f, blend %.0f ms, switch margin %.3f, box margin %.3f m; "
-                "%.1f s\n",
+                "(%zu stale skipped); interval %u, threshold %.2f, blend %.0f ms, switch margin %.3f, box margin %.3f m, "
+                "near scale %.2f, bands far >= %g, near %g..%g, inside <= %g, weights %g,%g,%g; %.1f s\n",
                 run.clips_dir.c_str(), std::string(matcher::holdout_name(r.holdout)).c_str(), r.clips, r.subjects,
                 r.folds, r.training_tags_mean, r.frames, r.unscored_frames, o.interval, threshold_of(o),
-                static_cast<double>(o.live.blend_time_ns) * 1e-6, o.live.switch_margin, run.box_margin_m, run.elapsed_s);
+                static_cast<double>(o.live.blend_time_ns) * 1e-6, o.live.switch_margin, run.box_margin_m,
+                o.tree.zones.near_scale, o.tree.bands.far.lo, o.tree.bands.near.lo, o.tree.bands.near.hi,
+                o.tree.bands.inside.hi, o.tree.weights.velocity, o.tree.weights.pole, o.tree.weights.forearm,
+                run.elapsed_s);
   std::string out = head;
   char cols[200];
   std::snprintf(cols, sizeof cols, "%-7s %-18s %8s %14s %13s %9s %11s\n", "zone", "method", "frames", "joint-deg",
@@ -63,6 +139,10 @@ std::string eval_table(const EvalReport& r, const EvalRun& run) {
       out += row(matcher::zone_name(static_cast<matcher::Zone>(z)), matcher::method_name(m.method), m.zones[z]);
     }
   }
+  out += summary_table(r);
+  out += path_table(r);
+  out += band_table(r);
+  out += object_table(r);
   return out;
 }
 
@@ -83,6 +163,10 @@ nlohmann::json eval_json(const EvalReport& r, const EvalRun& run) {
       {"switch_margin", o.live.switch_margin},
       {"baseline_fraction", o.baseline_fraction},
       {"box_margin_m", run.box_margin_m},
+      {"near_scale", o.tree.zones.near_scale},
+      {"bands", {{"far_min", o.tree.bands.far.lo}, {"near_min", o.tree.bands.near.lo},
+                 {"near_max", o.tree.bands.near.hi}, {"inside_max", o.tree.bands.inside.hi}}},
+      {"weights", {o.tree.weights.velocity, o.tree.weights.pole, o.tree.weights.forearm}},
       {"wrist_fit_rms_max_mm", r.wrist_fit_rms_max_m * 1000.0},
       {"elapsed_s", run.elapsed_s},
   };
@@ -92,10 +176,27 @@ nlohmann::json eval_json(const EvalReport& r, const EvalRun& run) {
     for (int z = 0; z < matcher::kZoneCount; ++z) {
       zones[std::string(matcher::zone_name(static_cast<matcher::Zone>(z)))] = metrics_json(m.zones[z]);
     }
+    nlohmann::json paths = nlohmann::json::object();
+    for (int p = 0; p < matcher::kPathCount; ++p) {
+      paths[std::string(matcher::path_name(static_cast<matcher::Path>(p)))] = metrics_json(m.paths[p]);
+    }
+    nlohmann::json bands = nlohmann::json::object();
+    for (int b = 0; b < matcher::kBandCallCount; ++b) {
+      bands[std::string(matcher::band_call_name(static_cast<matcher::BandCall>(b)))] = metrics_json(m.band_calls[b]);
+    }
     methods.push_back({{"method", std::string(matcher::method_name(m.method))}, {"all", metrics_json(m.all)},
-                       {"zones", zones}});
+                       {"zones", zones}, {"paths", paths}, {"band_calls", bands}});
   }
   j["methods"] = methods;
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& obj : r.objects) {
+    nlohmann::json by_method = nlohmann::json::object();
+    for (int m = 0; m < matcher::kMethodCount; ++m) {
+      by_method[std::string(matcher::method_name(static_cast<matcher::Method>(m)))] = metrics_json(obj.methods[m]);
+    }
+    objects.push_back({{"object", obj.object}, {"clips", obj.clips}, {"methods", by_method}});
+  }
+  j["objects"] = objects;
   return j;
 }
 

@@ -59,7 +59,9 @@ TEST_F(GraspctlEval, PrintsARowPerZoneAndMethodAndWritesTheSameAsJson) {
                               &rc);
   ASSERT_EQ(rc, 0) << out;
   const std::vector<std::string> lines = split(out, '\n');
-  ASSERT_EQ(lines.size(), 2u + 12u) << out;
+  // The zone table (2 + 12 lines), the fallback summary (1 + 2), the paths (1 + 9), the band calls (1 + 6), the
+  // objects (1 + 3 per object: P01 and P02 grasp different objects).
+  ASSERT_EQ(lines.size(), 14u + 3u + 10u + 7u + 7u) << out;
   EXPECT_EQ(lines[0].rfind("eval ", 0), 0u) << lines[0];
   EXPECT_NE(lines[0].find("holdout trial, 8 clips of 2 subjects, 8 folds"), std::string::npos) << lines[0];
   EXPECT_EQ(split(lines[1], ' '),
@@ -87,6 +89,17 @@ TEST_F(GraspctlEval, PrintsARowPerZoneAndMethodAndWritesTheSameAsJson) {
   }
   EXPECT_GT(j["frames"].get<std::size_t>(), 8u * 100u) << "8 clips of some seconds at 100 Hz";
   EXPECT_LT(j["wrist_fit_rms_max_mm"].get<double>(), 0.01) << "the recorded wrist pose is recovered";
+  ASSERT_EQ(j["objects"].size(), 2u);
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    std::size_t by_path = 0, by_object = 0;
+    std::size_t by_band = 0;
+    for (const auto& [name, metrics] : j["methods"][m]["paths"].items()) by_path += metrics["frames"].get<std::size_t>();
+    for (const auto& [name, metrics] : j["methods"][m]["band_calls"].items()) by_band += metrics["frames"].get<std::size_t>();
+    EXPECT_EQ(by_band, j["frames"].get<std::size_t>()) << methods[m];
+    for (const auto& o : j["objects"]) by_object += o["methods"][methods[m]]["frames"].get<std::size_t>();
+    EXPECT_EQ(by_path, j["frames"].get<std::size_t>()) << methods[m];
+    EXPECT_EQ(by_object, j["frames"].get<std::size_t>()) << methods[m];
+  }
   // The move tree's blended hand is nearer the recorded one than the distance-only hand.
   EXPECT_LT(j["methods"][0]["all"]["joint_angle_deg"].get<double>(), j["methods"][2]["all"]["joint_angle_deg"].get<double>());
 }
@@ -96,6 +109,48 @@ TEST_F(GraspctlEval, SubjectHoldoutHasOneFoldASubject) {
   const std::string out = run(std::string(GRASPCTL_PATH) + " eval --clips " + dir_ + "/sessions --holdout subject 2>&1", &rc);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("holdout subject, 8 clips of 2 subjects, 2 folds"), std::string::npos) << out;
+}
+
+// eval takes `tree build`'s parameters with the same names; the report says what it ran with.
+nlohmann::json eval_json(const std::string& dir, const std::string& name, const std::string& options) {
+  int rc = -1;
+  const std::string json = dir + "/" + name + ".json";
+  const std::string out = run(std::string(GRASPCTL_PATH) + " eval --clips " + dir + "/sessions --holdout subject " +
+                                  options + " --json " + json + " 2>&1",
+                              &rc);
+  EXPECT_EQ(rc, 0) << out;
+  std::ifstream in(json);
+  return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+}
+
+TEST_F(GraspctlEval, TakesTheTreeBuildBandsAndTheFarBandDecidesTheFallbacks) {
+  // The clips' own boxes leave every frame far; the handle (P01) is held at cf 0, below the far band's cf >= 0.5,
+  // so the move tree falls back there. With --far-min=-1 the far band holds every tag: no empty-band fallback.
+  const nlohmann::json def = eval_json(dir_, "bands-default", "");
+  const nlohmann::json open = eval_json(dir_, "bands-open", "--far-min=-1 --near-min 0.1 --near-max 0.6 --inside-max 0.2");
+  ASSERT_TRUE(def.contains("bands") && open.contains("bands"));
+  EXPECT_EQ(def["bands"]["far_min"].get<double>(), 0.5);
+  EXPECT_EQ(open["bands"]["far_min"].get<double>(), -1.0);
+  EXPECT_EQ(open["bands"]["near_min"].get<double>(), 0.1);
+  EXPECT_EQ(open["bands"]["near_max"].get<double>(), 0.6);
+  EXPECT_EQ(open["bands"]["inside_max"].get<double>(), 0.2);
+  EXPECT_GT(def["methods"][0]["paths"]["cf-band-empty"]["frames"].get<std::size_t>(), 0u);
+  EXPECT_EQ(open["methods"][0]["paths"]["cf-band-empty"]["frames"].get<std::size_t>(), 0u);
+}
+
+TEST_F(GraspctlEval, TakesTheNearScaleAndTheWeights) {
+  // ×100 about the box's centre holds every wrist of the slice (the boxes are 2.5 cm and more, the wrists within
+  // a metre): every scored frame is near.
+  const nlohmann::json j = eval_json(dir_, "near-weights", "--near-scale 100 --weights 2,0.5,1");
+  ASSERT_TRUE(j.contains("near_scale"));
+  EXPECT_EQ(j["near_scale"].get<double>(), 100.0);
+  EXPECT_EQ(j["methods"][0]["zones"]["near"]["frames"].get<std::size_t>(), j["frames"].get<std::size_t>());
+  EXPECT_EQ(j["weights"], nlohmann::json::parse("[2.0, 0.5, 1.0]"));
+  int rc = -1;
+  const std::string out = run(std::string(GRASPCTL_PATH) + " eval --clips " + dir_ + "/sessions --holdout subject "
+                              "--weights 1,2 2>&1", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(out.find("--weights"), std::string::npos) << out;
 }
 
 TEST_F(GraspctlEval, ErrorsNameTheDirectoryAndTheOption) {
