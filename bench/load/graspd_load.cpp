@@ -6,6 +6,7 @@
 // /proc/<pid>/stat) and peak RSS (VmHWM) with 10 subscribers. Every run is bounded in time and in predictions.
 // Built only with -DGRASPD_BENCH=ON; never part of ctest.
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -53,6 +54,7 @@ class Child {
   Child(const std::vector<std::string>& argv, const fs::path& log) {
     pid_ = ::fork();
     if (pid_ == 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // this tool killed (Ctrl-C): graspd does not outlive it
       std::FILE* f = std::fopen(log.c_str(), "w");
       if (f) {
         ::dup2(fileno(f), STDOUT_FILENO);
