@@ -4,9 +4,7 @@
 // within the clip's duration plus a bound.
 #include <gtest/gtest.h>
 
-#include <poll.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -21,6 +19,7 @@
 #include "drivers/cyberglove/driver.hpp"
 #include "drivers/gypsy/driver.hpp"
 #include "drivers/transport/serial.hpp"
+#include "tests/support/child_process.hpp"
 #include "tests/support/run_command.hpp"
 
 namespace {
@@ -32,6 +31,7 @@ namespace tp = graspd::drivers::transport;
 using graspd::core::Nanos;
 using graspd::core::kNsPerSec;
 using graspd::core::kNsPerMs;
+using graspd::testing::Child;
 
 std::string run(const std::string& cmd, int* rc) {  // *rc: the exit code
   auto r = graspd::testing::run_command(cmd);
@@ -149,35 +149,13 @@ void read_glove(const std::string& path, Served& s, std::string& error) {
   }
 }
 
-std::string read_line(int fd, Nanos timeout_ns) {
-  std::string text;
-  const Nanos end = graspd::core::monotonic_now_ns() + timeout_ns;
-  while (text.find('\n') == std::string::npos && graspd::core::monotonic_now_ns() < end) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 100) <= 0) continue;
-    char buf[256];
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n <= 0) break;
-    text.append(buf, static_cast<std::size_t>(n));
-  }
-  return text;
-}
-
 TEST_F(ClipReplayE2e, ServedPtysGiveTheDriversEveryRecordOfTheClip) {
   const nlohmann::json j = replay_json();
   ASSERT_FALSE(j.is_discarded());
   const int glove_records = j["devices"][0]["records"].get<int>(), exo_frames = j["devices"][1]["records"].get<int>();
-  int out[2];
-  ASSERT_EQ(::pipe(out), 0);
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::dup2(out[1], 1);
-    ::execl(GRASPCTL_PATH, "graspctl", "clip", "replay", clip_->c_str(), "--serve", "--json", nullptr);
-    ::_exit(127);
-  }
-  ::close(out[1]);
-  const nlohmann::json paths = nlohmann::json::parse(read_line(out[0], 10 * kNsPerSec), nullptr, false);
+  Child serve(GRASPCTL_PATH, {"graspctl", "clip", "replay", clip_->string(), "--serve", "--json"});
+  ASSERT_TRUE(serve.started());
+  const nlohmann::json paths = nlohmann::json::parse(serve.read_out(1, 10 * kNsPerSec), nullptr, false);
   ASSERT_TRUE(paths.is_object() && paths.contains("glove") && paths.contains("exo")) << paths.dump();
   Served s;
   const Nanos t0 = graspd::core::monotonic_now_ns();
@@ -189,20 +167,13 @@ TEST_F(ClipReplayE2e, ServedPtysGiveTheDriversEveryRecordOfTheClip) {
   std::thread glove(read_glove, paths["glove"].get<std::string>(), std::ref(s), std::ref(glove_error));
   glove.join();  // ends when the served glove hangs up after the last record
   const double seconds = static_cast<double>(graspd::core::monotonic_now_ns() - t0) / 1e9;
-  int status = -1;
-  for (int i = 0; i < 300 && ::waitpid(pid, &status, WNOHANG) == 0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  const bool ended = serve.wait(3 * kNsPerSec);
   std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last exoskeleton frames in flight
   s.done.store(true);
   exo.join();
-  if (::waitpid(pid, &status, WNOHANG) == 0) {
-    ::kill(pid, SIGTERM);
-    ::waitpid(pid, &status, 0);
-  }
-  ::close(out[0]);
+  if (!ended) serve.stop(SIGTERM, 10 * kNsPerSec);
   EXPECT_TRUE(glove_error.empty()) << glove_error;
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_TRUE(serve.exited_with(0)) << "wait status " << serve.status();
   EXPECT_EQ(s.glove.load(), static_cast<std::uint64_t>(glove_records));
   EXPECT_EQ(s.exo.load(), static_cast<std::uint64_t>(exo_frames));
   const double clip_s = static_cast<double>(glove_records) / 100.0;  // 100 Hz records
@@ -210,29 +181,13 @@ TEST_F(ClipReplayE2e, ServedPtysGiveTheDriversEveryRecordOfTheClip) {
 }
 
 TEST_F(ClipReplayE2e, ServingInALoopStopsCleanlyOnSigterm) {
-  int out[2];
-  ASSERT_EQ(::pipe(out), 0);
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::dup2(out[1], 1);
-    ::execl(GRASPCTL_PATH, "graspctl", "clip", "replay", clip_->c_str(), "--serve", "--loop", "--speed", "4", nullptr);
-    ::_exit(127);
-  }
-  ::close(out[1]);
-  const std::string text = read_line(out[0], 10 * kNsPerSec);
+  Child serve(GRASPCTL_PATH, {"graspctl", "clip", "replay", clip_->string(), "--serve", "--loop", "--speed", "4"});
+  ASSERT_TRUE(serve.started());
+  const std::string text = serve.read_out(1, 10 * kNsPerSec);
   EXPECT_EQ(text.rfind("glove /dev/pts/", 0), 0u) << text;  // `graspctl emulate subject`'s shape
-  ::kill(pid, SIGTERM);
-  int status = -1;
-  const Nanos t0 = graspd::core::monotonic_now_ns();
-  while (::waitpid(pid, &status, WNOHANG) == 0 && graspd::core::monotonic_now_ns() - t0 < 3 * kNsPerSec) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  const bool exited = graspd::core::monotonic_now_ns() - t0 < 3 * kNsPerSec;
-  if (!exited) ::kill(pid, SIGKILL), ::waitpid(pid, &status, 0);
-  ::close(out[0]);
+  const bool exited = serve.stop(SIGTERM, 3 * kNsPerSec);
   EXPECT_TRUE(exited) << "still running 3 s after SIGTERM";
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_TRUE(serve.exited_with(0)) << "wait status " << serve.status();
 }
 
 }  // namespace

@@ -4,9 +4,7 @@
 // CyberGlove replay suite's capture tests/replay/cyberglove/clean_22_ts_status.cap.
 #include <gtest/gtest.h>
 
-#include <poll.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -21,6 +19,7 @@
 #include "drivers/transport/serial.hpp"
 #include "recorder/clip_writer.hpp"
 #include "recorder/file_sink.hpp"
+#include "tests/support/child_process.hpp"
 
 namespace {
 
@@ -64,20 +63,6 @@ std::string write_clip(const fs::path& dir, const tp::Capture& cap) {
   return done ? *done : std::string();
 }
 
-std::string read_all(int fd, Nanos timeout_ns, bool one_line) {
-  std::string text;
-  const Nanos end = graspd::core::monotonic_now_ns() + timeout_ns;
-  while (!(one_line && text.find('\n') != std::string::npos) && graspd::core::monotonic_now_ns() < end) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 100) <= 0) continue;
-    char buf[512];
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n <= 0) break;
-    text.append(buf, static_cast<std::size_t>(n));
-  }
-  return text;
-}
-
 TEST(ClipReplayServe, AClipWithTheRecordedStartUpAnswersTheDriverFromTheRecording) {
   auto cap = tp::load_capture_or_raw(std::string(GRASPD_SOURCE_DIR) + "/tests/replay/cyberglove/clean_22_ts_status.cap");
   ASSERT_TRUE(cap) << cap.error().message;
@@ -87,20 +72,9 @@ TEST(ClipReplayServe, AClipWithTheRecordedStartUpAnswersTheDriverFromTheRecordin
   const fs::path dir = fs::temp_directory_path() / ("clip_replay_hs_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string clip = write_clip(dir, *cap);
-  int out[2], err[2];
-  ASSERT_EQ(::pipe(out), 0);
-  ASSERT_EQ(::pipe(err), 0);
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::dup2(out[1], 1);
-    ::dup2(err[1], 2);
-    ::execl(GRASPCTL_PATH, "graspctl", "clip", "replay", clip.c_str(), "--serve", "--json", nullptr);
-    ::_exit(127);
-  }
-  ::close(out[1]);
-  ::close(err[1]);
-  const nlohmann::json paths = nlohmann::json::parse(read_all(out[0], 10 * kNsPerSec, true), nullptr, false);
+  graspd::testing::Child serve(GRASPCTL_PATH, {"graspctl", "clip", "replay", clip, "--serve", "--json"}, true);
+  ASSERT_TRUE(serve.started());
+  const nlohmann::json paths = nlohmann::json::parse(serve.read_out(1, 10 * kNsPerSec), nullptr, false);
   ASSERT_TRUE(paths.is_object() && paths.contains("glove")) << paths.dump();
   EXPECT_FALSE(paths.contains("exo"));  // no gypsy chunks: not served
   const std::string port = paths["glove"].get<std::string>();
@@ -115,9 +89,8 @@ TEST(ClipReplayServe, AClipWithTheRecordedStartUpAnswersTheDriverFromTheRecordin
       config);
   const auto started = driver.start();
   if (!started) {
-    ::kill(pid, SIGTERM);
-    ::waitpid(pid, nullptr, 0);
-    FAIL() << started.error().message << "\nserve said: " << read_all(err[0], kNsPerSec, false);
+    serve.stop(SIGTERM, 10 * kNsPerSec);
+    FAIL() << started.error().message << "\nserve said: " << serve.read_err(0, kNsPerSec);
   }
   std::size_t got = 0;
   const Nanos deadline = graspd::core::monotonic_now_ns() + 5 * kNsPerSec;
@@ -126,18 +99,15 @@ TEST(ClipReplayServe, AClipWithTheRecordedStartUpAnswersTheDriverFromTheRecordin
     if (!r) break;  // the served glove hung up after the recording
     if (r->has_value()) ++got;
   }
-  const std::string log = read_all(err[0], 5 * kNsPerSec, false);
-  int status = -1;
-  ::waitpid(pid, &status, 0);
-  ::close(out[0]);
-  ::close(err[0]);
+  const std::string log = serve.read_err(0, 5 * kNsPerSec);
+  serve.wait(10 * kNsPerSec);  // it ends by itself once the recording has played
   fs::remove_all(dir);
   EXPECT_EQ(got, records);
   EXPECT_EQ(driver.info().format.sensors, 22);
   EXPECT_NE(log.find("start-up recorded"), std::string::npos) << log;
   EXPECT_EQ(log.find("matched no recorded command"), std::string::npos) << log;
   EXPECT_EQ(log.find("never sent the recorded command"), std::string::npos) << log;
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log;
+  EXPECT_TRUE(serve.exited_with(0)) << "wait status " << serve.status() << "\n" << log;
 }
 
 }  // namespace

@@ -16,10 +16,12 @@
 #include <sstream>
 
 #include "test_client.hpp"
+#include "tests/support/read_text.hpp"
 
 namespace graspd::daemon::testing {
 namespace {
 
+using graspd::testing::read_text;
 namespace v1 = graspd::v1;
 
 struct Child {
@@ -56,13 +58,6 @@ Child spawn(const std::vector<std::string>& argv, const std::vector<std::string>
   return c;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 class GraspdBinary : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -97,7 +92,7 @@ class GraspdBinary : public ::testing::Test {
 TEST_F(GraspdBinary, CheckConfigPrintsTheDocumentedExample) {
   auto c = spawn({GRASPD_EXE, "--config", GRASPD_SOURCE_DIR "/daemon/graspd.toml.example", "--check-config"}, {}, dir_ + "/out");
   EXPECT_EQ(c.wait(), 0);
-  const auto out = slurp(dir_ + "/out");
+  const auto out = read_text(dir_ + "/out");
   EXPECT_NE(out.find("device glove (cyberglove) = /dev/graspd/cyberglove"), std::string::npos) << out;
   EXPECT_NE(out.find("listen.tcp = 127.0.0.1:7390"), std::string::npos) << out;
 }
@@ -106,7 +101,7 @@ TEST_F(GraspdBinary, BadConfigExitsTwoNamingTheKey) {
   const auto cfg = write("bad.toml", "[queue]\npolicy = \"sometimes\"\n");
   auto c = spawn({GRASPD_EXE, "--config", cfg}, {}, dir_ + "/out");
   EXPECT_EQ(c.wait(), 2);
-  EXPECT_NE(slurp(dir_ + "/out").find("queue.policy"), std::string::npos) << slurp(dir_ + "/out");
+  EXPECT_NE(read_text(dir_ + "/out").find("queue.policy"), std::string::npos) << read_text(dir_ + "/out");
 }
 
 TEST_F(GraspdBinary, NotifiesReadyServesHelloAndStopsOnSigterm) {
@@ -115,7 +110,7 @@ TEST_F(GraspdBinary, NotifiesReadyServesHelloAndStopsOnSigterm) {
   const int notify = notify_socket(dir_ + "/notify");
   auto c = spawn({GRASPD_EXE, "--config", cfg}, {"NOTIFY_SOCKET=" + dir_ + "/notify"}, dir_ + "/log");
   const auto ready = receive(notify);
-  ASSERT_NE(ready.find("READY=1"), std::string::npos) << ready << "\n" << slurp(dir_ + "/log");
+  ASSERT_NE(ready.find("READY=1"), std::string::npos) << ready << "\n" << read_text(dir_ + "/log");
   EXPECT_NE(ready.find("STATUS=serving on unix:" + sock), std::string::npos) << ready;
   auto client = TestClient::unix_socket(sock);
   v1::ServerMessage m;
@@ -123,7 +118,7 @@ TEST_F(GraspdBinary, NotifiesReadyServesHelloAndStopsOnSigterm) {
   EXPECT_TRUE(m.has_hello());
   kill(c.pid, SIGTERM);
   EXPECT_EQ(receive(notify), "STOPPING=1");
-  EXPECT_EQ(c.wait(), 0) << slurp(dir_ + "/log");
+  EXPECT_EQ(c.wait(), 0) << read_text(dir_ + "/log");
   EXPECT_FALSE(std::filesystem::exists(sock)) << "the socket file is removed on exit";
   close(notify);
 }
@@ -136,7 +131,7 @@ TEST_F(GraspdBinary, SendsWatchdogPingsWhenAsked) {
   for (int i = 0; i < 10 && pings < 2; ++i) {
     if (receive(notify, 2000).find("WATCHDOG=1") != std::string::npos) ++pings;
   }
-  EXPECT_GE(pings, 2) << slurp(dir_ + "/log");
+  EXPECT_GE(pings, 2) << read_text(dir_ + "/log");
   kill(c.pid, SIGTERM);
   EXPECT_EQ(c.wait(), 0);
   close(notify);
@@ -154,16 +149,16 @@ TEST_F(GraspdBinary, ServesTheSocketSystemdPasses) {
     listening = std::filesystem::exists(sock);
     if (!listening) usleep(10000);
   }
-  ASSERT_TRUE(listening) << slurp(dir_ + "/log");
+  ASSERT_TRUE(listening) << read_text(dir_ + "/log");
   auto client = TestClient::unix_socket(sock);
   ASSERT_TRUE(client.connected());
   v1::ServerMessage m;
-  ASSERT_EQ(client.read(m), ReadStatus::message) << slurp(dir_ + "/log");
+  ASSERT_EQ(client.read(m), ReadStatus::message) << read_text(dir_ + "/log");
   EXPECT_TRUE(m.has_hello());
   EXPECT_TRUE(m.hello().control_allowed()) << "a Unix socket from systemd allows control";
   kill(c.pid, SIGTERM);
-  EXPECT_EQ(c.wait(), 0) << slurp(dir_ + "/log");
-  EXPECT_NE(slurp(dir_ + "/log").find("from systemd, fd 3"), std::string::npos) << slurp(dir_ + "/log");
+  EXPECT_EQ(c.wait(), 0) << read_text(dir_ + "/log");
+  EXPECT_NE(read_text(dir_ + "/log").find("from systemd, fd 3"), std::string::npos) << read_text(dir_ + "/log");
 }
 
 }  // namespace

@@ -14,6 +14,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "tests/support/read_text.hpp"
+
 namespace graspd::e2e {
 
 namespace fs = std::filesystem;
@@ -58,12 +60,7 @@ int Child::stop() {
 
 Child::~Child() { (void)stop(); }
 
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read_file(const fs::path& path) { return graspd::testing::read_text(path); }
 
 std::string wait_for_line(const fs::path& log, const std::string& prefix, double timeout_s) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);

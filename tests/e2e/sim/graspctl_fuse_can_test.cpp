@@ -4,10 +4,8 @@
 // (`--exo-can-replay`), the glove live from the simulated subject's pty.
 #include <gtest/gtest.h>
 
-#include <poll.h>
 #include <signal.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,6 +14,7 @@
 #include <string>
 
 #include "core/time.hpp"
+#include "tests/support/child_process.hpp"
 #include "tests/support/run_command.hpp"
 
 namespace {
@@ -40,37 +39,14 @@ std::string run(const std::string& cmd, int* rc) {  // *rc: the exit code
 
 // The simulated subject's emulators; only the glove pty is used. Bounded wait for the first line.
 struct GloveEmulator {
-  pid_t pid = -1;
+  graspd::testing::Child child{GRASPCTL_PATH, {"graspctl", "emulate", "subject", "--subject", kSubject, "--loop"}};
   std::string glove;
   GloveEmulator() {
-    int out[2];
-    if (::pipe(out) != 0) return;
-    pid = ::fork();
-    if (pid == 0) {
-      ::dup2(out[1], 1);
-      ::close(out[0]);
-      ::execl(GRASPCTL_PATH, "graspctl", "emulate", "subject", "--subject", kSubject.c_str(), "--loop", nullptr);
-      ::_exit(127);
-    }
-    ::close(out[1]);
-    std::string text;
-    const Nanos end = graspd::core::monotonic_now_ns() + 10 * kNsPerSec;
-    while (text.find('\n') == std::string::npos && graspd::core::monotonic_now_ns() < end) {
-      pollfd p{out[0], POLLIN, 0};
-      if (::poll(&p, 1, 100) <= 0) continue;
-      char buf[256];
-      const ssize_t n = ::read(out[0], buf, sizeof buf);
-      if (n <= 0) break;
-      text.append(buf, static_cast<std::size_t>(n));
-    }
-    ::close(out[0]);
+    const std::string text = child.read_out(1, 10 * kNsPerSec);
+    child.close_out();
     if (text.rfind("glove ", 0) == 0) glove = text.substr(6, text.find('\n') - 6);
   }
-  ~GloveEmulator() {
-    if (pid <= 0) return;
-    ::kill(pid, SIGTERM);
-    ::waitpid(pid, nullptr, 0);
-  }
+  ~GloveEmulator() { child.stop(SIGTERM, 10 * kNsPerSec); }
 };
 
 std::size_t count(const std::string& s, const std::string& what) {

@@ -3,10 +3,7 @@
 // told); `sim dataset` writes subject files, verifiable clips and tag lines.
 #include <gtest/gtest.h>
 
-#include <poll.h>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -21,6 +18,7 @@
 #include "core/subject.hpp"
 #include "core/time.hpp"
 #include "drivers/sim/subject_gen.hpp"
+#include "tests/support/child_process.hpp"
 #include "tests/support/run_command.hpp"
 
 namespace {
@@ -31,41 +29,16 @@ std::string run(const std::string& cmd, int* rc) {  // *rc: the wait status
   return r.out;
 }
 
-// Reads from fd until two lines arrived or the deadline passed.
-std::string read_two_lines(int fd, graspd::core::Nanos timeout_ns) {
-  std::string text;
-  const graspd::core::Nanos end = graspd::core::monotonic_now_ns() + timeout_ns;
-  while (std::count(text.begin(), text.end(), '\n') < 2 && graspd::core::monotonic_now_ns() < end) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 100) <= 0) continue;
-    char buf[256];
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n <= 0) break;
-    text.append(buf, static_cast<std::size_t>(n));
-  }
-  return text;
-}
-
 TEST(GraspctlSim, EmulateSubjectPrintsGloveThenExoPtyAndStopsOnSigterm) {
-  int out[2];
-  ASSERT_EQ(::pipe(out), 0);
   const std::string subject = std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml";
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::dup2(out[1], 1);
-    ::execl(GRASPCTL_PATH, "graspctl", "emulate", "subject", "--subject", subject.c_str(), "--loop", nullptr);
-    ::_exit(127);
-  }
-  ::close(out[1]);
-  const std::string text = read_two_lines(out[0], 10 * graspd::core::kNsPerSec);
-  ::close(out[0]);
-  ::kill(pid, SIGTERM);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
+  graspd::testing::Child emu(GRASPCTL_PATH, {"graspctl", "emulate", "subject", "--subject", subject, "--loop"});
+  ASSERT_TRUE(emu.started());
+  const std::string text = emu.read_out(2, 10 * graspd::core::kNsPerSec);
+  emu.close_out();
+  emu.stop(SIGTERM, 10 * graspd::core::kNsPerSec);
   ASSERT_EQ(text.rfind("glove /dev/pts/", 0), 0u) << text;
   EXPECT_NE(text.find("\nexo /dev/pts/"), std::string::npos) << text;
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  EXPECT_TRUE(emu.exited_with(0)) << emu.status();
 }
 
 std::vector<nlohmann::json> json_lines(const std::string& text) {

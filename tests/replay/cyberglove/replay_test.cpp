@@ -17,10 +17,12 @@
 #include "drivers/transport/pty.hpp"
 #include "drivers/transport/replay_peer.hpp"
 #include "drivers/transport/serial.hpp"
+#include "tests/support/read_text.hpp"
 
 namespace graspd::drivers::cyberglove {
 namespace {
 
+using graspd::testing::read_text;
 namespace fs = std::filesystem;
 namespace tr = transport;
 
@@ -33,13 +35,6 @@ std::vector<std::string> capture_names() {
   }
   std::sort(names.begin(), names.end());
   return names;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 bool rebuilding() {

@@ -6,9 +6,7 @@
 // writes the key.
 #include <gtest/gtest.h>
 
-#include <poll.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -22,6 +20,8 @@
 #include "drivers/gypsy/codec.hpp"
 #include "drivers/transport/candump.hpp"
 #include "drivers/transport/capture.hpp"
+#include "tests/support/child_process.hpp"
+#include "tests/support/read_text.hpp"
 #include "tests/support/run_command.hpp"
 
 namespace graspd::drivers::gypsy {
@@ -47,10 +47,7 @@ FuseRun fuse(const std::string& glove, const std::string& exo) {
   const auto c = graspd::testing::run_command(cmd);
   r.out = c.out;
   r.rc = c.status;
-  std::ifstream e(err_path);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
+  r.err = graspd::testing::read_text(err_path);
   return r;
 }
 
@@ -130,36 +127,17 @@ TEST(FuseTimeline, AMonotonicCandumpFromTheEmulatorIsUsedAsItIs) {
 
 // `graspctl capture` writes both clocks at its start: host_start_ns (monotonic) and start_realtime_ns (wall).
 TEST(FuseTimeline, CaptureWritesTheWallClockAtItsStart) {
-  int out[2];
-  ASSERT_EQ(::pipe(out), 0);
-  const pid_t emu = ::fork();
-  ASSERT_GE(emu, 0);
-  if (emu == 0) {
-    ::dup2(out[1], 1);
-    ::close(out[0]);
-    ::execl(GRASPCTL_PATH, "graspctl", "emulate", "cyberglove", "--pty", nullptr);
-    ::_exit(127);
-  }
-  ::close(out[1]);
-  std::string pty;
-  const core::Nanos end = core::monotonic_now_ns() + 10 * core::kNsPerSec;
-  while (pty.find('\n') == std::string::npos && core::monotonic_now_ns() < end) {
-    pollfd p{out[0], POLLIN, 0};
-    if (::poll(&p, 1, 100) <= 0) continue;
-    char buf[128];
-    const ssize_t n = ::read(out[0], buf, sizeof buf);
-    if (n <= 0) break;
-    pty.append(buf, static_cast<std::size_t>(n));
-  }
-  ::close(out[0]);
+  graspd::testing::Child emu(GRASPCTL_PATH, {"graspctl", "emulate", "cyberglove", "--pty"});
+  ASSERT_TRUE(emu.started());
+  std::string pty = emu.read_out(1, 10 * core::kNsPerSec);
+  emu.close_out();
   pty = pty.substr(0, pty.find('\n'));
   const std::string path = std::string(GRASPD_BINARY_DIR) + "/fuse-timeline-capture.cap";
   std::remove(path.c_str());
   const std::string cmd = std::string(GRASPCTL_PATH) + " capture --device cyberglove --port " + pty + " -o " + path +
                           " --seconds 0.3 >/dev/null 2>&1";
   const int rc = std::system(cmd.c_str());
-  ::kill(emu, SIGTERM);
-  ::waitpid(emu, nullptr, 0);
+  emu.stop(SIGTERM, 10 * core::kNsPerSec);
   ASSERT_EQ(rc, 0) << cmd;
   timespec wall{};
   ::clock_gettime(CLOCK_REALTIME, &wall);

@@ -19,21 +19,16 @@
 #include "drivers/transport/pty.hpp"
 #include "drivers/transport/replay_peer.hpp"
 #include "drivers/transport/serial.hpp"
+#include "tests/support/read_text.hpp"
 
 namespace graspd::drivers::gypsy {
 namespace {
 
+using graspd::testing::read_text;
 namespace tp = transport;
 
 const std::string kCases = std::string(GRASPD_SOURCE_DIR) + "/tests/replay/gypsy/cases/";
 constexpr core::Nanos kDeadlineNs = 20 * core::kNsPerSec;
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 bool rebuilding() {
   const char* v = std::getenv("GRASPD_REBUILD_EXPECTED");

@@ -1,5 +1,6 @@
 // Subject file: fixtures load, every key is required and named in errors, lengths are checked, format round-trips.
 #include "core/subject.hpp"
+#include "tests/support/read_text.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,14 +12,8 @@
 namespace graspd::core {
 namespace {
 
+using graspd::testing::read_text;
 const std::string kFixtures = std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/";
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The fixture text with the line that starts with `key =` (in any table) removed or replaced.
 std::string edit_line(std::string text, const std::string& section, const std::string& key, const std::string& with) {

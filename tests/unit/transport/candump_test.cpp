@@ -1,6 +1,7 @@
 // candump logs: parse/format round trips (standard, extended, empty), malformed lines named by number, the
 // replay transport (fast, timed, gone at end), the writer and the recording decorator.
 #include "drivers/transport/candump.hpp"
+#include "tests/support/read_text.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,16 +11,10 @@
 namespace graspd::drivers::transport {
 namespace {
 
+using graspd::testing::read_text;
 constexpr core::Nanos kMs = core::kNsPerMs;
 
 std::string fixture(const std::string& name) { return std::string(GRASPD_SOURCE_DIR) + "/tests/unit/transport/data/" + name; }
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 Sleeper advance(core::FakeClock& clock) {
   return [&clock](core::Nanos ns) { clock.advance(ns); };

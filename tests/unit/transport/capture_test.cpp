@@ -1,5 +1,6 @@
 // Capture text format: parse/format round trips, header keys, malformed captures named by line, raw detection.
 #include "drivers/transport/capture.hpp"
+#include "tests/support/read_text.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,14 +10,8 @@
 namespace graspd::drivers::transport {
 namespace {
 
+using graspd::testing::read_text;
 std::string fixture(const std::string& name) { return std::string(GRASPD_SOURCE_DIR) + "/tests/unit/transport/data/" + name; }
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 TEST(Capture, ParsesHeaderKeysAndChunksWithLineNumbers) {
   auto cap = parse_capture(read_text(fixture("glove_handshake.cap")));

@@ -7,17 +7,12 @@
 #include <sstream>
 
 #include "drivers/transport/fake.hpp"
+#include "tests/support/read_text.hpp"
 
 namespace graspd::drivers::transport {
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
+using graspd::testing::read_text;
 TEST(CaptureWriter, WritesHeaderAndChunksRelativeToItsStart) {
   core::FakeClock clock(5 * core::kNsPerSec);
   const std::string path = ::testing::TempDir() + "/writer.cap";

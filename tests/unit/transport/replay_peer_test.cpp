@@ -12,6 +12,7 @@
 #include "drivers/transport/pty.hpp"
 #include "drivers/transport/serial.hpp"
 #include "io_helpers.hpp"
+#include "tests/support/read_text.hpp"
 
 namespace graspd::drivers::transport {
 namespace {
@@ -20,10 +21,8 @@ using testing::read_exactly;
 constexpr core::Nanos kMs = core::kNsPerMs;
 
 Capture handshake() {
-  std::ifstream in(std::string(GRASPD_SOURCE_DIR) + "/tests/unit/transport/data/glove_handshake.cap");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  auto cap = parse_capture(ss.str());
+  auto cap = parse_capture(
+      graspd::testing::read_text(std::string(GRASPD_SOURCE_DIR) + "/tests/unit/transport/data/glove_handshake.cap"));
   EXPECT_TRUE(cap) << cap.error().message;
   return cap.value();
 }
