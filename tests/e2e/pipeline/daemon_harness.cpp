@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <mutex>
 
+#include "tests/support/fixture_subject.hpp"
+
 namespace graspd::e2e {
 
 namespace fs = std::filesystem;
@@ -69,15 +71,7 @@ Daemon::Daemon(const fs::path& dir, const core::Subject& subject, daemon::Pipeli
   c.unix_listener.group = "";
   c.tcp_listener.enabled = false;
   c.queue.max_size = 8192;
-  daemon::DeviceConfig glove;
-  glove.name = "glove";
-  glove.kind = "cyberglove";
-  glove.udev_symlink = "glove";
-  daemon::DeviceConfig exo;
-  exo.name = "exo";
-  exo.kind = "gypsy";
-  exo.udev_symlink = "exo";
-  c.devices = {glove, exo};
+  c.devices = rig_devices();
   daemon::ServerOptions so;
   so.socket_activation = false;
   server_ = std::make_unique<daemon::Server>(c, router_, so);
@@ -105,10 +99,24 @@ Daemon::~Daemon() {
   server_.reset();
 }
 
-void Daemon::plug(const RunningRig& rig) {
+void Daemon::plug(const RunningRig& rig) { link_rig(dir_, rig); }
+
+std::vector<daemon::DeviceConfig> rig_devices() {
+  daemon::DeviceConfig glove;
+  glove.name = "glove";
+  glove.kind = "cyberglove";
+  glove.udev_symlink = "glove";
+  daemon::DeviceConfig exo;
+  exo.name = "exo";
+  exo.kind = "gypsy";
+  exo.udev_symlink = "exo";
+  return {glove, exo};
+}
+
+void link_rig(const fs::path& dir, const RunningRig& rig) {
   for (const auto& [name, target] : {std::pair{"glove", rig.glove_path()}, std::pair{"exo", rig.exo_path()}}) {
-    const fs::path link = dir_ / name;
-    const fs::path tmp = dir_ / (std::string(name) + ".new");
+    const fs::path link = dir / name;
+    const fs::path tmp = dir / (std::string(name) + ".new");
     std::error_code ec;
     fs::remove(tmp, ec);
     fs::create_symlink(target, tmp);
@@ -117,7 +125,7 @@ void Daemon::plug(const RunningRig& rig) {
 }
 
 core::Subject fixture_subject(const std::string& name) {
-  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/" + name);
+  auto s = core::load_subject(graspd::testing::fixture_subject_path(name));
   if (!s) throw std::runtime_error(s.error().message);
   return *s;
 }

@@ -56,6 +56,12 @@ class TimingSink final : public daemon::EventSink {
   std::map<std::uint64_t, core::Nanos> published_;
 };
 
+// The two devices as graspd's configuration names them for a rig: "glove" (cyberglove) and "exo" (gypsy), each
+// found through a udev-style symlink of its own name under the dev root.
+std::vector<daemon::DeviceConfig> rig_devices();
+// Points <dir>/glove and <dir>/exo at the rig's ptys, each replaced atomically as udev replaces its links.
+void link_rig(const std::filesystem::path& dir, const RunningRig& rig);
+
 class Daemon {
  public:
   Daemon(const std::filesystem::path& dir, const core::Subject& subject, daemon::PipelineOptions options);

@@ -29,17 +29,7 @@ TEST(DeviceManagerRaw, BothDevicesTrafficReachesOnRawWithDirectionAndArrivalTime
   const fs::path dir = fresh_dir("raw");
   const core::Subject subject = fixture_subject("S01.toml");
   RunningRig rig(subject, 21);
-  for (const auto& [name, target] : {std::pair{"glove", rig.glove_path()}, std::pair{"exo", rig.exo_path()}}) {
-    fs::create_symlink(target, dir / name);
-  }
-  daemon::DeviceConfig glove;
-  glove.name = "glove";
-  glove.kind = "cyberglove";
-  glove.udev_symlink = "glove";
-  daemon::DeviceConfig exo;
-  exo.name = "exo";
-  exo.kind = "gypsy";
-  exo.udev_symlink = "exo";
+  link_rig(dir, rig);
 
   std::mutex mutex;
   std::vector<Chunk> chunks;
@@ -54,7 +44,7 @@ TEST(DeviceManagerRaw, BothDevicesTrafficReachesOnRawWithDirectionAndArrivalTime
   };
   daemon::DeviceManagerOptions o;
   o.dev_root = dir.string();
-  daemon::DeviceManager manager({glove, exo}, cb, o);
+  daemon::DeviceManager manager(rig_devices(), cb, o);
   ASSERT_TRUE(manager.start());
   const core::Nanos deadline = core::monotonic_now_ns() + 5 * core::kNsPerSec;
   while ((glove_samples < 50 || exo_samples < 50) && core::monotonic_now_ns() < deadline) {

@@ -21,6 +21,7 @@
 #include "drivers/sim/rig.hpp"
 #include "drivers/transport/serial.hpp"
 #include "fusion/fuser.hpp"
+#include "tests/support/fixture_subject.hpp"
 
 namespace graspd {
 namespace {
@@ -28,11 +29,7 @@ namespace {
 using core::Nanos;
 namespace tp = drivers::transport;
 
-core::Subject load(const char* name) {
-  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/" + name);
-  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
-  return *s;
-}
+using graspd::testing::load_fixture_subject;
 
 // A brisk subject so that a few seconds hold one trial per angle (plus a first one while the clocks settle).
 drivers::sim::TrialSequence brisk_session(const core::Subject& subject, const std::vector<int>& angles) {
@@ -173,7 +170,7 @@ double arrival_spread_ns(const drivers::sim::SimRig& rig, const Captured& c, Nan
 
 // The first trial lets the clock fits settle; every glove sample of the later ones is judged.
 void expect_pipeline_matches_truth(const char* subject_file, const std::vector<int>& angles) {
-  const core::Subject subject = load(subject_file);
+  const core::Subject subject = load_fixture_subject(subject_file);
   drivers::sim::RigOptions options;  // ±200 ppm (glove −200, exo +200), ±2 ms jitter
   options.realtime_priority = 30;
   auto rig = drivers::sim::SimRig::open(brisk_session(subject, angles), options);

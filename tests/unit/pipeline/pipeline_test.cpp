@@ -12,6 +12,7 @@
 #include "daemon/device_manager.hpp"
 #include "daemon/pipeline.hpp"
 #include "matcher/tag.hpp"
+#include "tests/support/fixture_subject.hpp"
 
 namespace graspd::daemon {
 namespace {
@@ -36,11 +37,7 @@ struct RecordingSink final : EventSink {
   void publish(const v1::SessionEvent&) override {}
 };
 
-core::Subject subject() {
-  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
-  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
-  return *s;
-}
+core::Subject subject() { return graspd::testing::load_fixture_subject("S01.toml"); }
 
 TEST(DeviceLookup, UdevSymlinkIsFoundUnderTheDevRootAndItsAbsenceNamesTheDevice) {
   const fs::path dev = temp_dir("udev");

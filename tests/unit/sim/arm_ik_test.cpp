@@ -4,15 +4,12 @@
 #include <gtest/gtest.h>
 
 #include "core/subject.hpp"
+#include "tests/support/fixture_subject.hpp"
 
 namespace graspd::drivers::sim {
 namespace {
 
-core::Subject load(const char* name) {
-  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/" + name);
-  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
-  return *s;
-}
+using graspd::testing::load_fixture_subject;
 
 core::ArmAngles angles(double flex, double abd, double rot, double elbow) {
   core::ArmAngles q;
@@ -37,7 +34,7 @@ void expect_round_trip(const core::Subject& s, const core::ArmAngles& truth, con
 }
 
 TEST(ArmIk, ReachesFkTargetsThroughForwardKinematicsRightArm) {
-  const core::Subject s = load("S01.toml");
+  const core::Subject s = load_fixture_subject("S01.toml");
   const core::ArmAngles seed = angles(8, 6, 10, 35);
   expect_round_trip(s, angles(40, 10, 15, 60), seed);
   expect_round_trip(s, angles(55, 25, 5, 45), seed);
@@ -46,14 +43,14 @@ TEST(ArmIk, ReachesFkTargetsThroughForwardKinematicsRightArm) {
 }
 
 TEST(ArmIk, ReachesFkTargetsThroughForwardKinematicsLeftArm) {
-  const core::Subject s = load("S02.toml");
+  const core::Subject s = load_fixture_subject("S02.toml");
   const core::ArmAngles seed = angles(8, 6, 10, 35);
   expect_round_trip(s, angles(40, 10, 15, 60), seed);
   expect_round_trip(s, angles(30, 40, 30, 80), seed);
 }
 
 TEST(ArmIk, SwivelMovesTheElbowOutwardAndKeepsTheWrist) {
-  const core::Subject s = load("S01.toml");
+  const core::Subject s = load_fixture_subject("S01.toml");
   const core::ArmPose p = core::arm_forward_kinematics(s.arm, s.hand, angles(45, 10, 10, 70));
   const double sw = swivel_angle(p, s.hand);
   const IkResult out = solve_arm_ik(s.arm, s.hand, p.wrist, sw + 0.4, angles(45, 10, 10, 70));

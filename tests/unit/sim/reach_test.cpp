@@ -2,6 +2,7 @@
 // determinism by seed, and the device values it produces.
 #include "drivers/sim/reach.hpp"
 #include "drivers/sim/session.hpp"
+#include "tests/support/fixture_subject.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,11 +11,7 @@
 namespace graspd::drivers::sim {
 namespace {
 
-core::Subject load(const char* name) {
-  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/" + name);
-  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
-  return *s;
-}
+using graspd::testing::load_fixture_subject;
 
 ReachTrial make(const core::Subject& s, int angle, std::uint64_t seed = 7, SubjectStyle style = {}) {
   TrialSpec spec;
@@ -29,7 +26,7 @@ ReachTrial make(const core::Subject& s, int angle, std::uint64_t seed = 7, Subje
 constexpr core::Nanos kStep = 5 * core::kNsPerMs;
 
 TEST(ReachTrial, ApproachDirectionIsRotatedByTheAngleAboutZ) {
-  const core::Subject s = load("S01.toml");
+  const core::Subject s = load_fixture_subject("S01.toml");
   for (int angle : {0, 30, 60, 90}) {
     const ReachTrial t = make(s, angle);
     const core::Vec3 a = t.approach_direction();
@@ -45,13 +42,13 @@ TEST(ReachTrial, ApproachDirectionIsRotatedByTheAngleAboutZ) {
     const core::Vec3 v = t.planned_wrist(late + kStep) - t.planned_wrist(late);
     EXPECT_GT(core::dot(core::unit_or_zero(core::Vec3{v.x, v.y, 0.0}), a), 0.5) << angle;
   }
-  const core::Subject left = load("S02.toml");
+  const core::Subject left = load_fixture_subject("S02.toml");
   EXPECT_NEAR(make(left, 90).approach_direction().x, 1.0, 1e-12) << "left hand: mirrored";
 }
 
 TEST(ReachTrial, JointAnglesThroughForwardKinematicsReproduceThePlannedPath) {
   for (const char* name : {"S01.toml", "S02.toml"}) {
-    const core::Subject s = load(name);
+    const core::Subject s = load_fixture_subject(name);
     for (int angle : {0, 30, 60, 90}) {
       const ReachTrial t = make(s, angle);
       double worst = 0.0, worst_swivel = 0.0;
@@ -71,7 +68,7 @@ TEST(ReachTrial, JointAnglesThroughForwardKinematicsReproduceThePlannedPath) {
 }
 
 TEST(ReachTrial, QuantisedExoskeletonChannelsStayWithinAFewMillimetres) {
-  const core::Subject s = load("S01.toml");
+  const core::Subject s = load_fixture_subject("S01.toml");
   const ReachTrial t = make(s, 60);
   double worst = 0.0;
   for (core::Nanos ts = 0; ts <= t.duration_ns(); ts += kStep) {
@@ -85,7 +82,7 @@ TEST(ReachTrial, QuantisedExoskeletonChannelsStayWithinAFewMillimetres) {
 }
 
 TEST(ReachTrial, ApertureOpensToAPeakAtTwoThirdsOfTheReachThenClosesOntoTheObject) {
-  const core::Subject s = load("S01.toml");
+  const core::Subject s = load_fixture_subject("S01.toml");
   for (int angle : {0, 30, 60, 90}) {
     const ReachTrial t = make(s, angle);
     const core::Nanos start = t.reach_start_ns(), end = t.reach_end_ns();
@@ -118,7 +115,7 @@ TEST(ReachTrial, ApertureOpensToAPeakAtTwoThirdsOfTheReachThenClosesOntoTheObjec
 }
 
 TEST(ReachTrial, ConvergenceFactorFollowsTheHandAndComesFromTheCalibration) {
-  const core::Subject s = load("S01.toml");
+  const core::Subject s = load_fixture_subject("S01.toml");
   const ReachTrial t = make(s, 0);
   const GroundTruth rest = t.at(0), hold = t.at(t.reach_end_ns() + 50 * core::kNsPerMs);
   double max_cf = 0.0;
@@ -133,7 +130,7 @@ TEST(ReachTrial, ConvergenceFactorFollowsTheHandAndComesFromTheCalibration) {
 }
 
 TEST(ReachTrial, SameSeedSameMotionOtherSeedOtherMotion) {
-  const core::Subject s = load("S01.toml");
+  const core::Subject s = load_fixture_subject("S01.toml");
   const ReachTrial a = make(s, 30, 11), b = make(s, 30, 11), c = make(s, 30, 12);
   ASSERT_EQ(a.duration_ns(), b.duration_ns());
   for (core::Nanos ts = 0; ts <= a.duration_ns(); ts += 50 * core::kNsPerMs) {
@@ -146,7 +143,7 @@ TEST(ReachTrial, SameSeedSameMotionOtherSeedOtherMotion) {
 }
 
 TEST(ReachTrial, SubjectStyleSetsSpeed) {
-  const core::Subject s = load("S01.toml");
+  const core::Subject s = load_fixture_subject("S01.toml");
   SubjectStyle slow;
   slow.reach_s = 1.4;
   SubjectStyle fast;
@@ -157,7 +154,7 @@ TEST(ReachTrial, SubjectStyleSetsSpeed) {
 }
 
 TEST(ReachTrial, DeviceValuesStayInTheDeviceRanges) {
-  const core::Subject s = load("S02.toml");
+  const core::Subject s = load_fixture_subject("S02.toml");
   const ReachTrial t = make(s, 90);
   for (core::Nanos ts = 0; ts <= t.duration_ns(); ts += 20 * core::kNsPerMs) {
     const GroundTruth g = t.at(ts);
@@ -172,7 +169,7 @@ TEST(ReachTrial, DeviceValuesStayInTheDeviceRanges) {
 }
 
 TEST(ReachTrial, RejectsAnglesOutsideTheProtocolAndUnreachableObjects) {
-  const core::Subject s = load("S01.toml");
+  const core::Subject s = load_fixture_subject("S01.toml");
   TrialSpec spec;
   spec.angle_deg = 120;
   EXPECT_FALSE(ReachTrial::create(s, {}, spec).ok());
@@ -201,7 +198,7 @@ ReachTrial trial_for(const core::Subject& s, const core::Vec3& size, int angle, 
 }
 
 TEST(ReachTrial, PowerGraspOfAThinHandleReachesTheInsideBandAndALargeBoxStaysOpen) {
-  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
+  auto s = core::load_subject(graspd::testing::fixture_subject_path("S01.toml"));
   ASSERT_TRUE(s.ok());
   const std::vector<core::Vec3> sizes = default_object_sizes();
   ASSERT_EQ(sizes.size(), 3u);
@@ -220,7 +217,7 @@ TEST(ReachTrial, PowerGraspOfAThinHandleReachesTheInsideBandAndALargeBoxStaysOpe
 }
 
 TEST(ReachTrial, ThePowerGraspFingertipsRestOnTheObjectSurface) {
-  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
+  auto s = core::load_subject(graspd::testing::fixture_subject_path("S01.toml"));
   ASSERT_TRUE(s.ok());
   auto hand = GraspHand::create(*s);
   ASSERT_TRUE(hand.ok());
@@ -241,7 +238,7 @@ TEST(ReachTrial, ThePowerGraspFingertipsRestOnTheObjectSurface) {
 }
 
 TEST(ReachTrial, EnclosingTakesTheStylesTimeAndAPinchKeepsTheContactClosure) {
-  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
+  auto s = core::load_subject(graspd::testing::fixture_subject_path("S01.toml"));
   ASSERT_TRUE(s.ok());
   SubjectStyle pinch;
   pinch.enclose_s = 0.0;

@@ -5,15 +5,12 @@
 
 #include "drivers/cyberglove/codec.hpp"
 #include "drivers/sim/sources.hpp"
+#include "tests/support/fixture_subject.hpp"
 
 namespace graspd::drivers::sim {
 namespace {
 
-core::Subject load(const char* name) {
-  auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/" + name);
-  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().message);
-  return *s;
-}
+using graspd::testing::load_fixture_subject;
 
 TrialSequence make_sequence(const core::Subject& s, bool loop) {
   auto seq = TrialSequence::create(s, {}, protocol_trials(GraspObject{}, 1, 5), loop);
@@ -43,7 +40,7 @@ TEST(ProtocolTrials, FourAnglesTimesAttemptsEachWithItsOwnSeed) {
 }
 
 TEST(TrialSequence, PlaysTrialsBackToBackAndLoopsWhenAsked) {
-  const core::Subject s = load("S01.toml");
+  const core::Subject s = load_fixture_subject("S01.toml");
   const TrialSequence once = make_sequence(s, false), looped = make_sequence(s, true);
   ASSERT_EQ(once.trials().size(), 4u);
   const core::Nanos second = once.trial_start_ns(1);
@@ -62,7 +59,7 @@ TEST(TrialSequence, PlaysTrialsBackToBackAndLoopsWhenAsked) {
 }
 
 TEST(SessionExoSource, SendsTheSubjectsArmThroughTheExoClock) {
-  const core::Subject s = load("S01.toml");
+  const core::Subject s = load_fixture_subject("S01.toml");
   const TrialSequence seq = make_sequence(s, false);
   const DeviceClockModel clock{200.0};
   SessionExoSource src(seq, clock);
