@@ -57,15 +57,19 @@ v1::ClipFrame make_frame(std::uint64_t i, std::int64_t t_ns) {
   return f;
 }
 
-v1::RawChunk make_raw(v1::ClipDevice device, std::uint64_t i, std::int64_t host_ns) {
+v1::RawChunk raw_chunk(v1::ClipDevice device, v1::RawDirection dir, std::int64_t host_ns, const std::string& data) {
   v1::RawChunk r;
   r.set_device(device);
-  r.set_direction(v1::RAW_DIRECTION_FROM_DEVICE);
+  r.set_direction(dir);
   r.set_host_ns(host_ns);
+  r.set_data(data);
+  return r;
+}
+
+v1::RawChunk make_raw(v1::ClipDevice device, std::uint64_t i, std::int64_t host_ns) {
   std::string bytes(device == v1::CLIP_DEVICE_CYBERGLOVE ? 24 : 22, '\0');
   for (std::size_t k = 0; k < bytes.size(); ++k) bytes[k] = static_cast<char>((i * 31 + k) & 0xFF);
-  r.set_data(bytes);
-  return r;
+  return raw_chunk(device, v1::RAW_DIRECTION_FROM_DEVICE, host_ns, bytes);
 }
 
 v1::TrialEvent make_event(v1::TrialEventKind kind, std::int64_t host_ns, const std::string& text) {

@@ -14,6 +14,9 @@ namespace graspd::recorder::testing {
 v1::ClipHeader make_header(const std::string& name, std::int64_t start_ns);
 // A fused frame whose every value is a function of i, so a reader can check it came back whole.
 v1::ClipFrame make_frame(std::uint64_t i, std::int64_t t_ns);
+// One raw chunk as a driver's tap hands it over: device, direction, host time and the bytes.
+v1::RawChunk raw_chunk(v1::ClipDevice device, v1::RawDirection dir, std::int64_t host_ns, const std::string& data);
+// A device→host chunk whose bytes are a function of i.
 v1::RawChunk make_raw(v1::ClipDevice device, std::uint64_t i, std::int64_t host_ns);
 v1::TrialEvent make_event(v1::TrialEventKind kind, std::int64_t host_ns, const std::string& text);
 

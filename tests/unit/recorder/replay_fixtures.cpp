@@ -10,6 +10,7 @@
 #include "recorder/clip_writer.hpp"
 #include "recorder/file_sink.hpp"
 #include "recorder/session.hpp"
+#include "tests/unit/recorder/clip_fixtures.hpp"
 
 namespace graspd::recorder::replay_testing {
 
@@ -108,13 +109,8 @@ std::vector<fusion::FusedFrame> reference_frames(const core::Subject& subject, c
 std::vector<v1::RawChunk> startup_chunks() {
   std::vector<v1::RawChunk> out;
   auto add = [&](v1::RawDirection dir, Nanos t, std::vector<std::uint8_t> bytes) {
-    v1::RawChunk r;
-    r.set_device(v1::CLIP_DEVICE_CYBERGLOVE);
-    r.set_direction(dir);
-    r.set_host_ns(t);
-    r.set_data(std::string(bytes.begin(), bytes.end()));
-    r.set_startup(true);
-    out.push_back(r);
+    out.push_back(testing::raw_chunk(v1::CLIP_DEVICE_CYBERGLOVE, dir, t, std::string(bytes.begin(), bytes.end())));
+    out.back().set_startup(true);
   };
   add(v1::RAW_DIRECTION_TO_DEVICE, kStartupNs, {0x03});
   add(v1::RAW_DIRECTION_TO_DEVICE, kStartupNs + 50 * core::kNsPerMs, {'?', 'G'});
@@ -160,14 +156,10 @@ std::vector<std::uint8_t> write_clip(const std::string& dir, const core::Subject
       continue;
     }
     const auto& tb = kind == 0 ? s.glove_bytes[i] : s.exo_bytes[i];
-    v1::RawChunk r;
-    r.set_device(kind == 0 ? v1::CLIP_DEVICE_CYBERGLOVE : v1::CLIP_DEVICE_GYPSY);
-    r.set_direction(v1::RAW_DIRECTION_FROM_DEVICE);
-    r.set_host_ns(tb.first);
     std::string data(tb.second.begin(), tb.second.end());
     if (kind == 0 && static_cast<int>(i) == opt.garbage_glove_record) data[5] = 0;  // a 0 sensor byte: bad record
-    r.set_data(data);
-    EXPECT_TRUE((*w)->append_raw(r, tb.first));
+    const auto device = kind == 0 ? v1::CLIP_DEVICE_CYBERGLOVE : v1::CLIP_DEVICE_GYPSY;
+    EXPECT_TRUE((*w)->append_raw(testing::raw_chunk(device, v1::RAW_DIRECTION_FROM_DEVICE, tb.first, data), tb.first));
   }
   auto done = (*w)->finish(v1::CLIP_STATUS_COMPLETE, "", kT0 + 2 * core::kNsPerSec);
   EXPECT_TRUE(done);

@@ -7,26 +7,21 @@
 #include <string>
 #include <vector>
 
+#include "tests/unit/recorder/clip_fixtures.hpp"
+
 namespace graspd::recorder {
 namespace {
 
+using testing::raw_chunk;
 constexpr core::Nanos kMs = core::kNsPerMs;
 constexpr auto kGlove = v1::CLIP_DEVICE_CYBERGLOVE;
 constexpr auto kExo = v1::CLIP_DEVICE_GYPSY;
 
-v1::RawChunk chunk(v1::ClipDevice device, v1::RawDirection dir, core::Nanos t_ns, const std::string& data) {
-  v1::RawChunk r;
-  r.set_device(device);
-  r.set_direction(dir);
-  r.set_host_ns(t_ns);
-  r.set_data(data);
-  return r;
-}
 v1::RawChunk to(core::Nanos t_ns, const std::string& data, v1::ClipDevice d = kGlove) {
-  return chunk(d, v1::RAW_DIRECTION_TO_DEVICE, t_ns, data);
+  return raw_chunk(d, v1::RAW_DIRECTION_TO_DEVICE, t_ns, data);
 }
 v1::RawChunk from(core::Nanos t_ns, const std::string& data, v1::ClipDevice d = kGlove) {
-  return chunk(d, v1::RAW_DIRECTION_FROM_DEVICE, t_ns, data);
+  return raw_chunk(d, v1::RAW_DIRECTION_FROM_DEVICE, t_ns, data);
 }
 
 // The CyberGlove's start-up (cyberglove-protocol.md), abridged: Ctrl-C, ?G, ?S, then S; each answered.

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "recorder/clip_reader.hpp"
+#include "tests/support/fixture_subject.hpp"
 #include "tests/unit/recorder/clip_fixtures.hpp"
 
 namespace graspd::recorder {
@@ -18,9 +19,7 @@ constexpr core::Nanos kMs = core::kNsPerMs;
 
 SessionPlan s01_plan() {
   SessionPlan plan;
-  auto subject = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
-  EXPECT_TRUE(subject) << subject.error().message;
-  plan.subject = *subject;
+  plan.subject = graspd::testing::load_fixture_subject("S01.toml");
   plan.object = {"cup", {0.45, 0.0, 0.95}, {0.08, 0.08, 0.12}};
   plan.session_id = "S01-cup-test";
   return plan;
@@ -36,12 +35,7 @@ fusion::FusedFrame frame_at(core::Nanos t_ns, double x_m) {
 }
 
 v1::RawChunk raw_at(v1::ClipDevice device, core::Nanos t_ns) {
-  v1::RawChunk r;
-  r.set_device(device);
-  r.set_direction(v1::RAW_DIRECTION_FROM_DEVICE);
-  r.set_host_ns(t_ns);
-  r.set_data(std::string("\x53\x01\x02", 3));
-  return r;
+  return raw_chunk(device, v1::RAW_DIRECTION_FROM_DEVICE, t_ns, std::string("\x53\x01\x02", 3));
 }
 
 // Feeds both devices' bytes and a frame every 10 ms over [from, to), the wrist moving at speed_mps along x.

@@ -12,6 +12,7 @@
 
 #include "recorder/clip_reader.hpp"
 #include "recorder/session.hpp"
+#include "tests/support/fixture_subject.hpp"
 #include "tests/unit/recorder/clip_fixtures.hpp"
 
 namespace graspd::recorder {
@@ -22,9 +23,7 @@ constexpr core::Nanos kMs = core::kNsPerMs;
 
 SessionPlan plan_of(std::uint32_t attempts) {
   SessionPlan plan;
-  auto subject = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
-  EXPECT_TRUE(subject) << subject.error().message;
-  plan.subject = *subject;
+  plan.subject = graspd::testing::load_fixture_subject("S01.toml");
   plan.object = {"cup", {0.45, 0.0, 0.95}, {0.08, 0.08, 0.12}};
   plan.angles_deg = {0};
   plan.attempts = attempts;

@@ -6,6 +6,7 @@
 
 #include "recorder/clip_reader.hpp"
 #include "recorder/clip_replay_walk.hpp"
+#include "tests/support/fixture_subject.hpp"
 #include "tests/unit/recorder/clip_fixtures.hpp"
 
 namespace graspd::recorder {
@@ -18,9 +19,7 @@ constexpr auto kExo = v1::CLIP_DEVICE_GYPSY;
 
 SessionPlan plan_of_two() {
   SessionPlan plan;
-  auto subject = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
-  EXPECT_TRUE(subject) << subject.error().message;
-  plan.subject = *subject;
+  plan.subject = graspd::testing::load_fixture_subject("S01.toml");
   plan.object = {"cup", {0.45, 0.0, 0.95}, {0.08, 0.08, 0.12}};
   plan.session_id = "S01-cup-startup";
   plan.angles_deg = {0};
@@ -28,22 +27,13 @@ SessionPlan plan_of_two() {
   return plan;
 }
 
-v1::RawChunk chunk(v1::ClipDevice device, v1::RawDirection dir, core::Nanos t_ns, const std::string& data) {
-  v1::RawChunk r;
-  r.set_device(device);
-  r.set_direction(dir);
-  r.set_host_ns(t_ns);
-  r.set_data(data);
-  return r;
-}
-
 // A glove start-up exchange fed as a driver produces it: commands and answers, then the device reported live.
 std::vector<v1::RawChunk> glove_startup(SessionRecorder& rec, core::Nanos t0, const std::string& tag) {
   const std::vector<v1::RawChunk> ex = {
-      chunk(kGlove, v1::RAW_DIRECTION_TO_DEVICE, t0, "\x03"),
-      chunk(kGlove, v1::RAW_DIRECTION_TO_DEVICE, t0 + 50 * kMs, "?G"),
-      chunk(kGlove, v1::RAW_DIRECTION_FROM_DEVICE, t0 + 52 * kMs, "?G\x03" + tag),
-      chunk(kGlove, v1::RAW_DIRECTION_TO_DEVICE, t0 + 60 * kMs, "S"),
+      raw_chunk(kGlove, v1::RAW_DIRECTION_TO_DEVICE, t0, "\x03"),
+      raw_chunk(kGlove, v1::RAW_DIRECTION_TO_DEVICE, t0 + 50 * kMs, "?G"),
+      raw_chunk(kGlove, v1::RAW_DIRECTION_FROM_DEVICE, t0 + 52 * kMs, "?G\x03" + tag),
+      raw_chunk(kGlove, v1::RAW_DIRECTION_TO_DEVICE, t0 + 60 * kMs, "S"),
   };
   for (const auto& r : ex) rec.on_raw(r, r.host_ns());
   return ex;
@@ -51,8 +41,8 @@ std::vector<v1::RawChunk> glove_startup(SessionRecorder& rec, core::Nanos t0, co
 
 void stream(SessionRecorder& rec, core::Nanos from_ns, core::Nanos to_ns) {
   for (core::Nanos t = from_ns; t < to_ns; t += 10 * kMs) {
-    rec.on_raw(chunk(kGlove, v1::RAW_DIRECTION_FROM_DEVICE, t, "S\x01\x02"), t);
-    rec.on_raw(chunk(kExo, v1::RAW_DIRECTION_FROM_DEVICE, t, "GY\x01"), t);
+    rec.on_raw(raw_chunk(kGlove, v1::RAW_DIRECTION_FROM_DEVICE, t, "S\x01\x02"), t);
+    rec.on_raw(raw_chunk(kExo, v1::RAW_DIRECTION_FROM_DEVICE, t, "GY\x01"), t);
     fusion::FusedFrame f;
     f.t_ns = f.arrival_ns = t;
     rec.on_frame(f, t);
