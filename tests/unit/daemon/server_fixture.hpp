@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <poll.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -47,6 +49,34 @@ inline bool eventually(const std::function<bool()>& done, std::chrono::milliseco
   return done();
 }
 
+// Reads every client's socket on this thread (one poll over all of them), handing each prediction to
+// on_prediction(client index, prediction) until done() or the deadline; false on a closed socket or when the
+// deadline came first.
+inline bool read_predictions_until(
+    std::vector<TestClient>& clients, std::chrono::milliseconds within,
+    const std::function<void(std::size_t, const graspd::v1::Prediction&)>& on_prediction,
+    const std::function<bool()>& done) {
+  const auto deadline = std::chrono::steady_clock::now() + within;
+  std::vector<pollfd> fds;
+  for (auto& c : clients) fds.push_back({c.fd(), POLLIN, 0});
+  char buf[65536];
+  graspd::v1::ServerMessage m;
+  while (!done() && std::chrono::steady_clock::now() < deadline) {
+    if (poll(fds.data(), fds.size(), 100) <= 0) continue;
+    for (std::size_t i = 0; i < fds.size(); ++i) {
+      if (!(fds[i].revents & POLLIN)) continue;
+      const auto n = recv(fds[i].fd, buf, sizeof buf, 0);
+      if (n <= 0) return false;
+      auto& d = clients[i].decoder();
+      d.feed(buf, static_cast<std::size_t>(n));
+      while (d.next(m).status == protocol::DecodeStatus::frame) {
+        if (m.has_prediction()) on_prediction(i, m.prediction());
+      }
+    }
+  }
+  return done();
+}
+
 class ServerFixture : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -83,6 +113,18 @@ class ServerFixture : public ::testing::Test {
     EXPECT_EQ(c.read(m), ReadStatus::message);
     EXPECT_TRUE(m.has_hello());
     return c;
+  }
+  // Adds `count` connected clients to `out`, each subscribed to predictions (policy, queue) with its reply read.
+  // Call it under ASSERT_NO_FATAL_FAILURE.
+  void add_prediction_subscribers(std::vector<TestClient>& out, int count, graspd::v1::DeliveryPolicy policy,
+                                  std::uint32_t queue) {
+    for (int i = 0; i < count; ++i) {
+      out.push_back(connected_unix());
+      ASSERT_TRUE(out.back().send(subscribe({graspd::v1::STREAM_PREDICTIONS}, policy, queue))) << "client " << i;
+      graspd::v1::ServerMessage m;
+      ASSERT_EQ(out.back().read(m), ReadStatus::message) << "client " << i;
+      ASSERT_TRUE(m.has_subscribe_reply()) << "client " << i;
+    }
   }
 
   std::string dir_;

@@ -1,8 +1,5 @@
 // 200 subscribers, one deliberately slow: the others get every prediction in order with no drops, in bounded
 // time; the slow one is treated as its policy says, with every dropped event accounted for.
-#include <poll.h>
-#include <sys/socket.h>
-
 #include "server_fixture.hpp"
 
 namespace graspd::daemon::testing {
@@ -39,31 +36,17 @@ struct FastReader {
 
 // Reads every fast client on one thread with poll() until each has all predictions or the deadline passes.
 bool read_all(std::vector<TestClient>& clients, std::vector<FastReader>& state, std::chrono::seconds within) {
-  const auto deadline = std::chrono::steady_clock::now() + within;
-  std::vector<pollfd> fds;
-  for (auto& c : clients) fds.push_back({c.fd(), POLLIN, 0});
   std::size_t complete = 0;
-  char buf[65536];
-  v1::ServerMessage m;
-  while (complete < clients.size() && std::chrono::steady_clock::now() < deadline) {
-    if (poll(fds.data(), fds.size(), 100) <= 0) continue;
-    for (std::size_t i = 0; i < fds.size(); ++i) {
-      if (!(fds[i].revents & POLLIN)) continue;
-      const auto n = recv(fds[i].fd, buf, sizeof buf, 0);
-      if (n <= 0) return false;
-      auto& d = clients[i].decoder();
-      d.feed(buf, static_cast<std::size_t>(n));
-      while (d.next(m).status == protocol::DecodeStatus::frame) {
-        if (!m.has_prediction()) continue;
+  return read_predictions_until(
+      clients, within,
+      [&](std::size_t i, const v1::Prediction& p) {
         auto& s = state[i];
-        s.in_order &= m.prediction().sequence() == s.last_sequence + 1;
-        s.any_dropped |= m.prediction().dropped_before() != 0;
-        s.last_sequence = m.prediction().sequence();
+        s.in_order &= p.sequence() == s.last_sequence + 1;
+        s.any_dropped |= p.dropped_before() != 0;
+        s.last_sequence = p.sequence();
         if (++s.received == kPredictions) ++complete;
-      }
-    }
-  }
-  return complete == clients.size();
+      },
+      [&] { return complete == clients.size(); });
 }
 
 struct SlowCase {
@@ -80,13 +63,8 @@ TEST_P(SlowSubscriber, OthersAreUnaffectedAndTheSlowOneFollowsItsPolicy) {
   config_.send_buffer_bytes = 16 * 1024;  // so the kernel holds little for the slow client
   start();
   std::vector<TestClient> fast;
+  ASSERT_NO_FATAL_FAILURE(add_prediction_subscribers(fast, kSubscribers - 1, v1::QUEUE_DROP_OLDEST, 1024));
   v1::ServerMessage m;
-  for (int i = 0; i < kSubscribers - 1; ++i) {
-    fast.push_back(connected_unix());
-    ASSERT_TRUE(fast.back().send(subscribe({v1::STREAM_PREDICTIONS}, v1::QUEUE_DROP_OLDEST, 1024)));
-    ASSERT_EQ(fast.back().read(m), ReadStatus::message);
-    ASSERT_TRUE(m.has_subscribe_reply());
-  }
   auto slow = connected_unix();
   ASSERT_TRUE(slow.send(subscribe({v1::STREAM_PREDICTIONS}, GetParam().policy, GetParam().queue)));
   ASSERT_TRUE(eventually([&] { return server_->subscriber_count() == kSubscribers; }));

@@ -1,9 +1,6 @@
 // Delivery shards (server.delivery_threads): clients past the first few are spread over several event loops;
 // each still gets every event in order, control and status work from any shard, and closing clients on any shard
 // is counted against the client cap.
-#include <poll.h>
-#include <sys/socket.h>
-
 #include "server_fixture.hpp"
 
 namespace graspd::daemon::testing {
@@ -25,28 +22,13 @@ v1::Prediction prediction(std::uint64_t sequence) {
 // Reads predictions on every client until each has `want` or the deadline; false on a closed socket.
 bool read_predictions(std::vector<TestClient>& clients, std::vector<std::uint64_t>& last, std::uint64_t want,
                       std::vector<bool>& in_order) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  std::vector<pollfd> fds;
-  for (auto& c : clients) fds.push_back({c.fd(), POLLIN, 0});
-  char buf[65536];
-  v1::ServerMessage m;
-  auto complete = [&] { return std::all_of(last.begin(), last.end(), [&](std::uint64_t l) { return l == want; }); };
-  while (!complete() && std::chrono::steady_clock::now() < deadline) {
-    if (poll(fds.data(), fds.size(), 100) <= 0) continue;
-    for (std::size_t i = 0; i < fds.size(); ++i) {
-      if (!(fds[i].revents & POLLIN)) continue;
-      const auto n = recv(fds[i].fd, buf, sizeof buf, 0);
-      if (n <= 0) return false;
-      auto& d = clients[i].decoder();
-      d.feed(buf, static_cast<std::size_t>(n));
-      while (d.next(m).status == protocol::DecodeStatus::frame) {
-        if (!m.has_prediction()) continue;
-        in_order[i] = in_order[i] && m.prediction().sequence() == last[i] + 1;
-        last[i] = m.prediction().sequence();
-      }
-    }
-  }
-  return complete();
+  return read_predictions_until(
+      clients, std::chrono::seconds(20),
+      [&](std::size_t i, const v1::Prediction& p) {
+        in_order[i] = in_order[i] && p.sequence() == last[i] + 1;
+        last[i] = p.sequence();
+      },
+      [&] { return std::all_of(last.begin(), last.end(), [&](std::uint64_t l) { return l == want; }); });
 }
 
 class ServerShards : public ServerFixture {};
@@ -56,13 +38,7 @@ TEST_F(ServerShards, ClientsOnEveryDeliveryThreadGetEveryEventInOrder) {
   start();
   ASSERT_EQ(server_->delivery_threads(), 3u);
   std::vector<TestClient> clients;
-  for (int i = 0; i < kClients; ++i) {
-    clients.push_back(connected_unix());
-    ASSERT_TRUE(clients.back().send(subscribe({v1::STREAM_PREDICTIONS}, v1::QUEUE_DROP_OLDEST, 1024)));
-    v1::ServerMessage m;
-    ASSERT_EQ(clients.back().read(m), ReadStatus::message);
-    ASSERT_TRUE(m.has_subscribe_reply()) << "client " << i;
-  }
+  ASSERT_NO_FATAL_FAILURE(add_prediction_subscribers(clients, kClients, v1::QUEUE_DROP_OLDEST, 1024));
   ASSERT_TRUE(eventually([&] { return server_->subscriber_count() == static_cast<std::size_t>(kClients); }))
       << server_->subscriber_count() << " subscribers counted";
   for (std::uint64_t s = 1; s <= kEvents; ++s) server_->publish(prediction(s));
