@@ -68,6 +68,18 @@ std::size_t count_chunks(const ClipContents& clip, v1::ClipDevice device, Device
   return stream_from;
 }
 
+// Names the device in `d`, notes whether the header lists it and counts its chunks; returns its header entry
+// (nullptr when the header does not list it) and, in stream_from, where the take's stream starts.
+const v1::ClipDeviceInfo* start_device(const ClipContents& clip, v1::ClipDevice device, const char* name,
+                                       DeviceReplay& d, std::size_t& stream_from) {
+  const v1::ClipDeviceInfo* info = device_info(clip, device);
+  d.device = device;
+  d.name = name;
+  d.in_header = info != nullptr;
+  stream_from = count_chunks(clip, device, d);
+  return info;
+}
+
 void count_events(const ClipContents& clip, v1::ClipDevice device, DeviceReplay& d) {
   for (const v1::TrialEvent& e : clip.events) {
     const bool gap = e.kind() == v1::TRIAL_EVENT_GAP || e.kind() == v1::TRIAL_EVENT_DEVICE_LOST;
@@ -135,11 +147,8 @@ std::uint64_t glove_gaps(const std::vector<core::GloveSample>& samples) {
 void decode_glove(const ClipContents& clip, DecodedDevices& out) {
   DeviceReplay& d = out.glove;
   const v1::ClipDevice dev = v1::CLIP_DEVICE_CYBERGLOVE;
-  const v1::ClipDeviceInfo* info = device_info(clip, dev);
-  d.device = dev;
-  d.name = "cyberglove";
-  d.in_header = info != nullptr;
-  const std::size_t stream_from = count_chunks(clip, dev, d);
+  std::size_t stream_from = 0;
+  const v1::ClipDeviceInfo* info = start_device(clip, dev, "cyberglove", d, stream_from);
   bool used_startup = false;
   const cg::RecordFormat format =
       glove_format(info, clip.header ? &*clip.header : nullptr, glove_format_from_startup(clip), used_startup);
@@ -205,11 +214,8 @@ void exo_counts(DeviceReplay& d, const Stats& stats, const gy::CounterTracker& t
 void decode_exo(const ClipContents& clip, DecodedDevices& out) {
   DeviceReplay& d = out.exo;
   const v1::ClipDevice dev = v1::CLIP_DEVICE_GYPSY;
-  const v1::ClipDeviceInfo* info = device_info(clip, dev);
-  d.device = dev;
-  d.name = "gypsy";
-  d.in_header = info != nullptr;
-  count_chunks(clip, dev, d);
+  std::size_t stream_from = 0;  // the exoskeleton is not commanded: every device→host chunk is decoded
+  const v1::ClipDeviceInfo* info = start_device(clip, dev, "gypsy", d, stream_from);
   const long rate = std::max(1L, option_int(info, "rate_hz").value_or(120));
   const bool can = exo_is_can(clip, info);
   gy::CanConfig cfg;
