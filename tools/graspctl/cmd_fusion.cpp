@@ -108,13 +108,10 @@ void glove_samples(const std::string& path, std::vector<Timed>& out, fusion::Cap
       Timed t;
       t.glove = true;
       t.host_ns = start + chunk.t_ns;
-      t.g.host_ns = t.host_ns;
-      t.g.sensors = static_cast<std::uint8_t>(std::min<std::size_t>(r.count, core::kMaxGloveSensors));
-      std::copy_n(r.raw.begin(), t.g.sensors, t.g.raw.begin());
-      t.g.ticks = r.ticks;
-      if (r.ticks) t.g.device_ns = ticks.to_ns(*r.ticks);
-      if (!r.ticks && format.hires) t.g.device_ns = timecode.to_ns(r.timecode);
-      if (r.status) t.g.status = r.status_byte;
+      std::optional<Nanos> device_ns;
+      if (r.ticks) device_ns = ticks.to_ns(*r.ticks);
+      if (!r.ticks && format.hires) device_ns = timecode.to_ns(r.timecode);
+      t.g = core_glove_sample(r, t.host_ns, device_ns);
       out.push_back(t);
     }
   }

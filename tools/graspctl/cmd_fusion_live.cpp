@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <mutex>
@@ -15,7 +14,7 @@
 #include "drivers/gypsy/driver.hpp"
 #include "drivers/transport/can.hpp"
 #include "drivers/transport/candump.hpp"
-#include "drivers/transport/serial.hpp"
+#include "tools/graspctl/cyberglove_live.hpp"
 
 namespace graspd::tools {
 namespace {
@@ -25,8 +24,8 @@ namespace gy = drivers::gypsy;
 namespace tp = drivers::transport;
 using core::Nanos;
 
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop.store(true); }
+// Ctrl-C / SIGTERM, and stop(): the flag both reader threads watch.
+std::atomic<bool>& g_stop = cyberglove_cli::stop_requested();
 
 struct Inbox {
   mutable std::mutex mu;
@@ -35,25 +34,8 @@ struct Inbox {
   std::string error;  // a driver that gave up
 };
 
-core::GloveSample to_core(const cg::GloveSample& s) {
-  core::GloveSample g;
-  g.host_ns = s.host_ns;
-  g.ticks = s.ticks;
-  g.device_ns = s.device_ns;
-  g.sensors = static_cast<std::uint8_t>(std::min<std::size_t>(s.record.count, core::kMaxGloveSensors));
-  std::copy_n(s.record.raw.begin(), g.sensors, g.raw.begin());
-  if (s.record.status) g.status = s.record.status_byte;
-  return g;
-}
-
 void glove_thread(const std::string& port, Inbox& inbox) {
-  cg::Driver driver(
-      [port]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
-        auto p = tp::SerialPort::open(port, tp::SerialConfig{});
-        if (!p) return p.error();
-        return std::unique_ptr<tp::ByteTransport>(std::move(p.value()));
-      },
-      cg::DriverConfig{});
+  cg::Driver driver(cyberglove_cli::serial_opener(port), cg::DriverConfig{});
   if (auto st = driver.start(); !st) {
     std::lock_guard lock(inbox.mu);
     inbox.error = "--glove-port " + port + ": " + st.error().message;
@@ -70,7 +52,8 @@ void glove_thread(const std::string& port, Inbox& inbox) {
     }
     if (s->has_value()) {
       std::lock_guard lock(inbox.mu);
-      inbox.glove.push_back(to_core(**s));
+      const cg::GloveSample& g = **s;
+      inbox.glove.push_back(core_glove_sample(g.record, g.host_ns, g.device_ns));
     }
   }
   driver.stop();
@@ -111,12 +94,7 @@ std::unique_ptr<gy::Driver> exo_driver(const ExoInput& exo) {
   cfg.can = exo.can;
   if (!exo.can_interface.empty()) return gy::Driver::can(exo.can_interface, socketcan_opener(exo), cfg);
   if (!exo.can_replay.empty()) return gy::Driver::can(exo.can_replay, replay_opener(exo.can_replay), cfg);
-  const std::string port = exo.serial_port;
-  return gy::Driver::serial(port, [port]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
-    auto p = tp::SerialPort::open(port, tp::SerialConfig{});
-    if (!p) return p.error();
-    return std::unique_ptr<tp::ByteTransport>(std::move(p.value()));
-  }, cfg);
+  return gy::Driver::serial(exo.serial_port, cyberglove_cli::serial_opener(exo.serial_port), cfg);
 }
 
 void exo_thread(const ExoInput& exo, Inbox& inbox) {
@@ -130,6 +108,17 @@ void exo_thread(const ExoInput& exo, Inbox& inbox) {
 }
 
 }  // namespace
+
+core::GloveSample core_glove_sample(const cg::Record& r, Nanos host_ns, std::optional<Nanos> device_ns) {
+  core::GloveSample g;
+  g.host_ns = host_ns;
+  g.ticks = r.ticks;
+  g.device_ns = device_ns;
+  g.sensors = static_cast<std::uint8_t>(std::min<std::size_t>(r.count, core::kMaxGloveSensors));
+  std::copy_n(r.raw.begin(), g.sensors, g.raw.begin());
+  if (r.status) g.status = r.status_byte;
+  return g;
+}
 
 struct LiveDevices::State {
   Inbox inbox;
@@ -159,8 +148,7 @@ LiveDevices::LiveDevices(std::string glove_port, std::string exo_port)
 
 LiveDevices::LiveDevices(std::string glove_port, ExoInput exo) : state_(std::make_unique<State>()) {
   g_stop.store(false);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  cyberglove_cli::install_stop_signals();
   state_->glove = std::thread(glove_thread, std::move(glove_port), std::ref(state_->inbox));
   state_->exo = std::thread(exo_thread, std::move(exo), std::ref(state_->inbox));
 }

@@ -3,13 +3,15 @@
 
 #include <functional>
 #include <memory>
-#include <vector>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "core/result.hpp"
 #include "core/samples.hpp"
+#include "drivers/cyberglove/codec.hpp"
 #include "drivers/gypsy/codec.hpp"
 #include "fusion/fuser.hpp"
 
@@ -32,6 +34,11 @@ struct LiveFuseArgs {
   ExoInput exo;
   double seconds = 0.0;  // 0 = until Ctrl-C
 };
+
+// A CyberGlove record as the core sample fusion takes (at most 22 sensors, status, ticks), stamped with its arrival
+// and device times: what the live driver's samples and `graspctl fuse`'s capture records both become.
+core::GloveSample core_glove_sample(const drivers::cyberglove::Record& r, core::Nanos host_ns,
+                                    std::optional<core::Nanos> device_ns);
 
 using FramePrinter = std::function<void(const fusion::FusedFrame&)>;
 
