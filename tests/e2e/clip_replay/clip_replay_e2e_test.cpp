@@ -18,16 +18,15 @@
 #include "core/time.hpp"
 #include "drivers/cyberglove/driver.hpp"
 #include "drivers/gypsy/driver.hpp"
-#include "drivers/transport/serial.hpp"
 #include "tests/support/child_process.hpp"
 #include "tests/support/run_command.hpp"
+#include "tests/support/serial_opener.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 namespace cg = graspd::drivers::cyberglove;
 namespace gy = graspd::drivers::gypsy;
-namespace tp = graspd::drivers::transport;
 using graspd::core::Nanos;
 using graspd::core::kNsPerSec;
 using graspd::core::kNsPerMs;
@@ -116,11 +115,7 @@ struct Served {
 };
 
 void read_exo(const std::string& path, Served& s) {
-  auto driver = gy::Driver::serial(path, [path]() -> graspd::core::Result<std::unique_ptr<tp::ByteTransport>> {
-    auto p = tp::SerialPort::open(path, tp::SerialConfig{});
-    if (!p) return p.error();
-    return std::unique_ptr<tp::ByteTransport>(std::move(p.value()));
-  });
+  auto driver = gy::Driver::serial(path, graspd::testing::serial_opener(path));
   while (!s.done.load()) {
     driver->poll_once([&](const graspd::core::ExoSample&) { ++s.exo; });
     if (driver->health().state != gy::LinkState::closed) s.exo_open.store(true);
@@ -132,11 +127,7 @@ void read_glove(const std::string& path, Served& s, std::string& error) {
   cg::DriverConfig config;
   config.max_reconnect_attempts = 0;  // the served clip ends with a hang-up: stop there
   cg::Driver driver(
-      [path]() -> graspd::core::Result<std::unique_ptr<tp::ByteTransport>> {
-        auto p = tp::SerialPort::open(path, tp::SerialConfig{});
-        if (!p) return p.error();
-        return std::unique_ptr<tp::ByteTransport>(std::move(p.value()));
-      },
+      graspd::testing::serial_opener(path),
       config);
   if (auto st = driver.start(); !st) {
     error = st.error().message;

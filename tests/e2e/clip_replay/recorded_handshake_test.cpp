@@ -16,10 +16,10 @@
 #include "core/time.hpp"
 #include "drivers/cyberglove/driver.hpp"
 #include "drivers/transport/capture.hpp"
-#include "drivers/transport/serial.hpp"
 #include "recorder/clip_writer.hpp"
 #include "recorder/file_sink.hpp"
 #include "tests/support/child_process.hpp"
+#include "tests/support/serial_opener.hpp"
 
 namespace {
 
@@ -81,11 +81,7 @@ TEST(ClipReplayServe, AClipWithTheRecordedStartUpAnswersTheDriverFromTheRecordin
   cg::DriverConfig config;
   config.max_reconnect_attempts = 0;
   cg::Driver driver(
-      [port]() -> graspd::core::Result<std::unique_ptr<tp::ByteTransport>> {
-        auto p = tp::SerialPort::open(port, tp::SerialConfig{});
-        if (!p) return p.error();
-        return std::unique_ptr<tp::ByteTransport>(std::move(p.value()));
-      },
+      graspd::testing::serial_opener(port),
       config);
   const auto started = driver.start();
   if (!started) {

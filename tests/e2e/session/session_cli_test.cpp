@@ -9,12 +9,12 @@
 #include <filesystem>
 
 #include "drivers/cyberglove/driver.hpp"
-#include "drivers/transport/serial.hpp"
 #include "recorder/clip_reader.hpp"
 #include "recorder/clip_replay_walk.hpp"
 #include "recorder/file_sink.hpp"
 #include "recorder/session_manifest.hpp"
 #include "tests/e2e/session/session_proc.hpp"
+#include "tests/support/serial_opener.hpp"
 
 namespace graspd::e2e {
 namespace {
@@ -140,11 +140,7 @@ std::size_t serve_to_the_driver(const std::string& clip, std::string& serve_log)
   drivers::cyberglove::DriverConfig config;
   config.max_reconnect_attempts = 0;
   drivers::cyberglove::Driver driver(
-      [port]() -> core::Result<std::unique_ptr<drivers::transport::ByteTransport>> {
-        auto p = drivers::transport::SerialPort::open(port, drivers::transport::SerialConfig{});
-        if (!p) return p.error();
-        return std::unique_ptr<drivers::transport::ByteTransport>(std::move(p.value()));
-      },
+      graspd::testing::serial_opener(port),
       config);
   std::size_t records = 0;
   if (auto st = driver.start(); st) {

@@ -19,15 +19,14 @@
 #include "drivers/cyberglove/driver.hpp"
 #include "drivers/gypsy/driver.hpp"
 #include "drivers/sim/rig.hpp"
-#include "drivers/transport/serial.hpp"
 #include "fusion/fuser.hpp"
 #include "tests/support/fixture_subject.hpp"
+#include "tests/support/serial_opener.hpp"
 
 namespace graspd {
 namespace {
 
 using core::Nanos;
-namespace tp = drivers::transport;
 
 using graspd::testing::load_fixture_subject;
 
@@ -81,22 +80,13 @@ Captured run_pipeline(drivers::sim::SimRig& rig, Nanos motion_ns) {
   Captured c;
   std::atomic<bool> stop_rig{false}, stop_readers{false};
   std::thread rig_thread([&] { (void)rig.run(stop_rig); });
-  auto exo = drivers::gypsy::Driver::serial(rig.exo_path(), [path = rig.exo_path()]()
-      -> core::Result<std::unique_ptr<tp::ByteTransport>> {
-    auto p = tp::SerialPort::open(path, tp::SerialConfig{});
-    if (!p) return p.error();
-    return std::unique_ptr<tp::ByteTransport>(std::move(*p));
-  });
+  auto exo = drivers::gypsy::Driver::serial(rig.exo_path(), graspd::testing::serial_opener(rig.exo_path()));
   std::thread exo_thread([&] {
     drivers::sim::make_thread_realtime(kReaderPriority);
     while (!stop_readers.load()) exo->poll_once([&](const core::ExoSample& s) { c.exo.push_back(s); });
     c.exo_health = exo->health();
   });
-  drivers::cyberglove::Driver glove([path = rig.glove_path()]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
-    auto p = tp::SerialPort::open(path, tp::SerialConfig{});
-    if (!p) return p.error();
-    return std::unique_ptr<tp::ByteTransport>(std::move(*p));
-  }, drivers::cyberglove::DriverConfig{});
+  drivers::cyberglove::Driver glove(graspd::testing::serial_opener(rig.glove_path()), drivers::cyberglove::DriverConfig{});
   drivers::sim::make_thread_realtime(kReaderPriority);
   const core::Status started = glove.start();
   if (!started) c.glove_error = started.error().message;

@@ -16,8 +16,8 @@
 #include "drivers/transport/capture.hpp"
 #include "drivers/transport/pty.hpp"
 #include "drivers/transport/replay_peer.hpp"
-#include "drivers/transport/serial.hpp"
 #include "tests/support/read_text.hpp"
+#include "tests/support/serial_opener.hpp"
 
 namespace graspd::drivers::cyberglove {
 namespace {
@@ -82,11 +82,7 @@ LiveRun run_live(const tr::Capture& cap) {
   cfg.hires = cap.header.get_int("hires").value_or(0) != 0;
   cfg.max_reconnect_attempts = 0;  // the end of the capture is the end of the run
   Driver driver(
-      [slave]() -> core::Result<std::unique_ptr<tr::ByteTransport>> {
-        auto port = tr::SerialPort::open(slave, tr::SerialConfig{});
-        if (!port) return port.error();
-        return std::unique_ptr<tr::ByteTransport>(std::move(port.value()));
-      },
+      graspd::testing::serial_opener(slave),
       cfg);
   std::ostringstream out;
   if (auto s = driver.start(); !s) {

@@ -18,8 +18,8 @@
 #include "drivers/transport/capture.hpp"
 #include "drivers/transport/pty.hpp"
 #include "drivers/transport/replay_peer.hpp"
-#include "drivers/transport/serial.hpp"
 #include "tests/support/read_text.hpp"
+#include "tests/support/serial_opener.hpp"
 
 namespace graspd::drivers::gypsy {
 namespace {
@@ -74,11 +74,7 @@ std::string replay_serial(const std::string& name) {
   if (!pty) return {};
   tp::PtyPair& link = *pty.value();
   const std::string slave = link.slave_path();
-  auto driver = Driver::serial(slave, [slave]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
-    auto p = tp::SerialPort::open(slave, tp::SerialConfig{});
-    if (!p) return p.error();
-    return std::unique_ptr<tp::ByteTransport>(std::move(p.value()));
-  });
+  auto driver = Driver::serial(slave, graspd::testing::serial_opener(slave));
   driver->poll_once({});  // open the slave before the peer writes (the driver flushes stale input on open)
   EXPECT_EQ(driver->health().state, LinkState::opened) << driver->health().last_error;
 
