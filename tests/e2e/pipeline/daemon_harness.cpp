@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "tests/support/fixture_subject.hpp"
+#include "tests/support/sim_session.hpp"
 
 namespace graspd::e2e {
 
@@ -21,15 +22,7 @@ drivers::sim::TrialSequence looping_session(const core::Subject& subject, std::u
   style.reach_s = 0.8;
   style.hold_s = 0.3;
   style.return_s = 0.8;
-  std::vector<drivers::sim::TrialSpec> specs;
-  drivers::sim::SimRandom rng(seed);
-  for (int angle : {0, 30, 60, 90}) {
-    drivers::sim::TrialSpec s;
-    s.angle_deg = angle;
-    s.seed = rng.next_u64();
-    specs.push_back(s);
-  }
-  auto seq = drivers::sim::TrialSequence::create(subject, style, specs, true);
+  auto seq = graspd::testing::one_trial_per_angle(subject, style, {0, 30, 60, 90}, seed, true);
   if (!seq) throw std::runtime_error("sim session: " + seq.error().message);
   return std::move(*seq);
 }

@@ -22,6 +22,7 @@
 #include "fusion/fuser.hpp"
 #include "tests/support/fixture_subject.hpp"
 #include "tests/support/serial_opener.hpp"
+#include "tests/support/sim_session.hpp"
 
 namespace graspd {
 namespace {
@@ -37,16 +38,7 @@ drivers::sim::TrialSequence brisk_session(const core::Subject& subject, const st
   style.reach_s = 0.8;
   style.hold_s = 0.25;
   style.return_s = 0.8;
-  std::vector<drivers::sim::TrialSpec> specs;
-  drivers::sim::SimRandom rng(42);
-  for (int angle : angles) {
-    drivers::sim::TrialSpec s;
-    s.angle_deg = angle;
-    s.seed = rng.next_u64();
-    if (subject.hand == core::Hand::left) s.object.center_m.x = -s.object.center_m.x;
-    specs.push_back(s);
-  }
-  auto seq = drivers::sim::TrialSequence::create(subject, style, specs, false);
+  auto seq = graspd::testing::one_trial_per_angle(subject, style, angles, 42, false);
   EXPECT_TRUE(seq.ok()) << (seq.ok() ? "" : seq.error().message);
   return std::move(*seq);
 }
