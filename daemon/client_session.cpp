@@ -206,8 +206,10 @@ void ClientSession::handle_subscribe(const v1::ClientMessage& request) {
   r->set_policy(queue_.policy());
   r->set_queue_size(static_cast<std::uint32_t>(queue_.capacity()));
   r->set_request_id(request.request_id());
-  send_control(std::move(m));
+  // Counted before the reply leaves: the server skips a stream nobody subscribes to, and every event published
+  // after the client has its reply must reach it.
   host_.subscriptions_changed();
+  send_control(std::move(m));
 }
 
 void ClientSession::handle_authenticate(const v1::ClientMessage& request) {

@@ -47,6 +47,7 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
 
   std::uint64_t id() const { return id_; }
   bool has_subscriptions() const { return stream_mask_ != 0; }
+  bool subscribed_to(int stream) const { return (stream_mask_ & (1u << stream)) != 0; }
   bool closing() const { return closing_; }
   std::uint64_t dropped_total() const { return queue_.dropped_total(); }
   const std::string& peer() const { return peer_; }

@@ -116,8 +116,9 @@ void Pipeline::publish_frame(const fusion::FusedFrame& f) {
   } else {
     ++stats_.stale_frames;
   }
-  sink_.publish(m);
+  // The prediction goes out first: serialising and fanning out the frame never delays it.
   if (!f.stale) predict(f, m);
+  sink_.publish(m);
   previous_ = std::move(m);
 }
 

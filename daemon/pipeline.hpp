@@ -7,7 +7,9 @@
 // the first frame, the velocity is zero. A client that records the published fused frames can therefore build
 // the very queries the daemon asked (fused_frame_query below) and run `graspctl match` on them.
 // Frames are fused at once on the glove's thread (FuserOptions::max_delay_ns, default 0) so the prediction
-// follows the glove sample with the least delay; stale frames (no arm state) give no prediction.
+// follows the glove sample with the least delay; stale frames (no arm state) give no prediction. A frame's
+// prediction is published before the frame itself (Prediction.t_ns names the frame), and the server skips any
+// stream no client subscribes to, so a predictions-only load pays for neither serialising nor fanning out frames.
 #pragma once
 
 #include <cstdint>

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <optional>
 
 #include <fmt/format.h>
@@ -68,16 +69,25 @@ class Server::Shard final : public SessionHost {
   }
   void subscriptions_changed() override {
     std::size_t n = 0;
-    for (const auto& [id, s] : sessions) n += (s->has_subscriptions() && !s->closing()) ? 1 : 0;
+    std::array<std::size_t, kStreams> per_stream{};
+    for (const auto& [id, s] : sessions) {
+      if (s->closing()) continue;
+      n += s->has_subscriptions() ? 1 : 0;
+      for (int k = 0; k < kStreams; ++k) per_stream[k] += s->subscribed_to(k) ? 1 : 0;
+    }
     subscribers = n;
+    for (int k = 0; k < kStreams; ++k) stream_subscribers[k] = per_stream[k];
   }
+  bool wants(v1::Stream stream) const { return stream_subscribers[stream].load() > 0; }
   core::Nanos close_linger_ns() const override { return server_.options_.close_linger_ns; }
   core::Nanos partial_frame_timeout_ns() const override { return server_.options_.partial_frame_timeout_ns; }
 
   Server& server() { return server_; }
 
+  static constexpr int kStreams = v1::STREAM_SESSION_EVENTS + 1;
   std::atomic<std::size_t> clients{0};
   std::atomic<std::size_t> subscribers{0};
+  std::array<std::atomic<std::size_t>, kStreams> stream_subscribers{};  // this shard's clients subscribed to each
 
  private:
   Server& server_;
@@ -339,6 +349,10 @@ void Server::fill_status(v1::ServerStatus& status) {
   serialized_control_.fill_status(status);
 }
 
+bool Server::has_subscribers(v1::Stream stream) const {
+  return std::any_of(shards_.begin(), shards_.end(), [stream](const auto& sh) { return sh->wants(stream); });
+}
+
 void Server::post_event(std::shared_ptr<v1::ServerMessage> message, v1::Stream stream) {
   if (stopping_) return;
   auto out = make_outgoing(std::move(message), true, config_.max_message_bytes);
@@ -347,18 +361,21 @@ void Server::post_event(std::shared_ptr<v1::ServerMessage> message, v1::Stream s
     return;
   }
   for (const auto& sh : shards_) {
-    if (sh->clients.load() == 0) continue;  // an idle delivery thread is not woken
+    if (!sh->wants(stream)) continue;  // a delivery thread none of whose clients wants the stream is not woken
     asio::post(sh->io, [s = sh.get(), out, stream] { s->deliver(out, stream); });
   }
 }
 
+// An event nobody subscribes to is neither copied nor serialised, and no delivery thread is woken for it.
 void Server::publish(const v1::Prediction& prediction) {
+  if (!has_subscribers(v1::STREAM_PREDICTIONS)) return;
   auto m = std::make_shared<v1::ServerMessage>();
   *m->mutable_prediction() = prediction;
   post_event(std::move(m), v1::STREAM_PREDICTIONS);
 }
 
 void Server::publish(const v1::FusedFrame& frame) {
+  if (!has_subscribers(v1::STREAM_FUSED_FRAMES)) return;
   auto m = std::make_shared<v1::ServerMessage>();
   *m->mutable_fused_frame() = frame;
   post_event(std::move(m), v1::STREAM_FUSED_FRAMES);
@@ -371,12 +388,14 @@ void Server::publish(const v1::DeviceStatus& status) {
     if (added) device_order_.push_back(status.device());
     else it->second = status;
   }
+  if (!has_subscribers(v1::STREAM_DEVICE_STATUS)) return;
   auto m = std::make_shared<v1::ServerMessage>();
   *m->mutable_device_status() = status;
   post_event(std::move(m), v1::STREAM_DEVICE_STATUS);
 }
 
 void Server::publish(const v1::SessionEvent& event) {
+  if (!has_subscribers(v1::STREAM_SESSION_EVENTS)) return;
   auto m = std::make_shared<v1::ServerMessage>();
   *m->mutable_session_event() = event;
   post_event(std::move(m), v1::STREAM_SESSION_EVENTS);

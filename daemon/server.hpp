@@ -53,6 +53,9 @@ class Server final : public EventSink {
   // Thread-safe observations.
   std::size_t client_count() const { return clients_.load(); }
   std::size_t subscriber_count() const;
+  // Some client, on any delivery thread, subscribes to `stream` (counted before its SubscribeReply is sent). An
+  // event of a stream nobody wants is dropped by publish() before it is copied or serialised.
+  bool has_subscribers(graspd::v1::Stream stream) const;
   std::size_t delivery_threads() const { return shards_.size(); }
   std::uint64_t dropped_total() const { return dropped_total_.load(); }
   std::vector<std::string> listening_on() const;  // "unix:/run/graspd/graspd.sock", "tcp:127.0.0.1:7390"
