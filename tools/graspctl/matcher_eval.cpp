@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include "tools/graspctl/commands.hpp"
@@ -29,6 +30,7 @@ struct EvalArgs {
   std::vector<double> weights{1.0, 1.0, 1.0};
   matcher::BandParams bands;  // --far-min, --near-min, --near-max, --inside-max (as `tree build`)
   double near_scale = matcher::ZoneParams{}.near_scale;
+  std::vector<std::string> object_margins;  // --object-margin NAME=METRES
   std::string json;
 };
 
@@ -39,6 +41,26 @@ matcher::ProgressFn progress_line(const char* what) {
     if (done >= total) std::fputc('\n', stderr);
     std::fflush(stderr);
   };
+}
+
+// --object-margin NAME=METRES, repeatable: the box margin of the clips whose header names that object.
+std::map<std::string, double> parse_object_margins(const std::vector<std::string>& items) {
+  std::map<std::string, double> out;
+  for (const std::string& item : items) {
+    const auto eq = item.find('=');
+    double m = -1.0;
+    std::size_t used = 0;
+    try {
+      if (eq != std::string::npos && eq > 0) m = std::stod(item.substr(eq + 1), &used);
+    } catch (const std::exception&) {
+      m = -1.0;
+    }
+    if (eq == std::string::npos || eq == 0 || used != item.size() - eq - 1 || !(m >= 0.0)) {
+      fail("--object-margin: expected NAME=METRES (metres >= 0), got '" + item + "'", 2);
+    }
+    out[item.substr(0, eq)] = m;
+  }
+  return out;
 }
 
 void run_eval(const EvalArgs& a) {
@@ -61,10 +83,13 @@ void run_eval(const EvalArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   auto data = load_eval_data(a.clips, progress_line("reading clips"));
   if (!data) fail(data.error().message);
-  for (matcher::EvalClip& c : data->clips) {  // --box-margin: the zones' (and distance-only's) box, grown
-    c.object.size_m = c.object.size_m + core::Vec3{2 * a.box_margin_m, 2 * a.box_margin_m, 2 * a.box_margin_m};
-  }
   run.box_margin_m = a.box_margin_m;
+  run.object_margins_m = parse_object_margins(a.object_margins);
+  for (matcher::EvalClip& c : data->clips) {  // --box-margin: the zones' (and distance-only's) box, grown
+    const auto it = run.object_margins_m.find(c.object_name);
+    const double m = it != run.object_margins_m.end() ? it->second : a.box_margin_m;
+    c.object.size_m = c.object.size_m + core::Vec3{2 * m, 2 * m, 2 * m};
+  }
   auto report = matcher::evaluate(data->clips, data->subjects, o, progress_line("folds"));
   if (!report) fail(a.clips + ": " + report.error().message);
   run.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -138,6 +163,8 @@ void add_eval(CLI::App& app) {
   cmd->add_option("--box-margin", a->box_margin_m, "Grow each clip header's object box by this much on every side "
                   "(metres) before the zones and the distance-only hand use it")->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--object-margin", a->object_margins, "NAME=METRES: the box margin of the clips whose header "
+                  "names object NAME, instead of --box-margin (repeatable; a grasp margin per object)");
   add_tree_options(*cmd, *a);
   cmd->add_option("--json", a->json, "Also write the report as JSON to this file");
   cmd->callback([a] { run_eval(*a); });

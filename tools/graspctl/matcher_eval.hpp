@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,7 @@ struct EvalRun {
   std::string clips_dir;
   matcher::EvalOptions options;
   double box_margin_m = 0.0;  // --box-margin
+  std::map<std::string, double> object_margins_m;  // --object-margin: by object name, instead of box_margin_m
   double elapsed_s = 0.0;
 };
 

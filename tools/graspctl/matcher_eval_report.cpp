@@ -129,6 +129,12 @@ std::string eval_table(const EvalReport& r, const EvalRun& run) {
                 o.tree.bands.inside.hi, o.tree.weights.velocity, o.tree.weights.pole, o.tree.weights.forearm,
                 run.elapsed_s);
   std::string out = head;
+  if (!run.object_margins_m.empty()) {
+    if (!out.empty() && out.back() == '\n') out.pop_back();  // the header's newline
+    out += "; object margins";
+    for (const auto& [name, m] : run.object_margins_m) out += " " + name + "=" + fmt("%.3f", m) + " m";
+    out += "\n";
+  }
   char cols[200];
   std::snprintf(cols, sizeof cols, "%-7s %-18s %8s %14s %13s %9s %11s\n", "zone", "method", "frames", "joint-deg",
                 "fingertip-mm", "cf-error", "flicker/s");
@@ -163,6 +169,7 @@ nlohmann::json eval_json(const EvalReport& r, const EvalRun& run) {
       {"switch_margin", o.live.switch_margin},
       {"baseline_fraction", o.baseline_fraction},
       {"box_margin_m", run.box_margin_m},
+      {"object_margins_m", run.object_margins_m},
       {"near_scale", o.tree.zones.near_scale},
       {"bands", {{"far_min", o.tree.bands.far.lo}, {"near_min", o.tree.bands.near.lo},
                  {"near_max", o.tree.bands.near.hi}, {"inside_max", o.tree.bands.inside.hi}}},

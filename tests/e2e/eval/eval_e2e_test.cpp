@@ -153,6 +153,37 @@ TEST_F(GraspctlEval, TakesTheNearScaleAndTheWeights) {
   EXPECT_NE(out.find("--weights"), std::string::npos) << out;
 }
 
+const nlohmann::json& object_rows(const nlohmann::json& report, const std::string& object) {
+  for (const auto& o : report["objects"]) {
+    if (o["object"] == object) return o["methods"];
+  }
+  static const nlohmann::json none = nlohmann::json::object();
+  ADD_FAILURE() << "no rows for object " << object;
+  return none;
+}
+
+TEST_F(GraspctlEval, AnObjectMarginGrowsOnlyThatObjectsBoxes) {
+  // P01 takes the handle, P02 the 6 cm box. A margin for the handle alone gives the handle's clips the matchers'
+  // figures of --box-margin 0.10 and the box's clips those of no margin: the zones act through the held-out clip's
+  // own box only. (Distance-only's hands come from the training clips' boxes too, so they are not compared.)
+  const nlohmann::json per = eval_json(dir_, "object-margin", "--object-margin handle-25mm=0.10");
+  const nlohmann::json all = eval_json(dir_, "box-margin", "--box-margin 0.10");
+  const nlohmann::json none = eval_json(dir_, "no-margin", "");
+  ASSERT_TRUE(per.contains("object_margins_m"));
+  EXPECT_EQ(per["object_margins_m"]["handle-25mm"].get<double>(), 0.10);
+  for (const std::string method : {"move-tree", "nearest-neighbour"}) {
+    EXPECT_EQ(object_rows(per, "handle-25mm")[method], object_rows(all, "handle-25mm")[method]) << method;
+    EXPECT_EQ(object_rows(per, "box-60mm")[method], object_rows(none, "box-60mm")[method]) << method;
+  }
+  // The margin does change the handle's figures (else the test above proves nothing).
+  EXPECT_NE(object_rows(all, "handle-25mm")["move-tree"], object_rows(none, "handle-25mm")["move-tree"]);
+  int rc = -1;
+  const std::string out = run(std::string(GRASPCTL_PATH) + " eval --clips " + dir_ + "/sessions --holdout subject "
+                              "--object-margin handle-25mm 2>&1", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(out.find("--object-margin: expected NAME=METRES"), std::string::npos) << out;
+}
+
 TEST_F(GraspctlEval, ErrorsNameTheDirectoryAndTheOption) {
   int rc = -1;
   std::string out = run(std::string(GRASPCTL_PATH) + " eval --clips " + dir_ + "/nowhere --holdout trial 2>&1", &rc);
