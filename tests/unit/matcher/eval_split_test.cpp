@@ -1,5 +1,6 @@
 // The evaluation's split of its figures (matcher/eval.hpp): by the move tree's path at the frame (main, no tag
-// within τ, cf band empty), by whether the band overrode nearest-neighbour, clip flicker beside tag flicker, by object, and the tree parameters it is given.
+// within τ, cf band empty), by whether the band overrode nearest-neighbour, clip flicker beside tag flicker, by
+// object, and the tree parameters it is given.
 #include <gtest/gtest.h>
 
 #include <functional>
