@@ -1,9 +1,12 @@
 // Building a move tree: validate the tags, sort them by (cf, clip, frame), find each band's range (or, for an
 // empty band, the tags nearest it), build the KD indexes, and lay everything out as the tree file's bytes.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <string>
+#include <unordered_set>
 
 #include "matcher/tree_impl.hpp"
 
@@ -90,6 +93,40 @@ std::vector<Range> band_ranges(const std::vector<double>& cf, const CfBand& band
   return out;
 }
 
+// Drops from `order` (cf, then clip, then frame) every tag whose feature and cf equal those of a tag before it.
+// Such a tag can never be an answer: for every query the two have the same distance, the same C1 and C2
+// membership and the same band gap, and the tie rule picks the one earlier in that order. Every answer stays the
+// same, and a search no longer visits each of a run of identical tags (an arm held still, its 12-bit counts
+// unchanged: thousands of tags at distance 0 from a rest query, all of which the tie rule had to compare).
+void drop_shadowed(std::vector<std::uint32_t>& order, const std::vector<Tag>& tags, const FeatureWeights& weights) {
+  using Key = std::array<std::uint64_t, kFeatureDims + 1>;
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      std::uint64_t h = 1469598103934665603ull;
+      for (const std::uint64_t v : k) h = (h ^ v) * 1099511628211ull;
+      return static_cast<std::size_t>(h);
+    }
+  };
+  auto bits = [](double v) {
+    v += 0.0;  // -0.0 and 0.0 are one value here
+    std::uint64_t b = 0;
+    std::memcpy(&b, &v, sizeof b);
+    return b;
+  };
+  std::unordered_set<Key, KeyHash> seen;
+  seen.reserve(order.size());
+  std::vector<std::uint32_t> kept;
+  kept.reserve(order.size());
+  for (const std::uint32_t i : order) {
+    const ArmFeature f = arm_feature(tags[i].arm, weights);
+    Key k{};
+    for (int d = 0; d < kFeatureDims; ++d) k[static_cast<std::size_t>(d)] = bits(f[static_cast<std::size_t>(d)]);
+    k[kFeatureDims] = bits(tags[i].cf);
+    if (seen.insert(k).second) kept.push_back(i);
+  }
+  order.swap(kept);
+}
+
 }  // namespace
 
 core::Result<MoveTree> MoveTree::build(std::vector<Tag> tags, const TreeParams& params, const ProgressFn& progress) {
@@ -122,6 +159,8 @@ core::Result<MoveTree> MoveTree::build(std::vector<Tag> tags, const TreeParams& 
     if (!by_id(order[i - 1], order[i])) return core::make_error(name_of(tags[order[i]]) + ": duplicate tag");
   }
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return tags[a].cf < tags[b].cf; });
+  drop_shadowed(order, tags, params.weights);
+  const std::size_t kept = order.size();
 
   for (const std::uint32_t i : order) {
     const Tag& t = tags[i];
@@ -143,12 +182,12 @@ core::Result<MoveTree> MoveTree::build(std::vector<Tag> tags, const TreeParams& 
   tags.shrink_to_fit();
 
   std::vector<std::pair<std::uint32_t, Range>> plan;
-  if (n > 0) plan.push_back({0, {0, static_cast<std::uint32_t>(n), detail::PartKind::all}});
+  if (kept > 0) plan.push_back({0, {0, static_cast<std::uint32_t>(kept), detail::PartKind::all}});
   for (int z = 0; z < kZoneCount; ++z) {
     for (const Range& r : band_ranges(c.cf, params.bands.of(static_cast<Zone>(z)))) plan.push_back({z + 1u, r});
   }
-  for (std::size_t at = 0; at < n; at += params.block_size) {
-    const auto end = static_cast<std::uint32_t>(std::min<std::size_t>(n, at + params.block_size));
+  for (std::size_t at = 0; at < kept; at += params.block_size) {
+    const auto end = static_cast<std::uint32_t>(std::min<std::size_t>(kept, at + params.block_size));
     plan.push_back({detail::kBlockRole, {static_cast<std::uint32_t>(at), end, detail::PartKind::block}});
   }
   std::size_t total = 0, done = 0;

@@ -60,8 +60,12 @@ void run_build(BuildArgs& a) {
   if (auto st = tree->save(a.output); !st) fail("tree build", st.error().message);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (stderr_is_terminal()) {
-    std::fprintf(stderr, "%s: %zu tags, %zu clips, version %s (%.2f s)\n", a.output.c_str(), n, tree->clip_count(),
-                 tree->version_hex().c_str(), s);
+    std::fprintf(stderr, "%s: %zu tags, %zu clips, version %s (%.2f s)\n", a.output.c_str(), tree->size(),
+                 tree->clip_count(), tree->version_hex().c_str(), s);
+    if (tree->size() < n) {
+      std::fprintf(stderr, "%zu of the %zu tags left out: each has the arm feature and cf of a tag with a lower clip id "
+                   "or frame, so no query could choose it\n", n - tree->size(), n);
+    }
   }
 }
 

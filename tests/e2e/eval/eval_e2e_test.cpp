@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "tests/support/run_command.hpp"
@@ -36,7 +38,8 @@ std::vector<std::string> split(const std::string& text, char sep) {
 class GraspctlEval : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = std::string(GRASPD_BINARY_DIR) + "/eval-e2e";
+    // One directory a process: ctest runs each case as a process of its own, two at a time under -j2.
+    dir_ = std::string(GRASPD_BINARY_DIR) + "/eval-e2e-" + std::to_string(::getpid());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     const std::string archive = std::string(GRASPD_SOURCE_DIR) + "/data/sessions.tar.gz";
@@ -47,6 +50,7 @@ class GraspctlEval : public ::testing::Test {
                                 &rc);
     ASSERT_EQ(rc, 0) << out;
   }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
   static std::string dir_;
 };
 std::string GraspctlEval::dir_;

@@ -221,5 +221,48 @@ TEST(MoveTreeQuery, WeightedDistancesMatchBruteForce) {
   }
 }
 
+
+// A tag whose feature and cf equal another's, later in (clip, frame) order, can never be an answer; the builder
+// drops it (an arm held still gives thousands of them), and every answer stays the brute-force one over all tags.
+TEST(MoveTreeBuild, TagsShadowedByAnIdenticalTagAreDroppedAndAnswersStayTheSame) {
+  const std::vector<Tag> base = synthetic_tags(1500, 5);
+  std::vector<Tag> tags = base;
+  std::mt19937_64 rng(6);
+  std::size_t shadowed = 0, kept_variants = 0;
+  for (int i = 0; i < 300; ++i) {
+    Tag copy = base[static_cast<std::size_t>(i) * 5];  // 300 different tags
+    copy.clip = (i % 2 ? "A-dup-" : "Z-dup-") + std::to_string(i);  // before and after the original in id order
+    copy.hand.angles_rad.assign(copy.hand.angles_rad.size(), 0.01 * i);  // another hand: a wrong pick would show
+    if (i % 3 == 0) {
+      copy.cf = std::min(1.0, copy.cf + 0.05);  // the same arm with another cf is a tag of its own
+      ++kept_variants;
+    } else {
+      ++shadowed;
+    }
+    tags.push_back(copy);
+  }
+  for (int i = 0; i < 40; ++i) {  // a still arm: zero velocity, once as 0.0 and once as -0.0
+    Tag still = base[static_cast<std::size_t>(i)];
+    still.clip = "M-still-" + std::to_string(i);
+    still.arm.velocity = {};
+    tags.push_back(still);
+    still.clip = "N-still-" + std::to_string(i);
+    still.arm.velocity = {-0.0, 0.0, -0.0};
+    tags.push_back(still);
+    ++shadowed;
+  }
+  TreeParams params;
+  params.block_size = 64;
+  const MoveTree tree = build(tags, params);
+  EXPECT_EQ(tree.size(), tags.size() - shadowed) << kept_variants << " same-arm tags with another cf must stay";
+  const double taus[] = {0.0, 0.05, 0.3, 0.6, 5.0};
+  for (int i = 0; i < 1500; ++i) {
+    const Tag& near = tags[base.size() + static_cast<std::size_t>(i) % (tags.size() - base.size())];
+    ArmComponents arm = near.arm;
+    if (i % 2) arm = {arm.velocity + gauss3(rng) * 0.05, arm.pole + gauss3(rng) * 0.05, arm.forearm};
+    expect_same(tree, tags, query_at(arm, 0.5 + (i % 9) * 0.3), taus[i % 5], params);
+  }
+}
+
 }  // namespace
 }  // namespace graspd::matcher
