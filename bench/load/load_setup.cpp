@@ -27,7 +27,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::string save_tree(const std::string& work_dir, std::size_t requested, std::vector<matcher::Tag> tags) {
+std::string save_tree(const std::string& work_dir, std::size_t requested, std::vector<matcher::Tag> tags,
+                      std::size_t* built = nullptr) {
   const std::string path = (std::filesystem::path(work_dir) / "tree.gmt").string();
   const auto t0 = std::chrono::steady_clock::now();
   auto tree = matcher::MoveTree::build(std::move(tags));
@@ -36,6 +37,7 @@ std::string save_tree(const std::string& work_dir, std::size_t requested, std::v
   if (auto st = tree->save(path); !st) throw std::runtime_error("tree: " + st.error().message);
   std::cout << fmt::format("tree: {} tags ({} requested), {} clips, MoveTree::build {:.2f} s -> {}\n", tree->size(),
                            requested, tree->clip_count(), build_s, path);
+  if (built) *built = tree->size();
   return path;
 }
 
@@ -69,14 +71,22 @@ LoadSetup sim_setup(const std::string& work_dir, std::size_t tags, const std::st
   in.object = object;
   in.tags = tags;
   for (const sim::TrialSpec& t : specs) in.live_seeds.push_back(t.seed);
-  const auto t0 = std::chrono::steady_clock::now();
-  SimTreeTags made = sim_tree_tags(in);
-  std::cout << fmt::format("tree: simulated {} ({} sessions, {} clips, none of the {} live trials; {} stale frames, "
-                           "{} bytes rejected by the codecs): {} tags made in {:.2f} s (simulation, codecs, fusion, "
-                           "tagging)\n",
-                           subject->id, made.sessions, made.clips, specs.size(), made.stale_frames,
-                           made.rejected_bytes, made.tags.size(), seconds_since(t0));
-  s.tree_path = save_tree(work_dir, tags, std::move(made.tags));
+  // The builder leaves out tags identical to another (a still arm at rest gives many), so the first tree comes
+  // out smaller than asked; a second pass makes as many more as that took, so the tree holds about `tags`.
+  for (int pass = 0; pass < 2; ++pass) {
+    const auto t0 = std::chrono::steady_clock::now();
+    SimTreeTags made = sim_tree_tags(in);
+    std::cout << fmt::format("tree: simulated {} ({} sessions, {} clips, none of the {} live trials; {} stale frames, "
+                             "{} bytes rejected by the codecs): {} tags made in {:.2f} s (simulation, codecs, "
+                             "fusion, tagging)\n",
+                             subject->id, made.sessions, made.clips, specs.size(), made.stale_frames,
+                             made.rejected_bytes, made.tags.size(), seconds_since(t0));
+    std::size_t built = 0;
+    s.tree_path = save_tree(work_dir, tags, std::move(made.tags), &built);
+    if (built == 0 || built >= tags * 99 / 100) break;
+    in.tags = static_cast<std::size_t>(static_cast<double>(in.tags) * static_cast<double>(tags) /
+                                       static_cast<double>(built) * 1.01);
+  }
   return s;
 }
 
