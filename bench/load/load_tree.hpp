@@ -17,7 +17,8 @@ namespace graspd::bench {
 struct SimTreeInput {
   core::Subject subject;
   drivers::sim::GraspObject object;
-  std::size_t tags = 100000;                 // exactly this many (the last clip may be cut short)
+  std::size_t tags = 100000;                 // exactly this many (the last clip may be cut short), before the
+                                             // builder leaves out identical ones
   std::uint32_t interval = 10;               // frames between tags
   double glove_rate_hz = 120.0;              // as graspd's glove runs in the load
   std::vector<std::uint64_t> live_seeds;     // trial seeds the live devices play: never in the tree
