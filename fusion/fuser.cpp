@@ -108,4 +108,17 @@ FusedFrame Fuser::fuse(Nanos t_ns, const core::Handshape& hand) const {
   return f;
 }
 
+void Fuser::fuse_recorded(std::span<const core::GloveSample> glove, std::span<const core::ExoSample> exo,
+                          std::vector<FusedFrame>& out) {
+  std::size_t gi = 0, ei = 0;
+  while (gi < glove.size() || ei < exo.size()) {
+    const bool glove_next = ei >= exo.size() || (gi < glove.size() && glove[gi].host_ns < exo[ei].host_ns);
+    const core::Nanos now = glove_next ? glove[gi].host_ns : exo[ei].host_ns;
+    if (glove_next) add_glove(glove[gi++]);
+    else add_exo(exo[ei++]);
+    poll(now, out);
+  }
+  flush(out);
+}
+
 }  // namespace graspd::fusion

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "core/hand_model.hpp"
@@ -79,6 +80,10 @@ class Fuser {
   std::size_t poll(core::Nanos now_ns, std::vector<FusedFrame>& out);
   // Appends every waiting frame (end of input).
   std::size_t flush(std::vector<FusedFrame>& out);
+  // Recorded samples, each stream in arrival order: fed merged by host_ns (an exoskeleton sample first on a tie),
+  // polled at each arrival as the live pipeline is, then flushed; the frames are appended to `out`.
+  void fuse_recorded(std::span<const core::GloveSample> glove, std::span<const core::ExoSample> exo,
+                     std::vector<FusedFrame>& out);
 
   // The frame for a handshape at host time t_ns against the current history (no clocks, no queue).
   FusedFrame fuse(core::Nanos t_ns, const core::Handshape& hand) const;

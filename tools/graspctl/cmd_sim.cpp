@@ -241,15 +241,7 @@ std::vector<fusion::FusedFrame> fuse_all(const core::Subject& subject, const sim
   auto fuser = fusion::Fuser::create(subject, fo);
   if (!fuser) fail("sim dataset: subject " + subject.id + ": " + fuser.error().message);
   std::vector<fusion::FusedFrame> frames;
-  std::size_t gi = 0, ei = 0;
-  while (gi < d.glove.size() || ei < d.exo.size()) {
-    const bool glove_next = ei >= d.exo.size() || (gi < d.glove.size() && d.glove[gi].host_ns < d.exo[ei].host_ns);
-    const Nanos now = glove_next ? d.glove[gi].host_ns : d.exo[ei].host_ns;
-    if (glove_next) fuser->add_glove(d.glove[gi++]);
-    else fuser->add_exo(d.exo[ei++]);
-    fuser->poll(now, frames);
-  }
-  fuser->flush(frames);
+  fuser->fuse_recorded(d.glove, d.exo, frames);
   return frames;
 }
 

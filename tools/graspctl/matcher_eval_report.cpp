@@ -27,6 +27,24 @@ std::string row(std::string_view zone, std::string_view method, const Metrics& m
   return buf;
 }
 
+// The column names under a table whose first column is `first`, `width` wide.
+std::string columns(const char* first, int width) {
+  char cols[200];
+  std::snprintf(cols, sizeof cols, "%-*s %-18s %8s %14s %13s %9s %11s\n", width, first, "method", "frames",
+                "joint-deg", "fingertip-mm", "cf-error", "flicker/s");
+  return cols;
+}
+
+// Rows by one split of the frames (`count` parts, `name(i)`) and method (`of(method, i)`: that part's metrics).
+template <class Name, class Of>
+std::string split_table(const EvalReport& r, const char* first, int count, Name name, Of of) {
+  std::string out = "\n" + columns(first, 17);
+  for (int i = 0; i < count; ++i) {
+    for (const auto& m : r.methods) out += row(name(i), matcher::method_name(m.method), of(m, i), 17);
+  }
+  return out;
+}
+
 nlohmann::json metrics_json(const Metrics& m) {
   nlohmann::json j = {{"frames", m.frames}, {"seconds", m.seconds}, {"changes", m.changes}};
   const bool any = m.frames > 0;
@@ -64,42 +82,22 @@ std::string summary_table(const EvalReport& r) {
 
 // Rows per path of the move tree's query (main, no-tag-within-tau, cf-band-empty) and method.
 std::string path_table(const EvalReport& r) {
-  std::string out = "\n";
-  char cols[200];
-  std::snprintf(cols, sizeof cols, "%-17s %-18s %8s %14s %13s %9s %11s\n", "path", "method", "frames", "joint-deg",
-                "fingertip-mm", "cf-error", "flicker/s");
-  out += cols;
-  for (int p = 0; p < matcher::kPathCount; ++p) {
-    for (const auto& m : r.methods) {
-      out += row(matcher::path_name(static_cast<matcher::Path>(p)), matcher::method_name(m.method), m.paths[p], 17);
-    }
-  }
-  return out;
+  return split_table(
+      r, "path", matcher::kPathCount, [](int p) { return matcher::path_name(static_cast<matcher::Path>(p)); },
+      [](const auto& m, int p) -> const Metrics& { return m.paths[p]; });
 }
 
 // Rows per band call (nearest-neighbour's choice in or outside the zone's band) and method.
 std::string band_table(const EvalReport& r) {
-  std::string out = "\n";
-  char cols[200];
-  std::snprintf(cols, sizeof cols, "%-17s %-18s %8s %14s %13s %9s %11s\n", "band", "method", "frames", "joint-deg",
-                "fingertip-mm", "cf-error", "flicker/s");
-  out += cols;
-  for (int b = 0; b < matcher::kBandCallCount; ++b) {
-    for (const auto& m : r.methods) {
-      out += row(matcher::band_call_name(static_cast<matcher::BandCall>(b)), matcher::method_name(m.method),
-                 m.band_calls[b], 17);
-    }
-  }
-  return out;
+  return split_table(
+      r, "band", matcher::kBandCallCount,
+      [](int b) { return matcher::band_call_name(static_cast<matcher::BandCall>(b)); },
+      [](const auto& m, int b) -> const Metrics& { return m.band_calls[b]; });
 }
 
 // Rows per object (clip header's object name) and method.
 std::string object_table(const EvalReport& r) {
-  std::string out = "\n";
-  char cols[200];
-  std::snprintf(cols, sizeof cols, "%-17s %-18s %8s %14s %13s %9s %11s\n", "object", "method", "frames", "joint-deg",
-                "fingertip-mm", "cf-error", "flicker/s");
-  out += cols;
+  std::string out = "\n" + columns("object", 17);
   for (const auto& o : r.objects) {
     for (int m = 0; m < matcher::kMethodCount; ++m) {
       out += row(o.object.empty() ? "-" : o.object, matcher::method_name(static_cast<matcher::Method>(m)),
@@ -135,10 +133,7 @@ std::string eval_table(const EvalReport& r, const EvalRun& run) {
     for (const auto& [name, m] : run.object_margins_m) out += " " + name + "=" + fmt("%.3f", m) + " m";
     out += "\n";
   }
-  char cols[200];
-  std::snprintf(cols, sizeof cols, "%-7s %-18s %8s %14s %13s %9s %11s\n", "zone", "method", "frames", "joint-deg",
-                "fingertip-mm", "cf-error", "flicker/s");
-  out += cols;
+  out += columns("zone", 7);
   for (const auto& m : r.methods) out += row("all", matcher::method_name(m.method), m.all);
   for (int z = 0; z < matcher::kZoneCount; ++z) {
     for (const auto& m : r.methods) {

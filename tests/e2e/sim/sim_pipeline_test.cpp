@@ -114,15 +114,7 @@ Fused fuse(const core::Subject& subject, const Captured& c) {
   auto fuser = fusion::Fuser::create(subject, options);
   EXPECT_TRUE(fuser.ok()) << (fuser.ok() ? "" : fuser.error().message);
   std::vector<fusion::FusedFrame> frames;
-  std::size_t gi = 0, ei = 0;
-  while (gi < c.glove.size() || ei < c.exo.size()) {
-    const bool glove_next = ei >= c.exo.size() || (gi < c.glove.size() && c.glove[gi].host_ns < c.exo[ei].host_ns);
-    const Nanos now = glove_next ? c.glove[gi].host_ns : c.exo[ei].host_ns;
-    if (glove_next) fuser->add_glove(c.glove[gi++]);
-    else fuser->add_exo(c.exo[ei++]);
-    fuser->poll(now, frames);
-  }
-  fuser->flush(frames);
+  fuser->fuse_recorded(c.glove, c.exo, frames);
   return {frames, fuser->glove_clock().slope(), fuser->exo_clock().slope()};
 }
 
