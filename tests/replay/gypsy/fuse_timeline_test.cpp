@@ -48,6 +48,7 @@ FuseRun fuse(const std::string& glove, const std::string& exo) {
   r.out = c.out;
   r.rc = c.status;
   r.err = graspd::testing::read_text(err_path);
+  std::remove(err_path.c_str());
   return r;
 }
 
