@@ -154,8 +154,11 @@ struct Totals {
   Table table;
   std::array<std::array<Sums, kPathCount>, kMethodCount> paths;
   std::array<std::array<Sums, kBandCallCount>, kMethodCount> band_calls;
-  std::map<std::string, std::array<Sums, kMethodCount>> objects;
-  std::map<std::string, std::size_t> object_clips;
+  struct ObjectSums {
+    std::array<Sums, kMethodCount> methods;
+    std::size_t clips = 0;
+  };
+  std::map<std::string, ObjectSums> objects;  // by the clip header's object name
   std::size_t unscored = 0;
   double fit_rms_max = 0.0;
 };
@@ -197,8 +200,9 @@ void run_clip(const EvalClip& clip, const EvalSubject& subject, const FoldModels
   std::optional<core::Nanos> last_ns;
   std::string tree_clip, nearest_clip;
   Cell cell;
-  cell.object = &totals.objects[clip.object_name];
-  ++totals.object_clips[clip.object_name];
+  Totals::ObjectSums& object = totals.objects[clip.object_name];
+  cell.object = &object.methods;
+  ++object.clips;
   for (const EvalFrame& f : clip.frames) {
     if (f.stale) {
       ++totals.unscored;
@@ -305,8 +309,8 @@ core::Result<EvalReport> evaluate(std::span<const EvalClip> clips, const EvalSub
     for (int b = 0; b < kBandCallCount; ++b) r.methods[m].band_calls[b] = totals.band_calls[m][b].mean(has_choice);
   }
   for (const auto& [name, sums] : totals.objects) {
-    ObjectReport o{name, totals.object_clips[name], {}};
-    for (int m = 0; m < kMethodCount; ++m) o.methods[m] = sums[m].mean(static_cast<Method>(m) != Method::distance);
+    ObjectReport o{name, sums.clips, {}};
+    for (int m = 0; m < kMethodCount; ++m) o.methods[m] = sums.methods[m].mean(static_cast<Method>(m) != Method::distance);
     r.objects.push_back(std::move(o));
   }
   return r;

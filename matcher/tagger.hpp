@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,5 +26,9 @@ struct ClipFrames {
 
 // Tags at frames 0, interval, 2·interval, … that have a next frame (velocity = w(i+1) − w(i) needs it).
 std::vector<Tag> tag_clip(const ClipFrames& clip, std::uint32_t interval = 10);
+// The same for a clip whose frames may lack an arm (nullopt: a stale frame): a frame at 0, interval, … is tagged
+// only when it and the next frame both have one.
+std::vector<Tag> tag_frames(const std::string& clip, std::span<const std::optional<ClipFrame>> frames,
+                            std::uint32_t interval = 10);
 
 }  // namespace graspd::matcher

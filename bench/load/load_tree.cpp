@@ -49,16 +49,6 @@ std::optional<matcher::ClipFrame> clip_frame(const fusion::FusedFrame& f, std::s
   return c;
 }
 
-// One clip's tags: frames 0, interval, … whose frame and next frame both have an arm.
-void tag_trial(const std::string& id, const std::vector<std::optional<matcher::ClipFrame>>& frames,
-               std::uint32_t interval, std::vector<matcher::Tag>& out) {
-  for (std::size_t i = 0; i + 1 < frames.size(); i += interval) {
-    if (!frames[i] || !frames[i + 1]) continue;
-    const matcher::ClipFrame& f = *frames[i];
-    out.push_back({id, static_cast<std::int64_t>(i), matcher::arm_components(f.arm, frames[i + 1]->arm), f.cf, f.hand});
-  }
-}
-
 // The protocol's trials of session `index`, none with a live trial's seed, after a warm-up trial that is not
 // tagged (it lets the fuser's clock fits settle, as `graspctl sim dataset` does).
 std::vector<sim::TrialSpec> session_trials(const SimTreeInput& in, std::size_t index) {
@@ -95,7 +85,8 @@ void add_session(const SimTreeInput& in, std::size_t index, SimTreeTags& out) {
     }
     const std::string id = fmt::format("{}-tree-s{:03}-a{:02}-t{:02}", in.subject.id, index, specs[t].angle_deg,
                                        specs[t].attempt + 1);
-    tag_trial(id, clip, std::max<std::uint32_t>(in.interval, 1), out.tags);
+    const std::vector<matcher::Tag> tags = matcher::tag_frames(id, clip, in.interval);
+    out.tags.insert(out.tags.end(), tags.begin(), tags.end());
     ++out.clips;
   }
   ++out.sessions;

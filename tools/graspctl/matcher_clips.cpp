@@ -42,13 +42,7 @@ core::Result<std::vector<matcher::Tag>> tags_of_clip(const std::filesystem::path
   std::string id = scan.header->trial_id();
   if (id.empty()) id = scan.header->clip_name();
   if (id.empty()) id = path.stem().string();
-  std::vector<matcher::Tag> tags;
-  for (std::size_t i = 0; i + 1 < frames.size(); i += std::max<std::uint32_t>(interval, 1)) {
-    if (!frames[i] || !frames[i + 1]) continue;
-    const matcher::ClipFrame& f = *frames[i];
-    tags.push_back({id, static_cast<std::int64_t>(i), matcher::arm_components(f.arm, frames[i + 1]->arm), f.cf, f.hand});
-  }
-  return tags;
+  return matcher::tag_frames(id, frames, interval);
 }
 
 }  // namespace

@@ -79,5 +79,23 @@ TEST(Tagger, TagsEveryIntervalFramesThatHaveANextFrame) {
   EXPECT_EQ(tag_clip(clip, 24).size(), 1u);  // frame 24 is the last: no next frame, no tag
 }
 
+TEST(Tagger, AFrameWithoutAnArmOrWhoseNextHasNoneIsNotTagged) {
+  std::vector<std::optional<ClipFrame>> frames;
+  for (int i = 0; i < 25; ++i) {
+    ClipFrame f;
+    f.arm = {{0, 0, 1.4}, {0.1, 0, 1.2}, {0.3 + 0.01 * i, 0, 1.1}};
+    f.cf = 1.0 - 0.04 * i;
+    frames.emplace_back(f);
+  }
+  frames[10].reset();  // frame 10 stale: no tag at 10
+  frames[21].reset();  // frame 20's next is stale: no tag at 20
+  const std::vector<Tag> tags = tag_frames("S01-a30-t04", frames, 5);
+  std::vector<std::int64_t> at;
+  for (const Tag& t : tags) at.push_back(t.frame);
+  EXPECT_EQ(at, (std::vector<std::int64_t>{0, 5, 15}));
+  EXPECT_NEAR(tags[2].arm.velocity.x, 0.01, 1e-12);
+  EXPECT_DOUBLE_EQ(tags[2].cf, 1.0 - 0.04 * 15);
+}
+
 }  // namespace
 }  // namespace graspd::matcher
