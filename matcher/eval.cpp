@@ -79,7 +79,7 @@ std::vector<Tag> fold_tags(std::span<const EvalClip> clips, const Fold& fold, st
       Tag t{clip.id, static_cast<std::int64_t>(i), arm_components(f.arm, clip.frames[i + 1].arm), f.cf,
             Handshape{f.angles_rad, std::nullopt}};
       tags.push_back(std::move(t));
-      if (distance_m) distance_m->push_back(box_distance(f.arm.wrist_m, clip.object));
+      if (distance_m) distance_m->push_back(box_distance(f.arm.wrist_m, grown_box(clip.object)));
     }
   }
   return tags;
@@ -230,7 +230,7 @@ void run_clip(const EvalClip& clip, const EvalSubject& subject, const FoldModels
     Step sb = live_step(b, frame_error(b.blended.angles_rad, f, subject, wrist.frame), nearest_clip, first);
     sb.no_tag_within_tau = b.fallback;
     add(totals, Method::nearest, cell, sb, dt_s);
-    const std::vector<double> hand = models.distance.at(box_distance(f.arm.wrist_m, clip.object));
+    const std::vector<double> hand = models.distance.at(box_distance(f.arm.wrist_m, grown_box(clip.object)));
     Step sd;
     sd.error = frame_error(hand, f, subject, wrist.frame);
     add(totals, Method::distance, cell, sd, dt_s);

@@ -35,7 +35,7 @@ struct EvalFrame {
 struct EvalClip {
   std::string id;       // the clip (trial) id, unique in the data set: the tags' clip
   std::string subject;  // subject id: the unit of holdout=subject
-  ObjectBox object;     // the clip header's object box
+  ObjectBox object;     // the clip header's object box and grasp margin (the zones and distance-only use it grown)
   std::string object_name;  // the clip header's object name (the report's per-object rows); may be empty
   std::vector<EvalFrame> frames;  // time order
 };

@@ -145,14 +145,19 @@ core::Result<MatchQuery> parse_query_line(std::string_view line) {
     if (q.object.size_m.x < 0 || q.object.size_m.y < 0 || q.object.size_m.z < 0) {
       throw FieldError{"object.size", "sizes must be >= 0"};
     }
+    if (auto it = o.find("margin"); it != o.end()) {
+      if (!it->is_number()) throw FieldError{"object.margin", "expected a number (metres)"};
+      q.object.margin_m = it->get<double>();
+      if (auto why = margin_problem(q.object.margin_m)) throw FieldError{"object.margin", std::string(*why)};
+    }
     return q;
   });
 }
 
 std::string format_query_line(const MatchQuery& q) {
-  json j = {{"arm", arm_json(q.arm)},
-            {"effector", vec_json(q.effector_m)},
-            {"object", {{"center", vec_json(q.object.center_m)}, {"size", vec_json(q.object.size_m)}}}};
+  json object = {{"center", vec_json(q.object.center_m)}, {"size", vec_json(q.object.size_m)}};
+  if (q.object.margin_m != 0.0) object["margin"] = q.object.margin_m;
+  json j = {{"arm", arm_json(q.arm)}, {"effector", vec_json(q.effector_m)}, {"object", object}};
   return j.dump();
 }
 

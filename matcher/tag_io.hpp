@@ -27,7 +27,8 @@ core::Result<std::vector<Tag>> read_tags(std::istream& in, const std::string& so
 core::Result<std::vector<Tag>> read_tags_file(const std::string& path);
 void write_tags(std::ostream& out, const std::vector<Tag>& tags);
 
-// {"arm":{…},"effector":[x,y,z],"object":{"center":[x,y,z],"size":[dx,dy,dz]}}
+// {"arm":{…},"effector":[x,y,z],"object":{"center":[x,y,z],"size":[dx,dy,dz],"margin":m}}; "margin" (metres,
+// >= 0, default 0) is optional: the zones use the box grown by it on every side. Written only when not 0.
 core::Result<MatchQuery> parse_query_line(std::string_view line);
 std::string format_query_line(const MatchQuery& q);
 

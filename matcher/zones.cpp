@@ -21,9 +21,20 @@ std::optional<Zone> zone_from_name(std::string_view name) {
   return std::nullopt;
 }
 
+ObjectBox grown_box(const ObjectBox& box) {
+  const double m2 = 2 * box.margin_m;
+  return {box.center_m, box.size_m + core::Vec3{m2, m2, m2}, 0.0};
+}
+
+std::optional<std::string_view> margin_problem(double margin_m) {
+  if (!std::isfinite(margin_m)) return "must be a finite number";
+  if (margin_m < 0.0) return "must be >= 0 m";
+  return std::nullopt;
+}
+
 bool within_box(const core::Vec3& e, const ObjectBox& box, double scale) {
   const core::Vec3& c = box.center_m;
-  const core::Vec3& s = box.size_m;
+  const core::Vec3 s = box.margin_m != 0.0 ? grown_box(box).size_m : box.size_m;
   return std::abs(e.x - c.x) <= scale * s.x / 2 && std::abs(e.y - c.y) <= scale * s.y / 2 &&
          std::abs(e.z - c.z) <= scale * s.z / 2;
 }

@@ -17,11 +17,19 @@ inline constexpr int kZoneCount = 3;
 std::string_view zone_name(Zone z);
 std::optional<Zone> zone_from_name(std::string_view name);
 
-// Object's axis-aligned bounding box, lab frame, metres.
+// Object's axis-aligned bounding box, lab frame, metres, and its grasp margin: the zones are taken from the box
+// grown by margin_m on every side (edges size_m + 2·margin_m), then scaled as ZoneParams says. 0 = the plain box.
 struct ObjectBox {
   core::Vec3 center_m;
-  core::Vec3 size_m;  // full edge lengths dx, dy, dz
+  core::Vec3 size_m;     // full edge lengths dx, dy, dz
+  double margin_m = 0.0;  // grasp margin, >= 0 and finite (validated where a box is read)
 };
+
+// The box the zones use: edges size_m + 2·margin_m, margin 0.
+ObjectBox grown_box(const ObjectBox& box);
+
+// Why a margin cannot be used ("must be >= 0 m" / "must be a finite number"), or nullopt when it can.
+std::optional<std::string_view> margin_problem(double margin_m);
 
 struct ZoneParams {
   double inside_scale = 1.0;  // box scale that counts as inside
@@ -44,7 +52,8 @@ struct BandParams {
   friend bool operator==(const BandParams&, const BandParams&) = default;
 };
 
-// Effector within the box scaled by `scale` about its centre: |e − c| ≤ scale·size/2 on every axis.
+// Effector within the box (grown by its margin) scaled by `scale` about its centre: |e − c| ≤ scale·(size + 2·margin)/2
+// on every axis.
 bool within_box(const core::Vec3& effector_m, const ObjectBox& box, double scale);
 Zone classify_zone(const core::Vec3& effector_m, const ObjectBox& box, const ZoneParams& params = {});
 
