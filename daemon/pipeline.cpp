@@ -131,7 +131,14 @@ void Pipeline::predict(const fusion::FusedFrame& f, const v1::FusedFrame& publis
   in.object = q.object;
   in.time_ns = f.t_ns;
   const matcher::Prediction p = live_->update(in);
-  if (!p.valid) return;
+  if (!p.valid) {
+    if (p.error.empty()) return;
+    ++tree_read_errors_;
+    if ((tree_read_errors_ & (tree_read_errors_ - 1)) == 0) {  // the 1st, 2nd, 4th, 8th, … time
+      spdlog::error("no prediction ({} frames so far): {}", tree_read_errors_, p.error);
+    }
+    return;
+  }
   v1::Prediction m;
   m.set_t_ns(f.t_ns);
   m.set_sequence(++sequence_);

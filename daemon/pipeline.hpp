@@ -91,6 +91,7 @@ class Pipeline final : public ControlHandler {
   std::optional<matcher::ObjectBox> object_;
   std::string object_name_;
   std::uint64_t sequence_ = 0;
+  std::uint64_t tree_read_errors_ = 0;  // frames with no prediction because the tree file could not be read
   PipelineStats stats_;
   FrameObserver frame_observer_;
 };

@@ -85,7 +85,17 @@ Prediction LiveMatcher::update(const LiveInput& in) {
   p.tag = c;
   p.clip = std::string(tree_->clip(c));
   p.frame = tree_->frame(c);
-  p.handshape = tree_->hand(c);
+  if (hand_of_ != c) {
+    auto hand = tree_->hand(c);
+    if (!hand) {
+      p.valid = false;
+      p.error = hand.error().message;
+      return p;
+    }
+    hand_ = std::move(*hand);
+    hand_of_ = c;
+  }
+  p.handshape = hand_;
   p.distance = distance;
   p.fallback = best.fallback;
   blend_toward(p.handshape, in.time_ns, first);

@@ -27,7 +27,8 @@ struct LiveInput {
 };
 
 struct Prediction {
-  bool valid = false;        // false only for an empty tree
+  bool valid = false;        // false for an empty tree, or when the chosen tag's handshape could not be read
+  std::string error;         // why the chosen tag's handshape could not be read (valid is false)
   std::uint32_t tag = 0;     // index in the tree
   std::string clip;
   std::int64_t frame = 0;
@@ -61,6 +62,8 @@ class LiveMatcher {
   CriticalBlend angles_;
   CriticalBlend keypoints_;
   bool keypoints_live_ = false;
+  std::optional<std::uint32_t> hand_of_;  // the tag whose handshape hand_ holds (kept while the choice is kept)
+  Handshape hand_;
 };
 
 }  // namespace graspd::matcher

@@ -36,17 +36,27 @@ std::int64_t MoveTree::frame(std::uint32_t i) const { return impl_->frame[i]; }
 double MoveTree::cf(std::uint32_t i) const { return impl_->cf[i]; }
 const double* MoveTree::feature(std::uint32_t i) const { return impl_->features.data() + std::size_t{i} * kFeatureDims; }
 
-ArmComponents MoveTree::arm(std::uint32_t i) const {
-  const double* a = impl_->arm.data() + std::size_t{i} * kFeatureDims;
-  return {{a[0], a[1], a[2]}, {a[3], a[4], a[5]}, {a[6], a[7], a[8]}};
+core::Result<ArmComponents> MoveTree::arm(std::uint32_t i) const {
+  double a[kFeatureDims];
+  if (auto st = impl_->read_rows(impl_->arm, std::size_t{i} * kFeatureDims, kFeatureDims, a, "arm components", i); !st) {
+    return st.error();
+  }
+  return ArmComponents{{a[0], a[1], a[2]}, {a[3], a[4], a[5]}, {a[6], a[7], a[8]}};
 }
 
-Handshape MoveTree::hand(std::uint32_t i) const {
+core::Result<Handshape> MoveTree::hand(std::uint32_t i) const {
   Handshape h;
-  const double* a = impl_->hand.data() + std::size_t{i} * impl_->hand_angles;
-  h.angles_rad.assign(a, a + impl_->hand_angles);
+  h.angles_rad.resize(impl_->hand_angles);
+  const std::size_t n = impl_->hand_angles;
+  if (auto st = impl_->read_rows(impl_->hand, std::size_t{i} * n, n, h.angles_rad.data(), "hand", i); !st) {
+    return st.error();
+  }
   if (impl_->keypoints && impl_->has_kp[i]) {
-    const double* k = impl_->kp.data() + std::size_t{i} * kKeypoints * 3;
+    constexpr std::size_t kValues = kKeypoints * 3;
+    double k[kValues];
+    if (auto st = impl_->read_rows(impl_->kp, std::size_t{i} * kValues, kValues, k, "keypoints", i); !st) {
+      return st.error();
+    }
     std::array<core::Vec3, kKeypoints> pts;
     for (int j = 0; j < kKeypoints; ++j) pts[j] = {k[3 * j], k[3 * j + 1], k[3 * j + 2]};
     h.keypoints_m = pts;
@@ -54,7 +64,13 @@ Handshape MoveTree::hand(std::uint32_t i) const {
   return h;
 }
 
-Tag MoveTree::tag(std::uint32_t i) const { return {std::string(clip(i)), frame(i), arm(i), cf(i), hand(i)}; }
+core::Result<Tag> MoveTree::tag(std::uint32_t i) const {
+  auto a = arm(i);
+  if (!a) return a.error();
+  auto h = hand(i);
+  if (!h) return h.error();
+  return Tag{std::string(clip(i)), frame(i), *a, cf(i), std::move(*h)};
+}
 
 bool MoveTree::better(double da, std::uint32_t a, double db, std::uint32_t b) const {
   if (da != db) return da < db;

@@ -100,9 +100,12 @@ class MoveTree {
   std::int64_t frame(std::uint32_t i) const;
   double cf(std::uint32_t i) const;
   const double* feature(std::uint32_t i) const;
-  ArmComponents arm(std::uint32_t i) const;
-  Handshape hand(std::uint32_t i) const;
-  Tag tag(std::uint32_t i) const;
+  // A tree loaded from a file reads these per-tag payloads with pread(2) instead of through its mapping, so
+  // graspd's resident memory holds the index data, not every handshape ever chosen; errors name the file, the
+  // byte offset and the tag (an I/O error, or a file truncated under a running daemon).
+  core::Result<ArmComponents> arm(std::uint32_t i) const;
+  core::Result<Handshape> hand(std::uint32_t i) const;
+  core::Result<Tag> tag(std::uint32_t i) const;
   TreeStats stats() const;
 
   ArmFeature feature_of(const ArmComponents& arm) const { return arm_feature(arm, params().weights); }

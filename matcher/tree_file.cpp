@@ -337,7 +337,54 @@ core::Error sys_error(const std::string& path, const std::string& step) {
   return core::make_error(path + ": " + step + ": " + std::strerror(e), e);
 }
 
+// After parsing, the KD index lives on the heap, the keypoint flags are copied and the per-tag payloads are read
+// with pread: the pages that checking them faulted in are given back, so the process keeps only what queries
+// touch (features, cf, ranks, frames, clip names). A later touch would fault them in again from the file; nothing
+// does.
+void release_copied_sections(MoveTree::Impl& m) {
+  if (m.bytes.empty()) return;
+  // The flags sit between the hands and the keypoints: reading them through the mapping would map the page
+  // cache's (up to 2 MiB) folio round them, payload and all. A copy costs a byte a tag.
+  m.has_kp_copy.assign(m.has_kp.begin(), m.has_kp.end());
+  m.has_kp = m.has_kp_copy;
+  const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+  const auto* table = reinterpret_cast<const SectionEntry*>(m.bytes.data() + sizeof(FileHeader));
+  for (SectionId id : {SectionId::arm, SectionId::hand, SectionId::has_keypoints, SectionId::keypoints, SectionId::index}) {
+    const SectionEntry& e = table[static_cast<std::uint32_t>(id) - 1];
+    const std::size_t from = (e.offset + page - 1) / page * page;  // whole pages inside the section only
+    const std::size_t to = (e.offset + e.bytes) / page * page;
+    if (to > from) (void)::madvise(const_cast<std::byte*>(m.bytes.data()) + from, to - from, MADV_DONTNEED);
+  }
+}
+
 }  // namespace
+
+detail::TreeFile::~TreeFile() {
+  if (fd >= 0) ::close(fd);
+}
+
+core::Status MoveTree::Impl::read_rows(std::span<const double> section, std::size_t first, std::size_t count,
+                                       double* out, const char* what, std::uint32_t tag) const {
+  const std::size_t want = count * sizeof(double);
+  const auto at = static_cast<std::size_t>(reinterpret_cast<const std::byte*>(section.data() + first) - bytes.data());
+  if (!file) {
+    std::memcpy(out, bytes.data() + at, want);
+    return core::ok_status();
+  }
+  auto* dst = reinterpret_cast<char*>(out);
+  std::size_t got = 0;
+  while (got < want) {
+    const ssize_t r = ::pread(file->fd, dst + got, want - got, static_cast<off_t>(at + got));
+    if (r < 0 && errno == EINTR) continue;
+    const std::string where = name + ": offset " + std::to_string(at + got) + ": reading the " + what + " of tag " +
+                              std::to_string(tag);
+    if (r < 0) return sys_error(where, "pread");
+    if (r == 0) return core::make_error(where + ": the file ends there (" + std::to_string(bytes.size()) +
+                                        " bytes when loaded: truncated since?)");
+    got += static_cast<std::size_t>(r);
+  }
+  return core::ok_status();
+}
 
 core::Result<MoveTree> MoveTree::load(const std::string& path, Verify verify) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -359,12 +406,15 @@ core::Result<MoveTree> MoveTree::load(const std::string& path, Verify verify) {
     }
     map->base = p;
   }
-  ::close(fd);
+  auto file = std::make_shared<detail::TreeFile>();
+  file->fd = fd;  // kept open: the per-tag payloads are read with pread, not through the mapping
   MoveTree t;
   t.impl_->name = path;
   t.impl_->bytes = {static_cast<const std::byte*>(map->base), map->size};
   t.impl_->owner = map;
+  t.impl_->file = file;
   if (auto s = parse_tree(*t.impl_, verify); !s) return s.error();
+  release_copied_sections(*t.impl_);
   return t;
 }
 

@@ -85,6 +85,15 @@ struct TreeContent {
 
 std::vector<std::byte> serialize_tree(const TreeContent& c);
 
+// The open tree file of a loaded tree: the per-tag payloads are read from it with pread(2).
+struct TreeFile {
+  int fd = -1;
+  TreeFile() = default;
+  TreeFile(const TreeFile&) = delete;
+  TreeFile& operator=(const TreeFile&) = delete;
+  ~TreeFile();
+};
+
 }  // namespace graspd::matcher::detail
 
 namespace graspd::matcher {
@@ -105,10 +114,17 @@ struct MoveTree::Impl {
   std::span<const std::uint32_t> clip_rank;
   std::span<const std::int64_t> frame;
   std::span<const std::uint8_t> has_kp;
+  std::vector<std::uint8_t> has_kp_copy;  // a loaded tree's flags, out of the mapping (has_kp views it)
   std::vector<detail::IndexPart> parts;
   const detail::KdIndex* all = nullptr;
   std::vector<const detail::KdIndex*> blocks;  // consecutive ranges covering all tags, in stored order
   std::array<detail::BandView, kZoneCount> bands;
+  std::shared_ptr<const detail::TreeFile> file;  // set for a tree loaded from a file
+
+  // `count` values of a per-tag section (arm, hand, kp) from value `first`: pread(2) from the file when the tree
+  // has one (its pages stay out of the process), else a copy from `bytes`. `what` and `tag` name them in errors.
+  core::Status read_rows(std::span<const double> section, std::size_t first, std::size_t count, double* out,
+                         const char* what, std::uint32_t tag) const;
 };
 
 // Parses impl.bytes (header, sections, indexes) into the views; errors name impl.name and the offset.

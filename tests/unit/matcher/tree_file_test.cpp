@@ -112,7 +112,7 @@ TEST(TagInterchange, TagsRoundTripThroughTextAndTheTree) {
   auto tree = MoveTree::build(tags);
   ASSERT_TRUE(tree.ok());
   std::vector<Tag> from_tree;
-  for (std::uint32_t i = 0; i < tree->size(); ++i) from_tree.push_back(tree->tag(i));
+  for (std::uint32_t i = 0; i < tree->size(); ++i) from_tree.push_back(tree->tag(i).value());
   auto key = [](const Tag& a, const Tag& b) { return std::tie(a.clip, a.frame) < std::tie(b.clip, b.frame); };
   std::vector<Tag> sorted = tags;
   std::sort(sorted.begin(), sorted.end(), key);
@@ -131,7 +131,7 @@ TEST(TreeFile, SavesAndLoadsTheSameTreeAndVersion) {
   EXPECT_EQ(loaded->version(), tree->version());
   EXPECT_EQ(loaded->size(), tree->size());
   EXPECT_EQ(loaded->params(), tree->params());
-  for (std::uint32_t i = 0; i < tree->size(); i += 97) EXPECT_EQ(loaded->tag(i), tree->tag(i));
+  for (std::uint32_t i = 0; i < tree->size(); i += 97) EXPECT_EQ(loaded->tag(i).value(), tree->tag(i).value());
   // Same tags in another order build the same tree: the version is a content id.
   std::vector<Tag> shuffled(tags.rbegin(), tags.rend());
   EXPECT_EQ(MoveTree::build(shuffled)->version(), tree->version());
