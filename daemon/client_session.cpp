@@ -63,6 +63,10 @@ ClientSession::ClientSession(SessionHost& host, Socket socket, std::uint64_t id,
       frame_timer_(socket_.get_executor()) {}
 
 void ClientSession::start(const v1::ServerMessage& hello) {
+  asio::error_code ec;
+  socket_.non_blocking(true, ec);  // write_more writes directly; reads stay asynchronous
+  direct_writes_ = !ec;
+  if (ec) spdlog::debug("client {} ({}): socket stays blocking, every write is asynchronous: {}", id_, peer_, ec.message());
   auto m = hello;
   m.mutable_hello()->set_control_allowed(control_allowed_);
   m.mutable_hello()->set_token_required(transport_ == Transport::tcp);
@@ -283,26 +287,53 @@ void ClientSession::arm_linger() {
   });
 }
 
+// Writes what is queued. The socket is non-blocking, so a write that the socket takes whole (nearly always) is
+// done here and then, with no completion handler posted for it; only what it does not take waits for async_write.
 void ClientSession::write_more() {
-  if (writing_ || released_ || finished_) return;
-  if (queue_.empty()) {
-    if (closing_) finish();
-    return;
+  while (!writing_ && !released_ && !finished_) {
+    if (queue_.empty()) {
+      if (closing_) finish();
+      return;
+    }
+    in_flight_.clear();
+    buffers_.clear();
+    std::size_t bytes = 0;
+    while (!queue_.empty() && in_flight_.size() < kMaxFramesPerWrite && bytes < kMaxBytesPerWrite) {
+      auto o = queue_.pop();
+      if (!o.frame || o.frame->empty()) continue;  // over the cap: never sent
+      bytes += o.frame->size();
+      in_flight_.push_back(std::move(o));
+    }
+    if (in_flight_.empty()) continue;
+    for (const auto& o : in_flight_) buffers_.emplace_back(asio::buffer(*o.frame));
+    asio::error_code ec;
+    const std::size_t written = direct_writes_ ? socket_.write_some(buffers_, ec) : 0;
+    if (ec && ec != asio::error::would_block && ec != asio::error::try_again) return on_written(ec);
+    if (written < bytes) {
+      drop_written(written);
+      writing_ = true;
+      asio::async_write(socket_, buffers_,
+                        [self = shared_from_this()](const asio::error_code& e, std::size_t) { self->on_written(e); });
+      return;
+    }
+    in_flight_.clear();
+    resume_reading_if_drained();
   }
-  in_flight_.clear();
-  buffers_.clear();
-  std::size_t bytes = 0;
-  while (!queue_.empty() && in_flight_.size() < kMaxFramesPerWrite && bytes < kMaxBytesPerWrite) {
-    auto o = queue_.pop();
-    if (!o.frame || o.frame->empty()) continue;  // over the cap: never sent
-    bytes += o.frame->size();
-    in_flight_.push_back(std::move(o));
+}
+
+// Leaves in buffers_ only what the first `written` bytes did not cover (in_flight_ keeps the frames alive).
+void ClientSession::drop_written(std::size_t written) {
+  std::size_t whole = 0;
+  while (whole < buffers_.size() && written >= buffers_[whole].size()) written -= buffers_[whole++].size();
+  buffers_.erase(buffers_.begin(), buffers_.begin() + static_cast<std::ptrdiff_t>(whole));
+  if (!buffers_.empty()) buffers_.front() += written;
+}
+
+void ClientSession::resume_reading_if_drained() {
+  if (read_paused_ && queue_.size() - queue_.events_waiting() <= kMaxControlWaiting / 2) {
+    read_paused_ = false;
+    read_more();
   }
-  if (in_flight_.empty()) return write_more();
-  for (const auto& o : in_flight_) buffers_.emplace_back(asio::buffer(*o.frame));
-  writing_ = true;
-  asio::async_write(socket_, buffers_,
-                    [self = shared_from_this()](const asio::error_code& ec, std::size_t) { self->on_written(ec); });
 }
 
 void ClientSession::on_written(const asio::error_code& ec) {
@@ -313,10 +344,7 @@ void ClientSession::on_written(const asio::error_code& ec) {
     spdlog::debug("client {} ({}): write: {}", id_, peer_, ec.message());
     return release();
   }
-  if (read_paused_ && queue_.size() - queue_.events_waiting() <= kMaxControlWaiting / 2) {
-    read_paused_ = false;
-    read_more();
-  }
+  resume_reading_if_drained();
   write_more();
 }
 

@@ -63,6 +63,8 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
   void reply_error(std::uint64_t request_id, graspd::v1::ErrorCode code, std::string message);
   void fail(graspd::v1::ErrorCode code, std::string message);
   void write_more();
+  void drop_written(std::size_t written);
+  void resume_reading_if_drained();
   void on_written(const asio::error_code& ec);
   void finish();
   void start_read();
@@ -88,6 +90,7 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
   bool read_paused_ = false;  // too many replies unread: stop reading requests until they drain
   std::uint32_t stream_mask_ = 0;
   bool writing_ = false;
+  bool direct_writes_ = false;  // the socket is non-blocking: write_more tries a write before async_write
   bool reading_ = false;
   bool linger_armed_ = false;
   bool closing_ = false;    // no more requests or events; the queue drains, then finish()
