@@ -187,9 +187,13 @@ void Pipeline::handle(const v1::ClientMessage& request, v1::Reply& reply) {
                                                          ": required");
         return;
       }
-      const matcher::ObjectBox box{from_proto(s.center()), from_proto(s.size())};
+      const matcher::ObjectBox box{from_proto(s.center()), from_proto(s.size()), s.margin_m()};
       if (!finite_box(box) || box.size_m.x <= 0 || box.size_m.y <= 0 || box.size_m.z <= 0) {
         set_error(reply, v1::ERROR_INVALID_ARGUMENT, "set_object.size: every edge must be finite and > 0 m");
+        return;
+      }
+      if (auto why = matcher::margin_problem(box.margin_m)) {
+        set_error(reply, v1::ERROR_INVALID_ARGUMENT, "set_object.margin_m: " + std::string(*why));
         return;
       }
       set_object(s.name().empty() ? "object" : s.name(), box);
@@ -225,6 +229,7 @@ void Pipeline::fill_status(v1::ServerStatus& status) {
   status.set_pipeline_running(true);
   status.set_tree_version(tree_ ? tree_->version_hex() : "");
   status.set_object_name(object_name_);
+  status.set_object_margin_m(object_ ? object_->margin_m : 0.0);
 }
 
 PipelineStats Pipeline::stats() const {

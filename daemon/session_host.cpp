@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "matcher/zones.hpp"
 #include "recorder/session_manifest.hpp"
 
 namespace graspd::daemon {
@@ -194,6 +195,9 @@ void RecordingHost::handle_start(const v1::SessionStart& s, v1::Reply& reply) {
   if (!positive_box(s.object_center(), s.object_size())) {
     return set_error(reply, v1::ERROR_INVALID_ARGUMENT, "session_start.object_size: every edge must be finite and > 0 m");
   }
+  if (auto why = matcher::margin_problem(s.object_margin_m())) {
+    return set_error(reply, v1::ERROR_INVALID_ARGUMENT, "session_start.object_margin_m: " + std::string(*why));
+  }
   recorder::SessionPlan plan;
   plan.session_id = s.session_id().empty() ? subject.id + "-" + s.object() + "-" + utc_stamp() : s.session_id();
   if (!plain_name(plan.session_id)) {
@@ -203,7 +207,7 @@ void RecordingHost::handle_start(const v1::SessionStart& s, v1::Reply& reply) {
   plan.subject = subject;
   if (!options_.subject_path.empty()) plan.subject_toml = read_text(options_.subject_path);
   plan.object = {s.object(), {s.object_center().x(), s.object_center().y(), s.object_center().z()},
-                 {s.object_size().x(), s.object_size().y(), s.object_size().z()}};
+                 {s.object_size().x(), s.object_size().y(), s.object_size().z()}, s.object_margin_m()};
   if (s.angles_deg_size() > 0) plan.angles_deg.assign(s.angles_deg().begin(), s.angles_deg().end());
   if (s.attempts() > 0) plan.attempts = s.attempts();
   plan.shuffle = s.shuffle();
@@ -225,7 +229,7 @@ void RecordingHost::handle_start(const v1::SessionStart& s, v1::Reply& reply) {
     return set_error(reply, v1::ERROR_FAILED_PRECONDITION, "session_start: " + dir + ": " + st.error().message);
   }
   has_session_.store(true);
-  pipeline_.set_object(s.object(), {plan.object.center_m, plan.object.size_m});
+  pipeline_.set_object(s.object(), {plan.object.center_m, plan.object.size_m, plan.object.margin_m});
   spdlog::info("session {} started in {}", plan.session_id, dir);
   reply.set_ok(true);
 }
@@ -273,7 +277,7 @@ void RecordingHost::handle_resume(const v1::SessionResume& r, v1::Reply& reply) 
   if (auto m = recorder_->manifest(); m.plan && m.plan->object_center_m.size() == 3 && m.plan->object_size_m.size() == 3) {
     const auto& c = m.plan->object_center_m;
     const auto& z = m.plan->object_size_m;
-    pipeline_.set_object(m.object_name, {{c[0], c[1], c[2]}, {z[0], z[1], z[2]}});
+    pipeline_.set_object(m.object_name, {{c[0], c[1], c[2]}, {z[0], z[1], z[2]}, m.object_margin_m});
   }
   reply.set_ok(true);
 }

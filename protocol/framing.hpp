@@ -14,7 +14,7 @@
 namespace graspd::protocol {
 
 inline constexpr std::size_t kMaxFrameBytes = 1u << 20;  // 1 MiB: the protocol's cap on one envelope
-inline constexpr std::uint32_t kProtocolVersion = 2;     // graspd.proto's CHANGELOG
+inline constexpr std::uint32_t kProtocolVersion = 3;     // graspd.proto's CHANGELOG
 inline constexpr std::size_t kMaxVarintBytes = 10;
 
 // Appends the varint encoding of `value` to `out`.

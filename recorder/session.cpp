@@ -163,6 +163,7 @@ core::Status SessionRecorder::start(const SessionPlan& plan, const std::string& 
                                 : plan.session_id;
     s.manifest.subject_id = plan.subject.id;
     s.manifest.object_name = plan.object.name;
+    s.manifest.object_margin_m = plan.object.margin_m;
     s.manifest.plan = session_detail::to_manifest_plan(plan);
     for (const auto& t : s.trials) {
       s.manifest.trials.push_back({t.trial_id, "", static_cast<double>(t.angle_deg), t.attempt, "pending", 0, 0, ""});

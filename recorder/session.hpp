@@ -47,6 +47,7 @@ struct SessionObject {
   std::string name;
   core::Vec3 center_m;  // lab frame, metres
   core::Vec3 size_m;    // axis-aligned box edges, metres
+  double margin_m = 0.0;  // grasp margin, metres (>= 0): the matcher's zones use the box grown by it on every side
 };
 
 struct SessionPlan {

@@ -1,6 +1,8 @@
 // Session manifest JSON encoding and its atomic rewrite.
 #include "recorder/session_manifest.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -59,8 +61,17 @@ bool parse_plan(const json& j, ManifestPlan& p, std::string& err) {
          get_key(j, "offset_speed_mps", p.offset_speed_mps, err, where);
 }
 
-// The optional keys of a guided session: "state" and "plan".
+// The optional keys: "object_margin_m" (absent in manifests written before it: 0), and a guided session's "state"
+// and "plan".
 bool parse_session_keys(const json& doc, SessionManifest& m, std::string& err) {
+  if (doc.contains("object_margin_m")) {
+    if (!get_key(doc, "object_margin_m", m.object_margin_m, err, "session manifest")) return false;
+    if (!(std::isfinite(m.object_margin_m) && m.object_margin_m >= 0)) {
+      err = fmt::format("session manifest: key \"object_margin_m\" is {}, expected a finite number >= 0",
+                        m.object_margin_m);
+      return false;
+    }
+  }
   if (doc.contains("state") && !get_key(doc, "state", m.state, err, "session manifest")) return false;
   if (!doc.contains("plan")) return true;
   m.plan.emplace();
@@ -96,7 +107,7 @@ std::string format_manifest(const SessionManifest& m) {
                       {"duration_ns", t.duration_ns}, {"message", t.message}});
   }
   json doc = {{"format", kManifestFormat}, {"session_id", m.session_id}, {"subject_id", m.subject_id},
-              {"object_name", m.object_name}, {"trials", trials}};
+              {"object_name", m.object_name}, {"object_margin_m", m.object_margin_m}, {"trials", trials}};
   if (!m.state.empty()) doc["state"] = m.state;
   if (m.plan) doc["plan"] = format_plan(*m.plan);
   return doc.dump(2) + "\n";

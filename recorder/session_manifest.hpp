@@ -47,6 +47,7 @@ struct SessionManifest {
   std::string session_id;
   std::string subject_id;
   std::string object_name;
+  double object_margin_m = 0.0;            // key "object_margin_m", optional (absent = 0): the grasp margin, metres
   std::vector<ManifestTrial> trials;       // every planned trial, in recording order (pending ones too)
   std::string state;                       // key "state", optional: active | suspended | finished | aborted
   std::optional<ManifestPlan> plan;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "core/version.hpp"
@@ -64,6 +65,9 @@ core::Status validate_plan(const SessionPlan& plan) {
   }
   const core::Vec3& s = plan.object.size_m;
   if (!(s.x > 0 && s.y > 0 && s.z > 0)) return core::make_error("session plan: object size: every edge must be > 0");
+  if (!(std::isfinite(plan.object.margin_m) && plan.object.margin_m >= 0)) {
+    return core::make_error(fmt::format("session plan: object margin: {} m (finite, >= 0)", plan.object.margin_m));
+  }
   const MotionTriggerOptions& t = plan.trigger;
   if (!(t.onset_speed_mps > t.offset_speed_mps && t.offset_speed_mps >= 0)) {
     return core::make_error(fmt::format("session plan: trigger: onset speed {} m/s must exceed offset speed {} m/s",
@@ -101,6 +105,7 @@ v1::ClipHeader make_clip_header(const SessionPlan& plan, const std::string& sess
   h.set_object_name(plan.object.name);
   for (double v : vec3(plan.object.center_m)) h.add_object_center_m(v);
   for (double v : vec3(plan.object.size_m)) h.add_object_size_m(v);
+  h.set_object_margin_m(plan.object.margin_m);
   h.set_angle_deg(trial.angle_deg);
   h.set_attempt(trial.attempt);
   for (const auto& d : options.devices) *h.add_devices() = d;
@@ -140,7 +145,7 @@ core::Result<SessionPlan> plan_from_manifest(const SessionManifest& m) {
   plan.session_id = m.session_id;
   plan.subject = std::move(*subject);
   plan.subject_toml = p.subject_toml;
-  plan.object = {m.object_name, *center, *size};
+  plan.object = {m.object_name, *center, *size, m.object_margin_m};
   plan.angles_deg = p.angles_deg;
   plan.attempts = p.attempts;
   plan.shuffle = p.shuffle;

@@ -12,6 +12,7 @@ v1::SessionStatus SessionRecorder::status() const {
   st.set_session_id(s.manifest.session_id);
   st.set_subject(s.plan.subject.id);
   st.set_object(s.plan.object.name);
+  st.set_object_margin_m(s.plan.object.margin_m);
   if (s.cursor) {
     const PlannedTrial& t = s.trials[*s.cursor];
     st.set_angle_deg(t.angle_deg);

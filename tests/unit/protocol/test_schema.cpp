@@ -2,6 +2,7 @@
 // tolerance.
 #include <gtest/gtest.h>
 
+#include "graspd/v1/clip.pb.h"
 #include "graspd/v1/graspd.pb.h"
 #include "protocol/framing.hpp"
 
@@ -87,6 +88,23 @@ TEST(Schema, FusedFrameCarriesTheFuseJsonFields) {
   for (const char* name : {"t_ns", "shoulder", "elbow", "wrist", "fingertips", "palm", "hand_rad", "cf", "stale"}) {
     EXPECT_NE(d->FindFieldByName(name), nullptr) << name;
   }
+}
+
+// The object's grasp margin (protocol version 3): new numbers, none reused.
+TEST(Schema, TheObjectsGraspMarginHasItsOwnFieldNumbers) {
+  EXPECT_EQ(field_number(v1::SetObject::descriptor(), "margin_m"), 4);
+  EXPECT_EQ(field_number(v1::SessionStart::descriptor(), "object_margin_m"), 13);
+  EXPECT_EQ(field_number(v1::ServerStatus::descriptor(), "object_margin_m"), 10);
+  EXPECT_EQ(field_number(v1::SessionStatus::descriptor(), "object_margin_m"), 16);
+  EXPECT_EQ(field_number(v1::ClipHeader::descriptor(), "object_margin_m"), 17);
+  EXPECT_GE(kProtocolVersion, 3u);
+  // A SetObject from a client that predates the margin parses with margin 0: the plain box.
+  v1::SetObject old;
+  old.set_name("cup");
+  old.mutable_size()->set_x(0.08);
+  v1::SetObject read;
+  ASSERT_TRUE(read.ParseFromString(old.SerializeAsString()));
+  EXPECT_EQ(read.margin_m(), 0.0);
 }
 
 }  // namespace
