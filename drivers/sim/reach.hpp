@@ -24,6 +24,7 @@ namespace graspd::drivers::sim {
 struct GraspObject {
   core::Vec3 center_m{0.12, -0.40, 1.15};  // lab frame, metres (in front of and below a 1.40 m shoulder)
   core::Vec3 size_m{0.06, 0.06, 0.12};     // axis-aligned box extents dx, dy, dz
+  double margin_m = 0.0;  // grasp margin the matcher's zones take (box grown by it); the motion does not use it
 };
 
 // How one subject moves (varies between subjects; trials of one subject vary a little around it by seed).

@@ -36,6 +36,10 @@ std::vector<core::Vec3> default_object_sizes() {
   return {{0.025, 0.025, 0.15}, {0.06, 0.06, 0.12}, {0.09, 0.09, 0.12}};
 }
 
+double default_grasp_margin_m(const core::Vec3& size_m) {
+  return size_m.z >= 2.5 * std::min(size_m.x, size_m.y) ? 0.10 : 0.0;
+}
+
 core::Result<TrialSequence> TrialSequence::create(const core::Subject& subject, const SubjectStyle& style,
                                                   const std::vector<TrialSpec>& specs, bool loop) {
   if (specs.empty()) return core::make_error("sim: a session needs at least one trial");

@@ -29,6 +29,10 @@ std::vector<TrialSpec> protocol_trials(const GraspObject& object, int attempts, 
 // takes one of them (`sim dataset` gives each subject one in turn; `emulate subject` object_for's 6 cm box).
 std::vector<core::Vec3> default_object_sizes();
 
+// The grasp margin of a simulated object with these extents, as matcher/PARAMETERS.md found them: 0.10 m round a
+// handle (height >= 2.5 × its width: held in a fist, the wrist stops a hand's breadth from it), none for a box.
+double default_grasp_margin_m(const core::Vec3& size_m);
+
 struct SessionSample {
   GroundTruth truth;
   std::size_t trial = 0;            // index into trials()

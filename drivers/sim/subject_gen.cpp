@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "drivers/sim/session.hpp"
+
 namespace graspd::drivers::sim {
 namespace {
 
@@ -44,6 +46,7 @@ GraspObject object_for(const core::Subject& subject, const core::Vec3& size_m) {
   GraspObject o;
   o.center_m = subject.arm.shoulder_m + core::Vec3{toward_midline, -0.40, -0.25};
   o.size_m = size_m;
+  o.margin_m = default_grasp_margin_m(size_m);
   return o;
 }
 

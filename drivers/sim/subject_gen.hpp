@@ -21,7 +21,8 @@ struct SimulatedSubject {
 core::Result<SimulatedSubject> make_simulated_subject(int index, std::uint64_t seed);
 
 // An object for `subject`: 0.40 m in front of the shoulder, 0.25 m below it and 0.06 m toward the midline
-// (mirrored for a left hand), a 6 × 6 × 12 cm box unless `size_m` says otherwise.
+// (mirrored for a left hand), a 6 × 6 × 12 cm box unless `size_m` says otherwise, with the size's
+// default_grasp_margin_m.
 GraspObject object_for(const core::Subject& subject, const core::Vec3& size_m = {0.06, 0.06, 0.12});
 
 }  // namespace graspd::drivers::sim

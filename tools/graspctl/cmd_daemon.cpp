@@ -114,9 +114,10 @@ void run_status(const Connection& c, bool json) {
   }
   std::cout << fmt::format("graspd {}  up {:.1f} s  clients {}  subscribers {}\n", s.server_version(),
                            static_cast<double>(s.uptime_ns()) / 1e9, s.clients(), s.subscribers());
-  std::cout << fmt::format("pipeline {}  tree {}  object {}\n", s.pipeline_running() ? "running" : "not attached",
+  std::cout << fmt::format("pipeline {}  tree {}  object {}{}\n", s.pipeline_running() ? "running" : "not attached",
                            s.tree_version().empty() ? "(none)" : s.tree_version(),
-                           s.object_name().empty() ? "(none)" : s.object_name());
+                           s.object_name().empty() ? "(none)" : s.object_name(),
+                           s.object_margin_m() > 0 ? fmt::format(" (margin {} m)", s.object_margin_m()) : "");
   if (const v1::SessionStatus& ss = s.session(); !ss.session_id().empty()) {
     std::cout << fmt::format("session {} ({})  trial {}{}  {} of {} complete  in {}\n", ss.session_id(),
                              ss.active() ? "active" : "not active", ss.trial_id().empty() ? "(none)" : ss.trial_id(),
@@ -229,6 +230,7 @@ struct ObjectArgs {
   Connection c;
   std::string name = "object";
   std::vector<double> center, size;
+  double margin_m = 0.0;
 };
 
 void add_object(CLI::App& app) {
@@ -238,6 +240,8 @@ void add_object(CLI::App& app) {
   auto* set = object->add_subcommand("set", "Tell graspd the current object's box (lab frame, metres)");
   set->add_option("--center", a->center, "Box centre x,y,z (m)")->required()->delimiter(',')->expected(3);
   set->add_option("--size", a->size, "Box edges dx,dy,dz (m)")->required()->delimiter(',')->expected(3);
+  set->add_option("--margin", a->margin_m, "Grasp margin (m): the zones use the box grown by this on every side "
+                  "(0 = the plain box)")->capture_default_str()->check(CLI::NonNegativeNumber);
   set->add_option("--name", a->name, "A name for the object (shown by status)")->capture_default_str();
   add_connection_options(set, a->c);
   set->callback([a] {
@@ -246,6 +250,7 @@ void add_object(CLI::App& app) {
     s->set_name(a->name);
     s->mutable_center()->set_x(a->center[0]), s->mutable_center()->set_y(a->center[1]), s->mutable_center()->set_z(a->center[2]);
     s->mutable_size()->set_x(a->size[0]), s->mutable_size()->set_y(a->size[1]), s->mutable_size()->set_z(a->size[2]);
+    s->set_margin_m(a->margin_m);
     (void)control("object set", a->c, m);
     std::cout << "object " << a->name << " set\n";
   });

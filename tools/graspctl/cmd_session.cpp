@@ -49,6 +49,9 @@ void add_start(CLI::App& session) {
   cmd->add_option("--center", a->center, "Object centre X,Y,Z, lab frame, metres")->required()
       ->delimiter(',')->expected(3);
   cmd->add_option("--size", a->size, "Object box edges DX,DY,DZ, metres")->required()->delimiter(',')->expected(3);
+  cmd->add_option("--object-margin", a->object_margin_m, "The object's grasp margin, metres: recorded in session.json "
+                  "and every clip header; the matcher's zones use the box grown by it on every side")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", a->out, "Session directory (created; must not hold a session already)");
   cmd->add_option("--session-id", a->session_id, "Session id (default SUBJECT-OBJECT-<UTC date and time>, e.g. S01-mug-20261213T044500Z)");
   cmd->add_option("--angles", a->angles, "Approach angles about the object's Z axis, degrees (default 0,30,60,90)")

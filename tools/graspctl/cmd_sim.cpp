@@ -83,6 +83,7 @@ std::vector<sim::TrialSpec> emulated_trials(const EmulateArgs& a, const core::Su
   sim::GraspObject object = sim::object_for(subject);
   if (!a.center.empty()) object.center_m = {a.center[0], a.center[1], a.center[2]};
   if (!a.size.empty()) object.size_m = {a.size[0], a.size[1], a.size[2]};
+  object.margin_m = sim::default_grasp_margin_m(object.size_m);
   std::vector<sim::TrialSpec> specs;
   for (const sim::TrialSpec& s : sim::protocol_trials(object, a.attempts, a.seed)) {
     if (a.angles.empty() || std::find(a.angles.begin(), a.angles.end(), s.angle_deg) != a.angles.end()) {
@@ -99,6 +100,7 @@ void print_trials(const std::vector<sim::TrialSpec>& specs, const sim::TrialSequ
     const nlohmann::json j = {{"trial", i}, {"angle_deg", specs[i].angle_deg}, {"attempt", specs[i].attempt + 1},
                               {"object_center_m", vec3(specs[i].object.center_m)},
                               {"object_size_m", vec3(specs[i].object.size_m)},
+                              {"object_margin_m", specs[i].object.margin_m},
                               {"start_s", static_cast<double>(seq.trial_start_ns(i)) / 1e9},
                               {"duration_s", static_cast<double>(seq.trial_start_ns(i + 1) - seq.trial_start_ns(i)) / 1e9}};
     std::cout << j.dump() << "\n";
@@ -117,7 +119,8 @@ int run_emulate_subject(const EmulateArgs& a) {
   }
   const core::Vec3 c = specs.front().object.center_m, z = specs.front().object.size_m;
   std::cerr << "emulate subject: " << subject->id << " grasps one object in every trial: a " << z.x << " x " << z.y
-            << " x " << z.z << " m box centred at " << c.x << "," << c.y << "," << c.z << " m\n";
+            << " x " << z.z << " m box centred at " << c.x << "," << c.y << "," << c.z << " m, grasp margin "
+            << specs.front().object.margin_m << " m\n";
   sim::RigOptions options = rig_options(a.drift_ppm, a.jitter_ms, a.seed);
   options.realtime_priority = a.priority;
   if (a.poses) options.initial_pose = sim::HeldPose::null_pose;
@@ -160,7 +163,7 @@ void add_emulate_subject(CLI::App& emulate) {
       ->delimiter(',')->expected(3);
   cmd->add_option("--object-size", a->size,
                   "Object box extents dx,dy,dz, metres, for every trial (default: the subject's default object, "
-                  "a 0.06,0.06,0.12 box)")
+                  "a 0.06,0.06,0.12 box); its grasp margin is the size's: 0.10 m for a handle (dz >= 2.5 × its width), else 0")
       ->delimiter(',')->expected(3);
   cmd->add_option("--angle", a->angles, "Only these approach angles (repeatable; 0, 30, 60, 90)");
   cmd->add_option("--attempts", a->attempts, "Attempts per angle in one pass")->capture_default_str()
@@ -169,7 +172,7 @@ void add_emulate_subject(CLI::App& emulate) {
   cmd->add_flag("--loop", a->loop, "Repeat the trials until stopped (default: one pass, then rest)");
   cmd->add_flag("--list-trials", a->list_trials,
                 "Print the trials one pass plays, one JSON line each (trial, angle_deg, attempt, object_center_m, "
-                "object_size_m, start_s, duration_s), and exit without opening the ptys");
+                "object_size_m, object_margin_m, start_s, duration_s), and exit without opening the ptys");
   cmd->add_flag("--poses", a->poses, "Hold calibration poses read from stdin (null|flat|fist|reach a line); "
                 "starts in the null pose");
   cmd->add_option("--drift-ppm", a->drift_ppm, "Device clock drift P: glove −P ppm, exoskeleton +P ppm")
@@ -211,6 +214,7 @@ v1::ClipHeader clip_header(const sim::SimulatedSubject& s, const sim::TrialSpec&
   h.set_object_name(object_name(spec.object.size_m));
   for (double v : vec3(spec.object.center_m)) h.add_object_center_m(v);
   for (double v : vec3(spec.object.size_m)) h.add_object_size_m(v);
+  h.set_object_margin_m(spec.object.margin_m);
   h.set_angle_deg(spec.angle_deg);
   h.set_attempt(static_cast<std::uint32_t>(spec.attempt + 1));
   auto* glove = h.add_devices();
@@ -309,6 +313,7 @@ std::size_t write_subject(const DatasetArgs& a, int index, std::ostream& tags) {
   if (!s) fail("sim dataset: " + s.error().message);
   const std::vector<core::Vec3> sizes = sim::default_object_sizes();
   s->object.size_m = sizes[static_cast<std::size_t>(index) % sizes.size()];
+  s->object.margin_m = sim::default_grasp_margin_m(s->object.size_m);
   const std::string dir = a.out + "/" + s->subject.id;
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/" + s->subject.id + ".toml") << core::format_subject(s->subject);
@@ -325,6 +330,7 @@ std::size_t write_subject(const DatasetArgs& a, int index, std::ostream& tags) {
   manifest.session_id = s->subject.id + "-sim";
   manifest.subject_id = s->subject.id;
   manifest.object_name = object_name(s->object.size_m);
+  manifest.object_margin_m = s->object.margin_m;
   for (std::size_t i = 1; i < specs.size(); ++i) {
     const Nanos start = t0 + seq->trial_start_ns(i), end = t0 + seq->trial_start_ns(i + 1);
     TrialOutput t;
@@ -372,7 +378,8 @@ void add_sim_dataset(CLI::App& app) {
   auto* cmd = simcmd->add_subcommand(
       "dataset",
       "Write simulated sessions: per subject DIR/Pnn/ with Pnn.toml (the subject file), one .clip per trial "
-      "(one object a subject, taken in turn: a 2.5 cm handle, a 6 cm box, a 9 cm box; 4 angles × --attempts; raw "
+      "(one object a subject, taken in turn: a 2.5 cm handle with a 0.10 m grasp margin, a 6 cm box and a 9 cm box "
+      "with none, recorded in the headers and session.json; 4 angles × --attempts; raw "
       "device bytes and fused frames, made by the devices' codecs and fusion from the simulated subject with "
       "drifting clocks and jitter) and session.json; plus DIR/tags.jsonl (tag "
       "interchange lines every --interval frames, for `graspctl tree build --tags`). Deterministic by --seed.");

@@ -1,4 +1,5 @@
 // graspctl eval: leave-one-out evaluation of the live matcher on a directory of sessions, beside two baselines.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -27,6 +28,7 @@ struct EvalArgs {
   double switch_margin = 0.05;
   double fraction = 0.1;
   double box_margin_m = 0.0;
+  bool box_margin_given = false;  // --box-margin on the command line: instead of the clips' recorded margins
   std::vector<double> weights{1.0, 1.0, 1.0};
   matcher::BandParams bands;  // --far-min, --near-min, --near-max, --inside-max (as `tree build`)
   double near_scale = matcher::ZoneParams{}.near_scale;
@@ -63,6 +65,25 @@ std::map<std::string, double> parse_object_margins(const std::vector<std::string
   return out;
 }
 
+// Each clip's grasp margin: --object-margin for its object, else --box-margin when given, else the margin its
+// header records (0 in clips written before margins). The report names the non-zero margins by object that came
+// from --object-margin or from the clips (a --box-margin applies to all and is reported on its own).
+void apply_margins(const EvalArgs& a, EvalRun& run, std::vector<matcher::EvalClip>& clips) {
+  run.box_margin_m = a.box_margin_m;
+  run.object_margins_m = parse_object_margins(a.object_margins);
+  const std::map<std::string, double> overrides = run.object_margins_m;
+  for (matcher::EvalClip& c : clips) {
+    if (const auto it = overrides.find(c.object_name); it != overrides.end()) {
+      c.object.margin_m = it->second;
+    } else if (a.box_margin_given) {
+      c.object.margin_m = a.box_margin_m;
+    } else if (c.object.margin_m != 0.0) {
+      double& reported = run.object_margins_m[c.object_name];
+      reported = std::max(reported, c.object.margin_m);
+    }
+  }
+}
+
 void run_eval(const EvalArgs& a) {
   const auto holdout = matcher::holdout_from_name(a.holdout);
   if (!holdout) fail("--holdout: expected trial or subject, got '" + a.holdout + "'", 2);
@@ -83,13 +104,7 @@ void run_eval(const EvalArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   auto data = load_eval_data(a.clips, progress_line("reading clips"));
   if (!data) fail(data.error().message);
-  run.box_margin_m = a.box_margin_m;
-  run.object_margins_m = parse_object_margins(a.object_margins);
-  for (matcher::EvalClip& c : data->clips) {  // --box-margin: the zones' (and distance-only's) box, grown
-    const auto it = run.object_margins_m.find(c.object_name);
-    const double m = it != run.object_margins_m.end() ? it->second : a.box_margin_m;
-    c.object.size_m = c.object.size_m + core::Vec3{2 * m, 2 * m, 2 * m};
-  }
+  apply_margins(a, run, data->clips);
   auto report = matcher::evaluate(data->clips, data->subjects, o, progress_line("folds"));
   if (!report) fail(a.clips + ": " + report.error().message);
   run.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -105,11 +120,11 @@ void run_eval(const EvalArgs& a) {
 constexpr const char* kEvalHelp =
     "Leave-one-out evaluation of the live matcher. CLIPS DIR holds recorder clips, in it or one session folder per "
     "subject (as `graspctl sim dataset` writes them); each clip header gives the trial id, subject (its subject "
-    "file: the hand model) and object box. For each held-out trial a move tree is built from every other clip "
+    "file: the hand model), object box and grasp margin. For each held-out trial a move tree is built from every other clip "
     "(--holdout trial) or from the other subjects' clips only (--holdout subject), tagged every --interval frames "
     "as `tree build` does. graspd's live matcher (threshold, hysteresis, blending) then follows the held-out "
-    "clip's frames in time order (arm components from consecutive frames, the header's object box; stale frames "
-    "are skipped) and its blended handshape is compared with the recorded one at every frame: joint-angle error "
+    "clip's frames in time order (arm components from consecutive frames, the header's object box grown by its "
+    "grasp margin, see --object-margin; stale frames are skipped) and its blended handshape is compared with the recorded one at every frame: joint-angle error "
     "(mean |predicted - recorded| over the glove's joints, degrees), fingertip error (the predicted angles through "
     "the subject's hand model placed at the recorded wrist pose, which is fitted to the recorded keypoints; mean "
     "over the 5 fingertips, mm), cf error (|cf of the predicted hand - recorded cf|) and flicker (changes of the "
@@ -160,14 +175,17 @@ void add_eval(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--baseline-fraction", a->fraction, "Share of training tags that makes distance-only's open and "
                   "closed hands")->capture_default_str()->check(CLI::Range(0.001, 0.5));
-  cmd->add_option("--box-margin", a->box_margin_m, "Grow each clip header's object box by this much on every side "
-                  "(metres) before the zones and the distance-only hand use it")->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--object-margin", a->object_margins, "NAME=METRES: the box margin of the clips whose header "
-                  "names object NAME, instead of --box-margin (repeatable; a grasp margin per object)");
+  cmd->add_option("--box-margin", a->box_margin_m, "Every clip's grasp margin (metres), instead of the one its "
+                  "header records: the zones and the distance-only hand use the object box grown by it on every "
+                  "side")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--object-margin", a->object_margins, "NAME=METRES: the grasp margin of the clips whose header "
+                  "names object NAME, instead of the recorded one or --box-margin (repeatable)");
   add_tree_options(*cmd, *a);
   cmd->add_option("--json", a->json, "Also write the report as JSON to this file");
-  cmd->callback([a] { run_eval(*a); });
+  cmd->callback([a, cmd] {
+    a->box_margin_given = cmd->count("--box-margin") > 0;
+    run_eval(*a);
+  });
 }
 
 }  // namespace graspd::tools

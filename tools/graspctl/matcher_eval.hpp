@@ -33,7 +33,8 @@ struct EvalRun {
   std::string clips_dir;
   matcher::EvalOptions options;
   double box_margin_m = 0.0;  // --box-margin
-  std::map<std::string, double> object_margins_m;  // --object-margin: by object name, instead of box_margin_m
+  // By object name: --object-margin's, and the clips' recorded non-zero margins (without --box-margin).
+  std::map<std::string, double> object_margins_m;
   double elapsed_s = 0.0;
 };
 

@@ -5,6 +5,7 @@
 #include <iterator>
 
 #include "core/subject.hpp"
+#include "matcher/zones.hpp"
 #include "recorder/clip_reader.hpp"
 #include "tools/graspctl/matcher_eval.hpp"
 
@@ -65,6 +66,10 @@ core::Status read_clip(const fs::path& path, EvalData& data) {
   clip.object_name = h.object_name();
   clip.object.center_m = {h.object_center_m(0), h.object_center_m(1), h.object_center_m(2)};
   clip.object.size_m = {h.object_size_m(0), h.object_size_m(1), h.object_size_m(2)};
+  clip.object.margin_m = h.object_margin_m();  // absent in clips written before margins: 0
+  if (auto why = matcher::margin_problem(clip.object.margin_m)) {
+    return core::make_error(path.string() + ": header: object_margin_m " + std::string(*why));
+  }
   for (const matcher::EvalFrame& f : clip.frames) data.stale_frames += f.stale ? 1 : 0;
   data.clips.push_back(std::move(clip));
   return core::Ok{};

@@ -147,8 +147,9 @@ void print_info_text(const std::string& file, const rec::ClipScan& s) {
   if (s.first_bad) std::cout << "first bad chunk: " << bad_text(s) << "\n";
   if (const auto& h = s.header) {
     std::cout << fmt::format("trial: {}  session: {}  subject: {}\n", h->trial_id(), h->session_id(), h->subject_id());
-    std::cout << fmt::format("object: {} center_m [{}] size_m [{}]\n", h->object_name(),
-                             fmt::join(h->object_center_m(), ", "), fmt::join(h->object_size_m(), ", "));
+    std::cout << fmt::format("object: {} center_m [{}] size_m [{}] margin_m {}\n", h->object_name(),
+                             fmt::join(h->object_center_m(), ", "), fmt::join(h->object_size_m(), ", "),
+                             h->object_margin_m());
     std::cout << fmt::format("angle_deg: {:g}  attempt: {}\nsoftware: {}  start_host_ns: {}\n", h->angle_deg(),
                              h->attempt(), h->software_version(), h->start_host_ns());
     for (const auto& d : h->devices()) {

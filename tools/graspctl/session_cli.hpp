@@ -25,6 +25,7 @@ struct StartArgs {
   std::string subject;  // subject file
   std::string object;
   std::vector<double> center, size;
+  double object_margin_m = 0.0;  // the object's grasp margin
   std::string out;      // session directory
   std::string session_id;
   std::vector<int> angles;   // empty = 0, 30, 60, 90

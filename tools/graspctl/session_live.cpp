@@ -214,7 +214,8 @@ recorder::SessionPlan make_plan(const StartArgs& a, const core::Subject& subject
   plan.session_id = a.session_id.empty() ? default_session_id(subject.id, a.object) : a.session_id;
   plan.subject = subject;
   plan.subject_toml = toml;
-  plan.object = {a.object, {a.center[0], a.center[1], a.center[2]}, {a.size[0], a.size[1], a.size[2]}};
+  plan.object = {a.object, {a.center[0], a.center[1], a.center[2]}, {a.size[0], a.size[1], a.size[2]},
+                 a.object_margin_m};
   if (!a.angles.empty()) plan.angles_deg = a.angles;
   plan.attempts = a.attempts;
   plan.shuffle = a.shuffle;

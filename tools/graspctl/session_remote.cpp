@@ -66,8 +66,9 @@ void print_status(const v1::SessionStatus& s, bool json) {
     std::cout << "no session\n";
     return;
   }
-  std::cout << fmt::format("session {}  subject {}  object {}  {}  {}/{} complete\n", s.session_id(), s.subject(),
-                           s.object(), s.active() ? "active" : "not active", s.clips_done(), s.clips_total());
+  std::cout << fmt::format("session {}  subject {}  object {}{}  {}  {}/{} complete\n", s.session_id(), s.subject(),
+                           s.object(), s.object_margin_m() > 0 ? fmt::format(" (margin {} m)", s.object_margin_m()) : "",
+                           s.active() ? "active" : "not active", s.clips_done(), s.clips_total());
   if (!s.trial_id().empty()) {
     std::cout << fmt::format("{} {}: angle {}°, attempt {}\n", s.trial_running() ? "recording" : "next",
                              s.trial_id(), s.angle_deg(), s.attempt());
@@ -113,6 +114,7 @@ int run_remote_start(const StartArgs& a) {
   s.set_attempts(a.attempts);
   set_vec3(a.center, s.mutable_object_center());
   set_vec3(a.size, s.mutable_object_size());
+  s.set_object_margin_m(a.object_margin_m);
   s.set_shuffle(a.shuffle);
   s.set_seed(a.seed);
   s.set_session_id(a.session_id);

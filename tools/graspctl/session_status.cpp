@@ -26,7 +26,8 @@ int run_status_offline(const StatusArgs& args) {
   const auto total = static_cast<std::uint32_t>(m->trials.size());
   if (args.json) {
     nlohmann::json j = {{"session_id", m->session_id}, {"subject_id", m->subject_id},
-                        {"object_name", m->object_name}, {"state", state}, {"total", total},
+                        {"object_name", m->object_name}, {"object_margin_m", m->object_margin_m},
+                        {"state", state}, {"total", total},
                         {"complete", counts["complete"]}, {"incomplete", counts["incomplete"]},
                         {"failed", counts["failed"]}, {"pending", counts["pending"]},
                         {"recording", counts["recording"]}, {"next", next ? next->trial_id : ""}};
@@ -39,8 +40,8 @@ int run_status_offline(const StatusArgs& args) {
     std::cout << j.dump() << "\n";
     return 0;
   }
-  std::cout << fmt::format("session {}  subject {}  object {}  {}\n", m->session_id, m->subject_id, m->object_name,
-                           state);
+  std::cout << fmt::format("session {}  subject {}  object {}{}  {}\n", m->session_id, m->subject_id, m->object_name,
+                           m->object_margin_m > 0 ? fmt::format(" (margin {} m)", m->object_margin_m) : "", state);
   std::cout << fmt::format("{}/{} complete, {} incomplete, {} failed, {} pending{}\n", counts["complete"], total,
                            counts["incomplete"], counts["failed"], counts["pending"] + counts["recording"],
                            counts["recording"] ? fmt::format(" ({} interrupted mid-trial: resume recovers it)",

@@ -66,6 +66,7 @@ TEST(GraspctlSim, EmulateSubjectPlaysOneObjectInEveryTrialTheSubjectsDefaultUnle
     ASSERT_TRUE(t.is_object()) << t.dump();
     EXPECT_EQ(t["object_size_m"].get<std::vector<double>>(), xyz(expected.size_m)) << t.dump();
     EXPECT_EQ(t["object_center_m"].get<std::vector<double>>(), xyz(expected.center_m)) << t.dump();
+    EXPECT_EQ(t["object_margin_m"].get<double>(), 0.0) << "the 6 cm box has no grasp margin: " << t.dump();
     EXPECT_GT(t["duration_s"].get<double>(), 1.0) << t.dump();
   }
   EXPECT_EQ(trials[7]["angle_deg"], 90);
@@ -75,6 +76,7 @@ TEST(GraspctlSim, EmulateSubjectPlaysOneObjectInEveryTrialTheSubjectsDefaultUnle
   ASSERT_EQ(rc, 0);
   ASSERT_EQ(told.size(), 1u);
   EXPECT_EQ(told[0]["object_size_m"].get<std::vector<double>>(), (std::vector<double>{0.025, 0.025, 0.15}));
+  EXPECT_EQ(told[0]["object_margin_m"].get<double>(), 0.10) << "a handle's grasp margin";
   const std::string help = run(g + " emulate subject --help", &rc);
   EXPECT_NE(help.find("default object"), std::string::npos) << help;
 }
@@ -97,6 +99,14 @@ TEST(GraspctlSim, DatasetWritesSubjectFilesVerifiableClipsAndTagLines) {
     }
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + id + "/session.json"));
   }
+  // P01 takes the handle (grasp margin 0.10 m), P02 the 6 cm box (none): each clip header and manifest says so.
+  const std::string handle = run(g + " clip info " + dir + "/P01/P01-a30-t01.clip", &rc);
+  EXPECT_NE(handle.find("object: handle-25mm center_m"), std::string::npos) << handle;
+  EXPECT_NE(handle.find("margin_m 0.1\n"), std::string::npos) << handle;
+  const std::string box = run(g + " clip info " + dir + "/P02/P02-a30-t01.clip", &rc);
+  EXPECT_NE(box.find("margin_m 0\n"), std::string::npos) << box;
+  const std::string status = run(g + " session status " + dir + "/P01 --json", &rc);
+  EXPECT_NE(status.find("\"object_margin_m\":0.1"), std::string::npos) << status;
   std::ifstream tags(dir + "/tags.jsonl");
   std::string line;
   int lines = 0, inside_band = 0, open_hand = 0;

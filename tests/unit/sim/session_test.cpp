@@ -5,6 +5,7 @@
 
 #include "drivers/cyberglove/codec.hpp"
 #include "drivers/sim/sources.hpp"
+#include "drivers/sim/subject_gen.hpp"
 #include "tests/support/fixture_subject.hpp"
 
 namespace graspd::drivers::sim {
@@ -37,6 +38,18 @@ TEST(ProtocolTrials, FourAnglesTimesAttemptsEachWithItsOwnSeed) {
   EXPECT_EQ(specs[39].attempt, 9);
   EXPECT_NE(specs[0].seed, specs[1].seed);
   EXPECT_EQ(protocol_trials(GraspObject{}, 10, 3)[7].seed, specs[7].seed);
+}
+
+TEST(DefaultObjects, TheHandleCarriesTheStudysGraspMarginAndTheBoxesNone) {
+  const std::vector<core::Vec3> sizes = default_object_sizes();
+  ASSERT_EQ(sizes.size(), 3u);
+  EXPECT_EQ(default_grasp_margin_m(sizes[0]), 0.10);  // the 2.5 cm handle (matcher/PARAMETERS.md)
+  EXPECT_EQ(default_grasp_margin_m(sizes[1]), 0.0);
+  EXPECT_EQ(default_grasp_margin_m(sizes[2]), 0.0);
+  const core::Subject s = load_fixture_subject("S01.toml");
+  EXPECT_EQ(object_for(s).margin_m, 0.0);
+  EXPECT_EQ(object_for(s, sizes[0]).margin_m, 0.10);
+  EXPECT_EQ(protocol_trials(object_for(s, sizes[0]), 1, 1).back().object.margin_m, 0.10);
 }
 
 TEST(TrialSequence, PlaysTrialsBackToBackAndLoopsWhenAsked) {
