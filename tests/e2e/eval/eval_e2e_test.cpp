@@ -128,10 +128,12 @@ nlohmann::json eval_json(const std::string& dir, const std::string& name, const 
 }
 
 TEST_F(GraspctlEval, TakesTheTreeBuildBandsAndTheFarBandDecidesTheFallbacks) {
-  // The clips' own boxes leave every frame far; the handle (P01) is held at cf 0, below the far band's cf >= 0.5,
-  // so the move tree falls back there. With --far-min=-1 the far band holds every tag: no empty-band fallback.
-  const nlohmann::json def = eval_json(dir_, "bands-default", "");
-  const nlohmann::json open = eval_json(dir_, "bands-open", "--far-min=-1 --near-min 0.1 --near-max 0.6 --inside-max 0.2");
+  // The clips' plain boxes (--box-margin 0: not the handle's recorded margin) leave every frame far; the handle
+  // (P01) is held at cf 0, below the far band's cf >= 0.5, so the move tree falls back there. With --far-min=-1
+  // the far band holds every tag: no empty-band fallback.
+  const nlohmann::json def = eval_json(dir_, "bands-default", "--box-margin 0");
+  const nlohmann::json open =
+      eval_json(dir_, "bands-open", "--box-margin 0 --far-min=-1 --near-min 0.1 --near-max 0.6 --inside-max 0.2");
   ASSERT_TRUE(def.contains("bands") && open.contains("bands"));
   EXPECT_EQ(def["bands"]["far_min"].get<double>(), 0.5);
   EXPECT_EQ(open["bands"]["far_min"].get<double>(), -1.0);
@@ -143,9 +145,9 @@ TEST_F(GraspctlEval, TakesTheTreeBuildBandsAndTheFarBandDecidesTheFallbacks) {
 }
 
 TEST_F(GraspctlEval, TakesTheNearScaleAndTheWeights) {
-  // ×100 about the box's centre holds every wrist of the slice (the boxes are 2.5 cm and more, the wrists within
-  // a metre): every scored frame is near.
-  const nlohmann::json j = eval_json(dir_, "near-weights", "--near-scale 100 --weights 2,0.5,1");
+  // ×100 about the plain box's centre holds every wrist of the slice (the boxes are 2.5 cm and more, the wrists
+  // within a metre) and no wrist is in the plain box: every scored frame is near.
+  const nlohmann::json j = eval_json(dir_, "near-weights", "--box-margin 0 --near-scale 100 --weights 2,0.5,1");
   ASSERT_TRUE(j.contains("near_scale"));
   EXPECT_EQ(j["near_scale"].get<double>(), 100.0);
   EXPECT_EQ(j["methods"][0]["zones"]["near"]["frames"].get<std::size_t>(), j["frames"].get<std::size_t>());
@@ -172,7 +174,7 @@ TEST_F(GraspctlEval, AnObjectMarginGrowsOnlyThatObjectsBoxes) {
   // own box only. (Distance-only's hands come from the training clips' boxes too, so they are not compared.)
   const nlohmann::json per = eval_json(dir_, "object-margin", "--object-margin handle-25mm=0.10");
   const nlohmann::json all = eval_json(dir_, "box-margin", "--box-margin 0.10");
-  const nlohmann::json none = eval_json(dir_, "no-margin", "");
+  const nlohmann::json none = eval_json(dir_, "no-margin", "--box-margin 0");
   ASSERT_TRUE(per.contains("object_margins_m"));
   EXPECT_EQ(per["object_margins_m"]["handle-25mm"].get<double>(), 0.10);
   for (const std::string method : {"move-tree", "nearest-neighbour"}) {
@@ -186,6 +188,22 @@ TEST_F(GraspctlEval, AnObjectMarginGrowsOnlyThatObjectsBoxes) {
                               "--object-margin handle-25mm 2>&1", &rc);
   EXPECT_NE(rc, 0);
   EXPECT_NE(out.find("--object-margin: expected NAME=METRES"), std::string::npos) << out;
+}
+
+TEST_F(GraspctlEval, EachClipsRecordedMarginIsTheDefault) {
+  // The bundled handle clips record the grasp margin 0.10 m, the boxes none (ClipHeader.object_margin_m): eval
+  // with no margin option is eval with --object-margin handle-25mm=0.10, JSON for JSON, and not the plain boxes.
+  nlohmann::json recorded = eval_json(dir_, "recorded-margin", "");
+  nlohmann::json told = eval_json(dir_, "told-margin", "--object-margin handle-25mm=0.10");
+  const nlohmann::json plain = eval_json(dir_, "plain-boxes", "--box-margin 0");
+  ASSERT_TRUE(recorded.contains("object_margins_m")) << recorded.dump();
+  EXPECT_EQ(recorded["object_margins_m"], nlohmann::json::parse(R"({"handle-25mm": 0.1})"));
+  recorded.erase("elapsed_s");
+  told.erase("elapsed_s");
+  EXPECT_EQ(recorded, told);
+  EXPECT_TRUE(plain["object_margins_m"].empty()) << plain["object_margins_m"].dump();
+  EXPECT_NE(object_rows(recorded, "handle-25mm")["move-tree"], object_rows(plain, "handle-25mm")["move-tree"]);
+  EXPECT_EQ(object_rows(recorded, "box-60mm")["move-tree"], object_rows(plain, "box-60mm")["move-tree"]);
 }
 
 TEST_F(GraspctlEval, ErrorsNameTheDirectoryAndTheOption) {
