@@ -164,7 +164,7 @@ TEST(SessionCli, TwoTrialsRecordedEachClipVerifiesManifestComplete) {
   Subject subject;
   ASSERT_FALSE(subject.glove.empty() || subject.exo.empty()) << subject.proc.output();
   const std::string dir = fresh_dir("two");
-  Proc s(session_args(dir, subject.glove, subject.exo, {"--attempts", "2"}));
+  Proc s(session_args(dir, subject.glove, subject.exo, {"--attempts", "2", "--object-margin", "0.05"}));
   ASSERT_TRUE(connected(s, "glove") && connected(s, "exo")) << s.output();
   EXPECT_NE(record_trial(s, 1 * kSec).find("TRIAL_STOPPED"), std::string::npos) << s.output();
   EXPECT_NE(record_trial(s, 1 * kSec).find("TRIAL_STOPPED"), std::string::npos) << s.output();
@@ -178,6 +178,8 @@ TEST(SessionCli, TwoTrialsRecordedEachClipVerifiesManifestComplete) {
     EXPECT_EQ(c.footer->status(), v1::CLIP_STATUS_COMPLETE);
     EXPECT_GT(c.footer->frame_count(), 50u) << clip;   // ~1 s of glove frames
     EXPECT_GT(c.footer->raw_count_by_device_size(), 2);
+    ASSERT_TRUE(c.header) << clip;
+    EXPECT_EQ(c.header->object_margin_m(), 0.05) << clip << ": --object-margin in every clip header";
   }
   // Both takes of this uninterrupted session carry the glove's start-up (Ctrl-C first, S last), and the first
   // one, served, answers the real driver from it.
@@ -211,6 +213,7 @@ TEST(SessionCli, TwoTrialsRecordedEachClipVerifiesManifestComplete) {
   auto m = recorder::load_manifest(dir);
   ASSERT_TRUE(m) << m.error().message;
   EXPECT_EQ(m->state, "finished");
+  EXPECT_EQ(m->object_margin_m, 0.05);
   for (const auto& t : m->trials) EXPECT_EQ(t.status, "complete") << t.trial_id;
   Proc status({kGraspctl, "session", "status", dir, "--json"});
   EXPECT_FALSE(status.wait_for("\"complete\":2", 5 * kSec).empty()) << status.output();

@@ -1,6 +1,7 @@
 // SetObject's grasp margin in the daemon's pipeline: the same box with a margin moves a live prediction's zone
 // (the wrist 0.2 m from a 6 cm box is far; with a 0.25 m margin it is inside), status reports the margin, and a
-// negative or non-finite margin is refused naming set_object.margin_m.
+// negative or non-finite margin is refused naming set_object.margin_m; SessionStart.object_margin_m likewise reaches
+// the matcher and the recorded session.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -14,8 +15,10 @@
 #include "core/subject.hpp"
 #include "core/time.hpp"
 #include "daemon/pipeline.hpp"
+#include "daemon/session_host.hpp"
 #include "matcher/move_tree.hpp"
 #include "matcher/synthetic.hpp"
+#include "recorder/session_manifest.hpp"
 #include "tests/support/fixture_subject.hpp"
 
 namespace graspd::daemon {
@@ -135,6 +138,44 @@ TEST_F(PipelineObjectMargin, ANegativeOrNonFiniteMarginIsRefusedNamingTheField) 
   v1::ServerStatus status;
   pipeline_->fill_status(status);
   EXPECT_EQ(status.object_name(), "") << "a refused object is not set";
+}
+
+// SessionStart's object_margin_m: refused when negative, else the matcher's object and the recorded session carry it.
+TEST_F(PipelineObjectMargin, SessionStartsMarginGoesToTheMatcherAndTheManifest) {
+  const fs::path clips = fs::temp_directory_path() / ("graspd-object-margin-clips-" + std::to_string(::getpid()));
+  fs::remove_all(clips);
+  RecordingHostOptions o;
+  o.clips_dir = clips.string();
+  o.subject = subject_;
+  RecordingHost host(sink_, *pipeline_, o);
+  v1::ClientMessage m;
+  auto* s = m.mutable_session_start();
+  s->set_object("handle");
+  s->set_session_id("margin");
+  s->mutable_object_center()->set_x(0.1), s->mutable_object_center()->set_y(-0.4), s->mutable_object_center()->set_z(1.1);
+  s->mutable_object_size()->set_x(0.025), s->mutable_object_size()->set_y(0.025), s->mutable_object_size()->set_z(0.15);
+  s->set_object_margin_m(-0.1);
+  v1::Reply bad;
+  host.handle(m, bad);
+  ASSERT_TRUE(bad.has_error());
+  EXPECT_EQ(bad.error().message(), "session_start.object_margin_m: must be >= 0 m");
+  s->set_object_margin_m(0.10);
+  v1::Reply ok;
+  host.handle(m, ok);
+  ASSERT_TRUE(ok.ok()) << ok.error().message();
+  v1::ServerStatus status;
+  host.fill_status(status);
+  EXPECT_EQ(status.object_name(), "handle");
+  EXPECT_EQ(status.object_margin_m(), 0.10);
+  EXPECT_EQ(status.session().object_margin_m(), 0.10);
+  auto manifest = recorder::load_manifest((clips / "margin").string());
+  ASSERT_TRUE(manifest) << manifest.error().message;
+  EXPECT_EQ(manifest->object_margin_m, 0.10);
+  v1::ClientMessage abort;
+  abort.mutable_abort_session();
+  v1::Reply aborted;
+  host.handle(abort, aborted);
+  fs::remove_all(clips);
 }
 
 }  // namespace
