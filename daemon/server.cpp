@@ -248,6 +248,10 @@ void Server::accept_loop(Acceptor& acceptor, Transport transport) {
     if constexpr (std::is_same_v<Acceptor, asio::ip::tcp::acceptor>) {
       const auto ep = s.remote_endpoint(pe);
       if (!pe) peer = fmt::format("tcp {}:{}", ep.address().to_string(), ep.port());
+      // Without it Nagle holds an event back while the previous one is unacknowledged: milliseconds at 120 Hz.
+      asio::error_code nd;
+      s.set_option(asio::ip::tcp::no_delay(true), nd);
+      if (nd) spdlog::warn("client ({}): TCP_NODELAY: {}; its events may wait for acknowledgements", peer, nd.message());
     }
     on_accept(ClientSession::Socket(std::move(s)), transport, std::move(peer));
     accept_loop(acceptor, transport);

@@ -1,6 +1,14 @@
 // Server limits: malformed frames are answered with an Error and closed while the server keeps serving; control
 // over TCP needs the token; the client cap refuses the extra client.
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <sys/socket.h>
+
 #include <atomic>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <thread>
 
 #include "server_fixture.hpp"
@@ -180,6 +188,34 @@ TEST_F(ServerFixture, ControlOverTcpNeedsTheToken) {
   EXPECT_EQ(m.reply().request_id(), 2u);
   EXPECT_TRUE(m.reply().ok()) << m.DebugString();
   EXPECT_EQ(handler_.names, (std::vector<std::string>{"start_trial"}));
+}
+
+// The server's end of `client` (same process): the socket whose peer is the client's own address.
+int server_end_of(int client_fd) {
+  sockaddr_storage mine{};
+  socklen_t mine_len = sizeof mine;
+  if (::getsockname(client_fd, reinterpret_cast<sockaddr*>(&mine), &mine_len) != 0) return -1;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd")) {
+    const int fd = std::atoi(e.path().filename().c_str());
+    sockaddr_storage peer{};
+    socklen_t peer_len = sizeof peer;
+    if (fd == client_fd || ::getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &peer_len) != 0) continue;
+    if (peer_len == mine_len && std::memcmp(&peer, &mine, mine_len) == 0) return fd;
+  }
+  return -1;
+}
+
+TEST_F(ServerFixture, TcpClientsAreWrittenToWithoutNagleDelays) {
+  start();
+  auto c = tcp_client();
+  v1::ServerMessage m;
+  ASSERT_EQ(c.read(m), ReadStatus::message);  // accepted and greeted: the server's socket is set up
+  const int server_fd = server_end_of(c.fd());
+  ASSERT_GE(server_fd, 0) << "no socket of this process has the client's address as its peer";
+  int on = 0;
+  socklen_t len = sizeof on;
+  ASSERT_EQ(::getsockopt(server_fd, IPPROTO_TCP, TCP_NODELAY, &on, &len), 0) << std::strerror(errno);
+  EXPECT_NE(on, 0) << "Nagle would hold a prediction back while the previous one is unacknowledged";
 }
 
 TEST_F(ServerFixture, WrongTokenIsAnErrorAndAClose) {
