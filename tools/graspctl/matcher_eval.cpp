@@ -134,7 +134,7 @@ constexpr const char* kEvalHelp =
     "the --baseline-fraction of training tags with the lowest cf, open = that of those with the highest cf, "
     "d_closed and d_open = the mean wrist-to-box distance of the same tags, and the hand = closed + s*(open - "
     "closed) with s = clamp((d - d_closed)/(d_open - d_closed), 0, 1) for the wrist's distance d to the object's "
-    "box. The move tree's parameters (--weights, --far-min, --near-min, --near-max, --inside-max, --near-scale) "
+    "box (grown by its grasp margin). The move tree's parameters (--weights, --far-min, --near-min, --near-max, --inside-max, --near-scale) "
     "have `tree build`'s names and meaning. Prints one row per zone (all, far, near, inside; the recorded wrist's "
     "zone) and method; then, per method, the share of frames the move tree answered by a fallback and the clip "
     "flicker (changes of the chosen clip per second: moving on to the next tag of the same clip is not one); then "
@@ -153,8 +153,8 @@ void add_tree_options(CLI::App& cmd, EvalArgs& a) {
   cmd.add_option("--near-min", a.bands.near.lo, "cf band of the near zone: lower edge")->capture_default_str();
   cmd.add_option("--near-max", a.bands.near.hi, "cf band of the near zone: upper edge")->capture_default_str();
   cmd.add_option("--inside-max", a.bands.inside.hi, "cf band of the inside zone: cf <= this")->capture_default_str();
-  cmd.add_option("--near-scale", a.near_scale, "Box scale about its centre that counts as near (after "
-                 "--box-margin)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd.add_option("--near-scale", a.near_scale, "Box scale about its centre that counts as near (of the box "
+                 "grown by its grasp margin)")->capture_default_str()->check(CLI::NonNegativeNumber);
 }
 
 }  // namespace
@@ -175,9 +175,9 @@ void add_eval(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--baseline-fraction", a->fraction, "Share of training tags that makes distance-only's open and "
                   "closed hands")->capture_default_str()->check(CLI::Range(0.001, 0.5));
-  cmd->add_option("--box-margin", a->box_margin_m, "Every clip's grasp margin (metres), instead of the one its "
-                  "header records: the zones and the distance-only hand use the object box grown by it on every "
-                  "side")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--box-margin", a->box_margin_m, "When given: every clip's grasp margin (metres), instead of the "
+                  "one its header records (0 = the plain boxes); the zones and the distance-only hand use the "
+                  "object box grown by the margin on every side")->check(CLI::NonNegativeNumber);
   cmd->add_option("--object-margin", a->object_margins, "NAME=METRES: the grasp margin of the clips whose header "
                   "names object NAME, instead of the recorded one or --box-margin (repeatable)");
   add_tree_options(*cmd, *a);
