@@ -274,7 +274,9 @@ TEST(GraspctlDaemonCommands, SetTheObjectLoadTheTreeAndWatchPredictions) {
   const std::string sock = " --socket " + (dir / "graspd.sock").string();
   const std::string before = run(graspctl() + " watch --seconds 0.5" + sock);
   EXPECT_EQ(count_lines_with(before, "zone "), 0u) << "no tree and no object: no predictions";
-  EXPECT_NE(run(graspctl() + " object set --name cup --center 0.12,-0.40,1.15 --size 0.26,0.26,0.30" + sock)
+  // The 6 × 6 × 10 cm object with a 0.10 m grasp margin: the zones of the 0.26 × 0.26 × 0.30 box.
+  EXPECT_NE(run(graspctl() + " object set --name cup --center 0.12,-0.40,1.15 --size 0.06,0.06,0.10 --margin 0.10" +
+                sock)
                 .find("object cup set"),
             std::string::npos);
   const std::string loaded = run(graspctl() + " tree load" + sock + " " + tree);
@@ -285,9 +287,11 @@ TEST(GraspctlDaemonCommands, SetTheObjectLoadTheTreeAndWatchPredictions) {
   EXPECT_GE(count_lines_with(plain, "latency"), 40u) << plain.substr(0, 400);
   const std::string status = run(graspctl() + " status --json" + sock);
   EXPECT_NE(status.find(R"("object_name":"cup")"), std::string::npos) << status;
+  EXPECT_NE(status.find(R"("object_margin_m":0.1)"), std::string::npos) << status;
   EXPECT_NE(status.find(d.pipeline().tree_version()), std::string::npos) << status;
   const std::string plain_status = run(graspctl() + " status" + sock);
   EXPECT_EQ(count_lines_with(plain_status, "connected"), 2u);
+  EXPECT_NE(plain_status.find("object cup (margin 0.1 m)"), std::string::npos) << plain_status;
   // Each device's health carries the arrival-to-pipeline latency of its last health period (> 0, well under the
   // 8 ms frame period on this path).
   std::istringstream lines(plain_status);
