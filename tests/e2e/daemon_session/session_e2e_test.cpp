@@ -2,7 +2,9 @@
 // ptys (the glove through a cable this test can unplug), and a client drives SessionStart / StartTrial /
 // StopTrial over the Unix socket. The clips verify and hold both devices' raw bytes and the fused frames; a glove
 // unplugged mid-trial makes that trial incomplete with its gap, the daemon reconnects and the next trial is
-// complete; session events reach a subscriber.
+// complete; session events reach a subscriber. Each step waits, with a generous deadline, on what it needs (the
+// device state in GetStatus, the frames, chunks and events in the running take's file), never on a bare sleep;
+// the rig's device side runs at real-time priority (session_harness.hpp says why).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -13,6 +15,7 @@
 
 #include "daemon/client.hpp"
 #include "recorder/clip_reader.hpp"
+#include "recorder/clip_replay.hpp"
 #include "session_harness.hpp"
 
 namespace graspd::e2e {
@@ -37,7 +40,8 @@ struct Rig {
     fs::create_directories(dir);
     emulator = std::make_unique<Child>(
         std::vector<std::string>{binary("tools/graspctl/graspctl"), "emulate", "subject", "--subject", kSubject,
-                                 "--loop", "--seed", "5", "--attempts", "2"},
+                                 "--loop", "--seed", "5", "--attempts", "2",
+                                 "--realtime-priority", std::to_string(kRigPriority)},
         dir / "emulator.log");
     const std::string glove = wait_for_line(dir / "emulator.log", "glove ", 10);
     const std::string exo = wait_for_line(dir / "emulator.log", "exo ", 10);
@@ -52,10 +56,16 @@ struct Rig {
     address = "unix:" + (dir / "graspd.sock").string();
     start_graspd();
   }
+  // Returns once graspd accepts a connection (or after 10 s): the socket file appears at bind(), and a connect
+  // before listen() is refused, which a loaded host makes long enough to hit.
   void start_graspd() {
     graspd = std::make_unique<Child>(
         std::vector<std::string>{binary("daemon/graspd"), "--config", (dir / "graspd.toml").string()}, dir / "graspd.log");
-    for (int i = 0; i < 200 && !fs::exists(dir / "graspd.sock"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (std::chrono::steady_clock::now() < end) {
+      if (fs::exists(dir / "graspd.sock") && daemon::Client::connect(address, core::kNsPerSec)) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    }
   }
   int stop_graspd() {
     const int status = graspd->stop();
@@ -91,9 +101,9 @@ v1::ClientMessage session_start(const std::string& id) {
   return m;
 }
 
-// Polls GetStatus until the device is in `state` (true) or 5 s pass (false).
+// Polls GetStatus until the device is in `state` (true) or 10 s pass (false).
 bool wait_device(daemon::Client& c, const std::string& device, v1::DeviceState state) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (std::chrono::steady_clock::now() < end) {
     v1::ClientMessage m;
     m.mutable_get_status();
@@ -117,6 +127,37 @@ std::string read_command(const std::string& command) {
 }
 
 void settle(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+// A take long enough for the clip checks below (> 40 frames, > 20 chunks from each device), with a margin.
+bool long_enough(const TakeSoFar& t) { return t.frames >= 60 && t.glove_raw >= 30 && t.exo_raw >= 30; }
+std::string describe(const TakeSoFar& t) {
+  return (t.found ? "" : "no .clip.partial; ") + std::to_string(t.frames) + " frames, " + std::to_string(t.glove_raw) +
+         " glove and " + std::to_string(t.exo_raw) + " exo chunks, lost/back/gap events " + std::to_string(t.lost) +
+         "/" + std::to_string(t.back) + "/" + std::to_string(t.gaps);
+}
+
+// The glove's joint angles and cf are pure functions of its bytes, so the stored frames, in order, are a run of
+// the re-fused ones with exactly the same values. Paired by order, not by time: a replay starts the device clock
+// fits cold and its first frame times move by up to the arrival jitter, which on a loaded host passes half a
+// frame period and shifts `graspctl clip replay`'s time pairing onto the neighbouring record.
+bool same_hand(const v1::ClipFrame& stored, const fusion::FusedFrame& refused) {
+  if (stored.hand_rad_size() == 0 || stored.cf() != refused.cf) return false;
+  for (int k = 0; k < stored.hand_rad_size(); ++k) {
+    if (stored.hand_rad(k) != refused.hand_rad[static_cast<std::size_t>(k)]) return false;
+  }
+  return true;
+}
+std::size_t longest_equal_run(const std::vector<v1::ClipFrame>& stored, const std::vector<fusion::FusedFrame>& refused) {
+  std::size_t best = 0;
+  for (std::size_t i = 0; i < stored.size() && stored.size() - i > best; ++i) {
+    for (std::size_t j = 0; j < refused.size(); ++j) {
+      std::size_t n = 0;
+      while (i + n < stored.size() && j + n < refused.size() && same_hand(stored[i + n], refused[j + n])) ++n;
+      best = std::max(best, n);
+    }
+  }
+  return best;
+}
 
 struct ClipContents {
   recorder::ClipScan scan;
@@ -150,7 +191,7 @@ std::vector<fs::path> clips_in(const fs::path& dir) {
 
 std::vector<v1::SessionEvent> drain_events(daemon::Client& sub, std::size_t want) {
   std::vector<v1::SessionEvent> out;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (out.size() < want && std::chrono::steady_clock::now() < end) {
     auto m = sub.read(100 * core::kNsPerMs);
     if (m && m->has_session_event()) out.push_back(m->session_event());
@@ -230,33 +271,52 @@ TEST(DaemonSession, TrialsRecordBothDevicesAndAGloveUnpluggedMidTrialMakesItInco
   const fs::path session_dir = rig.dir / "clips" / "e2e";
   EXPECT_EQ(started.session().session_dir(), session_dir.string());
 
-  // Trial 1: complete.
+  // Trial 1: complete. (When it is not, the cable's longest quiet says whether the rig itself went silent.)
   ASSERT_TRUE(ask(*c, start_trial()).ok());
-  settle(1.0);
+  (void)rig.cable->take_longest_quiet_ns();
+  const TakeSoFar one = wait_for_take(session_dir, long_enough, 20);
+  ASSERT_TRUE(long_enough(one)) << describe(one) << "\n" << read_file(rig.dir / "graspd.log");
   const v1::Reply first = ask(*c, stop_trial());
   ASSERT_TRUE(first.ok()) << first.error().message();
-  EXPECT_EQ(first.session().last_trial_status(), "complete");
+  EXPECT_EQ(first.session().last_trial_status(), "complete")
+      << first.session().last_message() << "; the cable's longest quiet "
+      << rig.cable->take_longest_quiet_ns() / core::kNsPerMs << " ms\n" << read_file(rig.dir / "graspd.log");
   EXPECT_EQ(first.session().clips_done(), 1u);
 
   // Trial 2: the glove is unplugged mid-trial and plugged back.
   ASSERT_TRUE(ask(*c, start_trial()).ok());
-  settle(0.4);
+  const TakeSoFar before = wait_for_take(session_dir, [](const TakeSoFar& t) {
+    return t.frames >= 30 && t.glove_raw >= 25 && t.exo_raw >= 25; }, 20);
+  ASSERT_GE(before.glove_raw, 25u) << describe(before);
   rig.cable->unplug();
   EXPECT_TRUE(wait_device(*c, "glove", v1::DEVICE_STATE_LOST) || wait_device(*c, "glove", v1::DEVICE_STATE_RECONNECTING));
-  settle(0.3);
+  const TakeSoFar lost = wait_for_take(session_dir, [](const TakeSoFar& t) { return t.lost >= 1; }, 10);
+  EXPECT_GE(lost.lost, 1u) << "the take has no DEVICE_LOST: " << describe(lost);
+  settle(0.3);  // unplugged for a while: the gap (nothing waits on this)
   rig.cable->plug();
   ASSERT_TRUE(wait_device(*c, "glove", v1::DEVICE_STATE_CONNECTED)) << read_file(rig.dir / "graspd.log");
-  settle(0.3);
+  // GetStatus shows CONNECTED before the recorder hears of it (DeviceManager::report sets the status, then calls
+  // the feeds, which may wait for the recorder's lock): wait for the take's own DEVICE_BACK and GAP, and for the
+  // glove streaming into it again.
+  const auto streaming_again = [&](const TakeSoFar& t) {
+    return t.back >= 1 && t.gaps >= 1 && t.frames >= lost.frames + 20 && t.glove_raw >= lost.glove_raw + 20;
+  };
+  const TakeSoFar back = wait_for_take(session_dir, streaming_again, 10);
+  EXPECT_TRUE(streaming_again(back)) << "at the loss: " << describe(lost) << "; now: " << describe(back);
   const v1::Reply second = ask(*c, stop_trial());
   ASSERT_TRUE(second.ok()) << second.error().message();
   EXPECT_EQ(second.session().last_trial_status(), "incomplete");
 
   // Trial 3: complete again after the reconnect.
   ASSERT_TRUE(ask(*c, start_trial()).ok());
-  settle(0.8);
+  (void)rig.cable->take_longest_quiet_ns();
+  const TakeSoFar three = wait_for_take(session_dir, long_enough, 20);
+  ASSERT_TRUE(long_enough(three)) << describe(three) << "\n" << read_file(rig.dir / "graspd.log");
   const v1::Reply third = ask(*c, stop_trial());
   ASSERT_TRUE(third.ok()) << third.error().message();
-  EXPECT_EQ(third.session().last_trial_status(), "complete");
+  EXPECT_EQ(third.session().last_trial_status(), "complete")
+      << third.session().last_message() << "; the cable's longest quiet "
+      << rig.cable->take_longest_quiet_ns() / core::kNsPerMs << " ms\n" << read_file(rig.dir / "graspd.log");
 
   v1::ClientMessage get;
   get.mutable_get_status();
@@ -293,14 +353,19 @@ TEST(DaemonSession, TrialsRecordBothDevicesAndAGloveUnpluggedMidTrialMakesItInco
     if (k.scan.footer->status() == v1::CLIP_STATUS_COMPLETE) {
       ++complete;
       // A fixture as it is: the glove's record format comes from that start-up exchange (the header names the
-      // port only), every byte decodes and the angles and cf re-fuse exactly (frame times: see session_cli_test).
+      // port only), every byte decodes and the angles and cf re-fuse exactly (in order: see longest_equal_run).
       const std::string replay = read_command(binary("tools/graspctl/graspctl") + " clip replay " + clips[i].string());
       const auto glove_at = replay.find("cyberglove (");
       const std::string glove = glove_at == std::string::npos ? "" : replay.substr(glove_at, replay.find("gypsy (") - glove_at);
       EXPECT_NE(glove.find("; from the start-up exchange"), std::string::npos) << replay;
       EXPECT_NE(glove.find(" 0 bad records, 0 discarded bytes"), std::string::npos) << replay;
       EXPECT_EQ(glove.find("\n  0 records"), std::string::npos) << replay;
-      EXPECT_NE(replay.find("hand_rad 0 (frame"), std::string::npos) << replay;
+      const std::string bytes = read_file(clips[i]);
+      auto refused = recorder::replay_clip(std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+      ASSERT_TRUE(refused) << clips[i] << ": " << refused.error().message;
+      const std::size_t stored = refused->contents.frames.size(), edges = 2 * recorder::ReplayTolerance{}.edge_frames;
+      EXPECT_GE(longest_equal_run(refused->contents.frames, refused->frames) + edges, stored)
+          << clips[i] << ": " << stored << " stored, " << refused->frames.size() << " re-fused frames\n" << replay;
     }
     if (k.scan.footer->status() != v1::CLIP_STATUS_INCOMPLETE) continue;
     ++incomplete;

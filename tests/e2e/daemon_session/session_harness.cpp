@@ -1,8 +1,11 @@
-// Child processes with bounded stops, log polling, and the glove cable (see session_harness.hpp).
+// Child processes with bounded stops, log polling, the glove cable and the running take's file (see
+// session_harness.hpp).
 #include "session_harness.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -11,15 +14,18 @@
 #include <chrono>
 #include <fstream>
 #include <mutex>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 
+#include "recorder/clip_reader.hpp"
 #include "tests/support/read_text.hpp"
 
 namespace graspd::e2e {
 
 namespace fs = std::filesystem;
 namespace tp = drivers::transport;
+namespace v1 = graspd::v1;
 
 Child::Child(const std::vector<std::string>& argv, const fs::path& log) {
   pid_ = ::fork();
@@ -74,6 +80,37 @@ std::string wait_for_line(const fs::path& log, const std::string& prefix, double
   return "";
 }
 
+bool make_thread_realtime(int priority) {
+  sched_param p{};
+  p.sched_priority = priority;
+  return priority > 0 && ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &p) == 0;
+}
+
+TakeSoFar take_so_far(const fs::path& session_dir) {
+  TakeSoFar t;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(session_dir, ec)) {
+    if (e.path().extension() != ".partial") continue;
+    const std::string text = read_file(e.path());  // a chunk still being written ends the scan early: fine
+    const std::span<const std::uint8_t> bytes(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+    recorder::ScanVisitors v;
+    v.on_frame = [&](const v1::ClipFrame&, std::uint64_t) { ++t.frames; };
+    v.on_raw = [&](const v1::RawChunk& r, std::uint64_t) {
+      if (r.startup() || r.direction() != v1::RAW_DIRECTION_FROM_DEVICE) return;
+      ++(r.device_name() == "glove" ? t.glove_raw : t.exo_raw);
+    };
+    const recorder::ClipScan scan = recorder::scan_clip(bytes, v);
+    for (const auto& ev : scan.events) {
+      t.lost += ev.kind() == v1::TRIAL_EVENT_DEVICE_LOST ? 1 : 0;
+      t.back += ev.kind() == v1::TRIAL_EVENT_DEVICE_BACK ? 1 : 0;
+      t.gaps += ev.kind() == v1::TRIAL_EVENT_GAP ? 1 : 0;
+    }
+    t.found = true;
+    break;  // one take runs at a time
+  }
+  return t;
+}
+
 GloveCable::GloveCable(const std::string& emulator_pty, fs::path link) : link_(std::move(link)) {
   auto port = tp::SerialPort::open(emulator_pty, tp::SerialConfig{});
   if (!port) throw std::runtime_error("glove cable: " + port.error().message);
@@ -83,9 +120,16 @@ GloveCable::GloveCable(const std::string& emulator_pty, fs::path link) : link_(s
 
 GloveCable::~GloveCable() { unplug(); }
 
+// The link goes first, as udev removes a device's link when it goes away: left behind, it names a /dev/pts/N that
+// the kernel hands to the next pty opened on this host (under ctest -j2, another test's emulator or cable), and
+// the daemon's reconnect would open that one, read that test's glove bytes and send that glove its handshake (a
+// Ctrl-C stops it streaming), so each test's "uninterrupted" glove goes silent. Seen: a take with the glove's
+// replies to a Ctrl-C and a ?S its own daemon never sent.
 void GloveCable::unplug() {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
+  std::error_code ec;
+  fs::remove(link_, ec);
   pty_.reset();  // the master closes: the daemon's port hangs up
 }
 
@@ -104,14 +148,21 @@ void GloveCable::plug() {
   thread_ = std::thread([this] { forward(); });
 }
 
-// Both ways until stopped; each read waits at most 5 ms so a stop is seen at once.
+std::int64_t GloveCable::take_longest_quiet_ns() { return longest_quiet_ns_.exchange(0); }
+
+// Both ways until stopped, at the rig's real-time priority; each poll waits at most 5 ms so a stop is seen at once.
 void GloveCable::forward() {
+  (void)make_thread_realtime(kRigPriority);  // without it (not root) the cable may stall on a loaded host
   std::uint8_t buf[4096];
+  core::Nanos last_in_ns = core::monotonic_now_ns();
   while (!stop_.load()) {
     pollfd fds[2] = {{emulator_->native_handle(), POLLIN, 0}, {pty_->native_handle(), POLLIN, 0}};
     if (::poll(fds, 2, 5) <= 0) continue;
     if (fds[0].revents & POLLIN) {
       auto r = emulator_->read_some(buf, 0);
+      const core::Nanos now_ns = core::monotonic_now_ns();
+      if (now_ns - last_in_ns > longest_quiet_ns_.load()) longest_quiet_ns_.store(now_ns - last_in_ns);
+      last_in_ns = now_ns;
       if (r.status == tp::IoStatus::ok) (void)pty_->write_all(std::span(buf, r.bytes));
     }
     if (fds[1].revents & POLLIN) {
