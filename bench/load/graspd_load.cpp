@@ -23,6 +23,7 @@
 #include <fmt/format.h>
 
 #include "daemon/client.hpp"
+#include "load_clock.hpp"
 #include "load_devices.hpp"
 #include "load_setup.hpp"
 #include "load_subscribers.hpp"
@@ -33,6 +34,7 @@ namespace fs = std::filesystem;
 namespace v1 = graspd::v1;
 using graspd::bench::LoadObject;
 using graspd::bench::LoadSetup;
+using graspd::bench::seconds_since;
 using graspd::core::Nanos;
 
 struct Args {
@@ -133,10 +135,6 @@ double percentile_ms(std::vector<Nanos> v, double q) {
   std::sort(v.begin(), v.end());
   const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
   return static_cast<double>(v[k]) / 1e6;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void write_config(const Args& a, const graspd::bench::LoadDevices& d, const std::string& tree, const fs::path& sock) {

@@ -10,6 +10,7 @@
 
 #include "core/subject.hpp"
 #include "drivers/sim/subject_gen.hpp"
+#include "load_clock.hpp"
 #include "load_tree.hpp"
 #include "matcher/move_tree.hpp"
 #include "matcher/synthetic.hpp"
@@ -22,10 +23,6 @@ namespace sim = drivers::sim;
 
 constexpr int kLiveAttempts = 3;        // per angle: 12 live trials a pass, looping
 constexpr std::uint64_t kLiveSeed = 1;  // as `graspctl emulate subject` by default
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 std::string save_tree(const std::string& work_dir, std::size_t requested, std::vector<matcher::Tag> tags,
                       std::size_t* built = nullptr) {
