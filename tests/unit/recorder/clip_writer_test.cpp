@@ -15,12 +15,6 @@ namespace {
 using namespace testing;
 constexpr core::Nanos kMs = core::kNsPerMs;
 
-ClipScan scan_file(const std::string& path) {
-  auto data = read_whole_file(path);
-  EXPECT_TRUE(data) << path;
-  return data ? scan_clip(*data) : ClipScan{};
-}
-
 // Writes n frames at 1 kHz starting at t0; returns the first error.
 core::Status write_frames(ClipWriter& w, std::uint64_t n, core::Nanos t0) {
   for (std::uint64_t i = 0; i < n; ++i) {
@@ -43,7 +37,7 @@ TEST(ClipWriter, WritesPartialThenRenamesOnFinish) {
   ASSERT_TRUE(path) << path.error().message;
   EXPECT_EQ(*path, dir.file("S01-a30-t04.clip"));
   EXPECT_EQ(list_dir(dir.path()), std::vector<std::string>{"S01-a30-t04.clip"});
-  const ClipScan scan = scan_file(*path);
+  const ClipScan scan = scan_clip_file(*path);
   ASSERT_TRUE(scan.complete());
   EXPECT_EQ(scan.footer->frame_count(), 50u);
   EXPECT_EQ(scan.footer->raw_count(), 100u);
@@ -120,11 +114,11 @@ TEST(ClipWriter, InjectedEnospcFailsTheTrialAndKeepsEarlierClips) {
   EXPECT_FALSE((*second)->append_frame(make_frame(0, 0), 0)) << "the error is sticky";
   EXPECT_FALSE((*second)->finish(v1::CLIP_STATUS_COMPLETE, "", 0));
 
-  const ClipScan one = scan_file(dir.file("t01.clip"));
+  const ClipScan one = scan_clip_file(dir.file("t01.clip"));
   EXPECT_TRUE(one.complete());
   EXPECT_EQ(one.index.frame_count(), 100u);
   // Space came back after the ENOSPC, so the failed footer fitted: a final clip that says failed.
-  const ClipScan two = scan_file(dir.file("t02.clip"));
+  const ClipScan two = scan_clip_file(dir.file("t02.clip"));
   ASSERT_TRUE(two.complete()) << (two.first_bad ? two.first_bad->reason : "");
   EXPECT_EQ(two.footer->status(), v1::CLIP_STATUS_FAILED);
   EXPECT_NE(two.footer->status_text().find("ENOSPC"), std::string::npos);
@@ -141,7 +135,7 @@ TEST(ClipWriter, WhenEvenTheFooterCannotBeWrittenThePartialStaysReadable) {
   ASSERT_FALSE(st);
   EXPECT_NE(st.error().message.find("kept as " + dir.file("t03.clip.partial")), std::string::npos)
       << st.error().message;
-  const ClipScan scan = scan_file(dir.file("t03.clip.partial"));
+  const ClipScan scan = scan_clip_file(dir.file("t03.clip.partial"));
   EXPECT_FALSE(scan.first_bad) << "cut back to whole chunks: " << scan.first_bad->reason;
   EXPECT_EQ(clip_state(scan), "unfinished");
   EXPECT_GT(scan.index.frame_count(), 0u);
@@ -180,7 +174,7 @@ TEST(ClipWriter, DroppedWithoutFinishLeavesARecoverablePartial) {
     ASSERT_TRUE(w);
     ASSERT_TRUE(write_frames(**w, 30, 0));
   }
-  const ClipScan scan = scan_file(dir.file("t07.clip.partial"));
+  const ClipScan scan = scan_clip_file(dir.file("t07.clip.partial"));
   EXPECT_EQ(clip_state(scan), "unfinished");
   EXPECT_EQ(scan.index.frame_count(), 30u);
 }

@@ -19,15 +19,9 @@ namespace {
 using namespace testing;
 constexpr core::Nanos kMs = core::kNsPerMs;
 
-ClipScan scan_path(const std::string& path) {
-  auto data = read_whole_file(path);
-  EXPECT_TRUE(data) << path;
-  return data ? scan_clip(*data) : ClipScan{};
-}
-
 TEST(ClipHeaderMargin, AClipWrittenBeforeMarginsReadsAsNoMargin) {
   // The fuzz corpus's complete clip was written before the field existed (and is not regenerated).
-  const ClipScan scan = scan_path(std::string(GRASPD_SOURCE_DIR) + "/tests/fuzz/clip/corpus/complete.clip");
+  const ClipScan scan = scan_clip_file(std::string(GRASPD_SOURCE_DIR) + "/tests/fuzz/clip/corpus/complete.clip");
   ASSERT_TRUE(scan.complete()) << (scan.first_bad ? scan.first_bad->reason : "");
   ASSERT_TRUE(scan.header);
   EXPECT_EQ(scan.header->object_size_m_size(), 3);
@@ -44,7 +38,7 @@ TEST(ClipHeaderMargin, AMarginRoundTripsThroughAWrittenClipAndZeroAddsNoBytes) {
   auto w = ClipWriter::open(PosixFileSystem::instance(), dir.path(), "margin", h, 1000);
   ASSERT_TRUE(w) << w.error().message;
   ASSERT_TRUE((*w)->finish(v1::CLIP_STATUS_COMPLETE, "", 2000));
-  const ClipScan scan = scan_path(dir.file("margin.clip"));
+  const ClipScan scan = scan_clip_file(dir.file("margin.clip"));
   ASSERT_TRUE(scan.complete());
   EXPECT_EQ(scan.header->object_margin_m(), 0.10);
   EXPECT_EQ(scan.header->object_name(), "cup");
@@ -105,7 +99,7 @@ TEST(SessionMargin, ThePlansMarginGoesIntoEveryClipHeaderTheManifestAndTheStatus
     ASSERT_TRUE(rec.stop_trial(100 * kMs));
     ASSERT_TRUE(rec.suspend(200 * kMs));
   }
-  const ClipScan clip = scan_path(dir + "/S01-a00-t01.clip");
+  const ClipScan clip = scan_clip_file(dir + "/S01-a00-t01.clip");
   ASSERT_TRUE(clip.header);
   EXPECT_EQ(clip.header->object_margin_m(), 0.10);
   auto m = load_manifest(dir);
