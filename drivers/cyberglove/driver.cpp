@@ -58,13 +58,10 @@ transport::IoResult Driver::pump(core::Nanos deadline_ns, Event& ev) {
       ok.host_ns = in_host_ns_;
       return ok;
     }
+    // Past the deadline (this thread ran late) the port is still polled once, without waiting: bytes that are
+    // already there are records, not the device's silence.
     const core::Nanos now = clock_.now_ns();
-    if (now >= deadline_ns) {
-      transport::IoResult t;
-      t.status = transport::IoStatus::timeout;
-      return t;
-    }
-    auto r = link_->read_some(in_, deadline_ns - now);
+    auto r = link_->read_some(in_, std::max<core::Nanos>(deadline_ns - now, 0));
     if (r.status != transport::IoStatus::ok) return r;
     in_pos_ = 0;
     in_len_ = r.bytes;

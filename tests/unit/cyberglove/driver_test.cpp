@@ -176,6 +176,26 @@ TEST(CybergloveDriver, SilenceLeadsToReconnect) {
   EXPECT_EQ(g.opens, 2);
 }
 
+TEST(CybergloveDriver, ALateCallerGetsTheRecordsWaitingInsteadOfASilence) {
+  FakeGlove g;
+  g.records_per_stream = 0;
+  Driver d(g.opener(), g.config(), g.clock);
+  ASSERT_TRUE(d.start().ok());
+  // The caller was held up for longer than the silence bound while the glove kept sending: its records wait in
+  // the port.
+  g.clock.advance(3 * DriverConfig{}.min_silence_ns + core::kNsPerSec);
+  Bytes waiting;
+  g.emu.advance(g.clock.now_ns(), waiting);
+  ASSERT_FALSE(waiting.empty());
+  g.fake.push_bytes(waiting);
+  auto r = d.next_sample(100 * core::kNsPerMs);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r->has_value()) << "the waiting records were not read";
+  EXPECT_EQ(d.health().silences, 0u);
+  EXPECT_EQ(d.health().reconnects, 0u);
+  EXPECT_EQ(g.opens, 1);
+}
+
 TEST(CybergloveDriver, VanishedDeviceLeadsToReconnect) {
   FakeGlove g;
   g.gone_after_stream = true;
