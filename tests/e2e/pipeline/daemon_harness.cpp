@@ -94,6 +94,13 @@ Daemon::~Daemon() {
 
 void Daemon::plug(const RunningRig& rig) { link_rig(dir_, rig); }
 
+void Daemon::unplug() {
+  for (const char* name : {"glove", "exo"}) {
+    std::error_code ec;
+    fs::remove(dir_ / name, ec);
+  }
+}
+
 std::vector<daemon::DeviceConfig> rig_devices() {
   daemon::DeviceConfig glove;
   glove.name = "glove";

@@ -67,6 +67,9 @@ class Daemon {
   Daemon(const std::filesystem::path& dir, const core::Subject& subject, daemon::PipelineOptions options);
   ~Daemon();
   void plug(const RunningRig& rig);  // points the symlinks at the rig's ptys
+  // Removes the symlinks, as udev does when a device goes away: call it before the rig's ptys close, or the
+  // daemon's reconnect could open whatever pty the kernel gives those numbers to next (another test's).
+  void unplug();
   std::string address() const { return "unix:" + socket_.string(); }
   daemon::Pipeline& pipeline() { return *pipeline_; }
   const TimingSink& timing() const { return timing_; }

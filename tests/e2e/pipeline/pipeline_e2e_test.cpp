@@ -219,6 +219,7 @@ TEST(PipelineE2E, UnpluggedDevicesAreReportedAndReconnectWithinTwoSeconds) {
   });
   ASSERT_GE(before.predictions.size(), 20u);
 
+  d.unplug();   // the links go first, as udev removes them
   rig.reset();  // unplug: both ptys close
   Collected unplugged;
   collect(sub, unplugged, 5 * core::kNsPerSec, [&](const Collected& c) {
