@@ -2,7 +2,6 @@
 #include "tests/unit/recorder/clip_fixtures.hpp"
 
 #include <dirent.h>
-#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -13,7 +12,6 @@
 #include <stdexcept>
 
 #include "recorder/clip_writer.hpp"
-#include "recorder/file_sink.hpp"
 
 namespace graspd::recorder::testing {
 
@@ -185,11 +183,5 @@ core::Status FaultyFileSystem::rename(const std::string& from, const std::string
 core::Status FaultyFileSystem::sync_dir(const std::string& dir) { return PosixFileSystem::instance().sync_dir(dir); }
 
 core::Status FaultyFileSystem::remove(const std::string& path) { return PosixFileSystem::instance().remove(path); }
-
-ClipScan scan_clip_file(const std::string& path) {
-  auto data = read_whole_file(path);
-  EXPECT_TRUE(data) << path;
-  return data ? scan_clip(*data) : ClipScan{};
-}
 
 }  // namespace graspd::recorder::testing

@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "graspd/v1/clip.pb.h"
-#include "recorder/clip_reader.hpp"
 #include "recorder/file_sink.hpp"
 
 namespace graspd::recorder::testing {
@@ -39,8 +38,6 @@ class TempDir {
 };
 
 bool file_exists(const std::string& path);
-// The clip file at `path`, scanned; a failed check and an empty scan when it cannot be read.
-ClipScan scan_clip_file(const std::string& path);
 std::vector<std::string> list_dir(const std::string& dir);  // sorted names
 
 // Real files (PosixFileSystem) with a byte budget shared by every file: a write that would pass the budget

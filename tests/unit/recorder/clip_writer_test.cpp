@@ -8,6 +8,7 @@
 #include "recorder/clip_reader.hpp"
 #include "recorder/clip_recover.hpp"
 #include "tests/unit/recorder/clip_fixtures.hpp"
+#include "tests/unit/recorder/clip_scan.hpp"
 
 namespace graspd::recorder {
 namespace {

@@ -12,6 +12,7 @@
 #include "recorder/session_manifest.hpp"
 #include "tests/support/fixture_subject.hpp"
 #include "tests/unit/recorder/clip_fixtures.hpp"
+#include "tests/unit/recorder/clip_scan.hpp"
 
 namespace graspd::recorder {
 namespace {
