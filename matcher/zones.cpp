@@ -34,7 +34,7 @@ std::optional<std::string_view> margin_problem(double margin_m) {
 
 bool within_box(const core::Vec3& e, const ObjectBox& box, double scale) {
   const core::Vec3& c = box.center_m;
-  const core::Vec3 s = box.margin_m != 0.0 ? grown_box(box).size_m : box.size_m;
+  const core::Vec3 s = grown_box(box).size_m;  // margin 0: the plain box, exactly
   return std::abs(e.x - c.x) <= scale * s.x / 2 && std::abs(e.y - c.y) <= scale * s.y / 2 &&
          std::abs(e.z - c.z) <= scale * s.z / 2;
 }
