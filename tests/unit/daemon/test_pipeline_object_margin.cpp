@@ -20,6 +20,7 @@
 #include "matcher/synthetic.hpp"
 #include "recorder/session_manifest.hpp"
 #include "tests/support/fixture_subject.hpp"
+#include "tests/support/pipeline_feed.hpp"
 
 namespace graspd::daemon {
 namespace {
@@ -66,19 +67,7 @@ class PipelineObjectMargin : public ::testing::Test {
   // `n` glove samples, each after an exoskeleton sample; the arm rocks by 4 counts (a few mm), so it moves but stays put.
   void feed(int n) {
     for (int k = 0; k < n; ++k, ++i_) {
-      const core::Nanos t = t0_ + i_ * 10 * core::kNsPerMs;
-      core::ExoSample exo;
-      exo.host_ns = t - core::kNsPerMs;
-      exo.device_ns = i_ * 10 * core::kNsPerMs;
-      exo.counter = static_cast<std::uint16_t>(i_);
-      exo.channels = static_cast<std::uint8_t>(subject_.exo.channels());
-      for (std::size_t c = 0; c < exo.channels; ++c) exo.raw[c] = static_cast<std::uint16_t>(2048 + 4 * (i_ % 2));
-      pipeline_->on_exo(exo);
-      core::GloveSample glove;
-      glove.host_ns = t;
-      glove.sensors = static_cast<std::uint8_t>(subject_.glove.sensors);
-      for (std::size_t s = 0; s < glove.sensors; ++s) glove.raw[s] = 120;
-      pipeline_->on_glove(glove);
+      graspd::testing::feed_step(*pipeline_, subject_, t0_, i_, static_cast<std::uint16_t>(2048 + 4 * (i_ % 2)));
     }
   }
 

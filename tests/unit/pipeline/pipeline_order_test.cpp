@@ -14,6 +14,7 @@
 #include "matcher/move_tree.hpp"
 #include "matcher/synthetic.hpp"
 #include "tests/support/fixture_subject.hpp"
+#include "tests/support/pipeline_feed.hpp"
 
 namespace graspd::daemon {
 namespace {
@@ -45,21 +46,7 @@ TEST(PipelineOrder, AFramesPredictionIsPublishedBeforeTheFrame) {
   p.set_object("box", matcher::ObjectBox{{0.1, -0.4, 1.15}, {0.06, 0.06, 0.12}});
 
   const core::Nanos t0 = core::monotonic_now_ns();
-  for (int i = 0; i < 5; ++i) {
-    const core::Nanos t = t0 + i * 10 * core::kNsPerMs;
-    core::ExoSample exo;
-    exo.host_ns = t - core::kNsPerMs;
-    exo.device_ns = i * 10 * core::kNsPerMs;
-    exo.counter = static_cast<std::uint16_t>(i);
-    exo.channels = static_cast<std::uint8_t>(subject.exo.channels());
-    for (std::size_t c = 0; c < exo.channels; ++c) exo.raw[c] = static_cast<std::uint16_t>(2048 + 20 * i);
-    p.on_exo(exo);
-    core::GloveSample glove;
-    glove.host_ns = t;
-    glove.sensors = static_cast<std::uint8_t>(subject.glove.sensors);
-    for (std::size_t s = 0; s < glove.sensors; ++s) glove.raw[s] = 120;
-    p.on_glove(glove);
-  }
+  for (int i = 0; i < 5; ++i) graspd::testing::feed_step(p, subject, t0, i, static_cast<std::uint16_t>(2048 + 20 * i));
   fs::remove(tree);
 
   ASSERT_GE(p.stats().predictions, 3u) << "no predictions: the frames were stale or the tree did not answer";
