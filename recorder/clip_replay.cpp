@@ -6,10 +6,11 @@
 // while a replay of one clip starts them cold. A cold fit maps its first observations at (about) their arrival,
 // which is up to the arrival jitter J from the warm fit's line; the warm line itself is within ~J of the truth.
 // Measured on 36 `sim dataset` clips (J = ±2 ms): the largest t_ns difference is 2.0 ms, always in the first
-// frames. 4 ms = 2 J covers that with room; it is still under half the 10 ms glove period, which pairing by time
-// needs. Positions: both clocks start cold together, so their errors largely cancel; the measured maximum is
-// 0.85 mm, and 5 mm is a bound well under what a wrong byte, a dropped record or another calibration produces
-// (centimetres on the fingertips, and hand_rad / cf off at once).
+// frames. 4 ms = 2 J covers that with room. (The pairing does not depend on it: frames pair in order, and a first
+// frame that a loaded host's jitter puts further off is paired all the same and reported as t_ns.) Positions:
+// both clocks start cold together, so their errors largely cancel; the measured maximum is 0.85 mm, and 5 mm is a
+// bound well under what a wrong byte, a dropped record or another calibration produces (centimetres on the
+// fingertips, and hand_rad / cf off at once).
 #include "recorder/clip_replay.hpp"
 
 #include <algorithm>

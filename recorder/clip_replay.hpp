@@ -75,7 +75,8 @@ core::Result<core::Subject> subject_from_header(const v1::ClipHeader& header);
 // header's calibration is not a usable subject.
 core::Result<ClipReplay> replay_clip(std::span<const std::uint8_t> file, const ReplayOptions& options = {});
 
-// Pairs frames by time (nearest, within half the stored frame period) and measures every field.
+// Pairs frames in order, the k-th stored with the k-th re-fused frame, leaving frames unpaired only where the
+// frame times say one is missing (clip_replay_align.hpp); then measures every field of every pair.
 FrameComparison compare_frames(const std::vector<v1::ClipFrame>& stored, const std::vector<fusion::FusedFrame>& replayed,
                                const ReplayTolerance& tolerance);
 

@@ -1,9 +1,11 @@
-// Comparing re-fused frames with a clip's stored frames: pairing by time, max |Δ| per field, first mismatch.
+// Comparing re-fused frames with a clip's stored frames: pairing in order (clip_replay_align.hpp), max |Δ| per
+// field, first mismatch.
 #include <algorithm>
 #include <array>
 #include <cmath>
 
 #include "recorder/clip_frame.hpp"
+#include "recorder/clip_replay_align.hpp"
 #include "recorder/clip_replay.hpp"
 
 namespace graspd::recorder {
@@ -12,14 +14,6 @@ namespace {
 enum Field { kT, kShoulder, kElbow, kWrist, kFingertips, kPalm, kHand, kCf, kFieldCount };
 constexpr std::array<const char*, kFieldCount> kFieldNames = {"t_ns", "shoulder", "elbow", "wrist",
                                                               "fingertips", "palm", "hand_rad", "cf"};
-
-core::Nanos median_period(const std::vector<v1::ClipFrame>& frames) {
-  std::vector<core::Nanos> d;
-  for (std::size_t i = 1; i < frames.size(); ++i) d.push_back(frames[i].t_ns() - frames[i - 1].t_ns());
-  if (d.empty()) return 10 * core::kNsPerMs;
-  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-  return std::max<core::Nanos>(d[d.size() / 2], 1);
-}
 
 template <class Values>
 double max_abs_diff(const google::protobuf::RepeatedField<double>& stored, const Values& replayed) {
@@ -97,22 +91,30 @@ struct Comparer {
       if (d[f] > lim[f]) mismatch(i, kFieldNames[f], d[f]);
     }
   }
+  void stored_only(std::size_t i) {
+    ++out.stored_only;
+    if (inside(i, stored.size())) ++out.unpaired_inside, mismatch(i, "unpaired", 1.0);
+  }
+  // A re-fused frame without a stored one is reported at the stored frame that follows it (the last one at the end).
+  void replayed_only(std::size_t j, std::size_t next_stored) {
+    ++out.replayed_only;
+    if (!inside(j, replayed.size())) return;
+    ++out.unpaired_inside;
+    mismatch(std::min(next_stored, stored.size() - 1), "unpaired", 1.0);
+  }
+  // Stored order throughout: the frames left out before each pair, then the pair.
   void run() {
-    const core::Nanos window = median_period(stored) / 2;
+    std::vector<core::Nanos> stored_ns, replayed_ns;
+    for (const v1::ClipFrame& f : stored) stored_ns.push_back(f.t_ns());
+    for (const fusion::FusedFrame& f : replayed) replayed_ns.push_back(f.t_ns);
     std::size_t i = 0, j = 0;
-    while (i < stored.size() || j < replayed.size()) {
-      if (i < stored.size() && j < replayed.size() && std::llabs(replayed[j].t_ns - stored[i].t_ns()) <= window) {
-        pair(i++, j++);
-      } else if (i >= stored.size() || (j < replayed.size() && replayed[j].t_ns < stored[i].t_ns())) {
-        ++out.replayed_only;
-        if (inside(j, replayed.size())) ++out.unpaired_inside, mismatch(std::min(i, stored.size() - 1), "unpaired", 1.0);
-        ++j;
-      } else {
-        ++out.stored_only;
-        if (inside(i, stored.size())) ++out.unpaired_inside, mismatch(i, "unpaired", 1.0);
-        ++i;
-      }
+    for (const auto& [pi, pj] : align_frames(stored_ns, replayed_ns, tol.edge_frames).pairs) {
+      for (; i < pi; ++i) stored_only(i);
+      for (; j < pj; ++j) replayed_only(j, pi);
+      pair(i++, j++);
     }
+    for (; i < stored.size(); ++i) stored_only(i);
+    for (; j < replayed.size(); ++j) replayed_only(j, stored.size());
   }
 };
 
