@@ -6,7 +6,7 @@ list(FILTER GRASPD_DAEMON_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 set(GRASPD_DAEMON_DEPS graspd::core graspd::protocol graspd::asio spdlog::spdlog fmt::fmt
   graspd::transport graspd::cyberglove graspd::gypsy graspd::fusion graspd::matcher graspd::recorder)
 graspd_library(daemon SOURCES ${GRASPD_DAEMON_SOURCES} DEPS ${GRASPD_DAEMON_DEPS}
-  PRIVATE_DEPS tomlplusplus::tomlplusplus)
+  PRIVATE_DEPS tomlplusplus::tomlplusplus PkgConfig::LIBURING)
 
 graspd_executable(graspd SOURCES main.cpp DEPS graspd::daemon CLI11::CLI11)
 set(GRASPD_CONFIG_DIR "/etc/graspd" CACHE PATH "Where graspd.toml.example is installed (graspd reads graspd.toml there)")

@@ -256,13 +256,17 @@ void ClientSession::send_control(v1::ServerMessage message) {
 
 void ClientSession::deliver(const Outgoing& event, v1::Stream stream) {
   if (closing_ || (stream_mask_ & (1u << stream)) == 0) return;
-  if (queue_.push_event(event) == DeliveryQueue::Push::overflow) {
-    spdlog::info("client {} ({}): more than {} events waiting; disconnecting (DISCONNECT_WHEN_SLOW)", id_, peer_,
-                 queue_.capacity());
-    return fail(v1::ERROR_SLOW_CONSUMER,
-                fmt::format("more than {} events waited for this client (DISCONNECT_WHEN_SLOW)", queue_.capacity()));
-  }
-  write_more();
+  if (queue_event(event)) write_more();
+}
+
+// False when the event overflowed a DISCONNECT_WHEN_SLOW queue and the session is now closing.
+bool ClientSession::queue_event(const Outgoing& event) {
+  if (queue_.push_event(event) != DeliveryQueue::Push::overflow) return true;
+  spdlog::info("client {} ({}): more than {} events waiting; disconnecting (DISCONNECT_WHEN_SLOW)", id_, peer_,
+               queue_.capacity());
+  fail(v1::ERROR_SLOW_CONSUMER,
+       fmt::format("more than {} events waited for this client (DISCONNECT_WHEN_SLOW)", queue_.capacity()));
+  return false;
 }
 
 void ClientSession::fail(v1::ErrorCode code, std::string message) {
@@ -291,9 +295,21 @@ void ClientSession::arm_linger() {
 // done here and then, with no completion handler posted for it; only what it does not take waits for async_write.
 void ClientSession::write_more() {
   while (!writing_ && !released_ && !finished_) {
+    const std::size_t bytes = gather();
+    if (bytes == 0) return;
+    asio::error_code ec;
+    const std::size_t written = direct_writes_ ? socket_.write_some(buffers_, ec) : 0;
+    if (!written_directly(written, bytes, ec)) return;
+  }
+}
+
+// Moves queued frames into in_flight_ and buffers_ for one write; 0 when there is nothing to write now (and
+// finish() has run if the session was closing with nothing left).
+std::size_t ClientSession::gather() {
+  for (;;) {
     if (queue_.empty()) {
       if (closing_) finish();
-      return;
+      return 0;
     }
     in_flight_.clear();
     buffers_.clear();
@@ -306,19 +322,49 @@ void ClientSession::write_more() {
     }
     if (in_flight_.empty()) continue;
     for (const auto& o : in_flight_) buffers_.emplace_back(asio::buffer(*o.frame));
-    asio::error_code ec;
-    const std::size_t written = direct_writes_ ? socket_.write_some(buffers_, ec) : 0;
-    if (ec && ec != asio::error::would_block && ec != asio::error::try_again) return on_written(ec);
-    if (written < bytes) {
-      drop_written(written);
-      writing_ = true;
-      asio::async_write(socket_, buffers_,
-                        [self = shared_from_this()](const asio::error_code& e, std::size_t) { self->on_written(e); });
-      return;
-    }
-    in_flight_.clear();
-    resume_reading_if_drained();
+    return bytes;
   }
+}
+
+// After a non-blocking write of `bytes` gathered ones took `written`: true when all went and the caller may
+// write more now; otherwise the rest waits for async_write (or the error closes the session).
+bool ClientSession::written_directly(std::size_t written, std::size_t bytes, const asio::error_code& ec) {
+  if (ec && ec != asio::error::would_block && ec != asio::error::try_again) {
+    on_written(ec);
+    return false;
+  }
+  if (written < bytes) {
+    drop_written(written);
+    writing_ = true;
+    asio::async_write(socket_, buffers_,
+                      [self = shared_from_this()](const asio::error_code& e, std::size_t) { self->on_written(e); });
+    return false;
+  }
+  in_flight_.clear();
+  resume_reading_if_drained();
+  return true;
+}
+
+bool ClientSession::deliver_batched(const Outgoing& event, v1::Stream stream) {
+  if (closing_ || (stream_mask_ & (1u << stream)) == 0) return false;
+  if (!direct_writes_ || writing_ || released_ || finished_ || !queue_.empty()) {
+    deliver(event, stream);
+    return false;
+  }
+  return queue_event(event);
+}
+
+std::size_t ClientSession::prepare_batched(BatchSend& batch) {
+  const std::size_t bytes = gather();
+  if (bytes > 0) batch.add(socket_.native_handle(), buffers_);
+  return bytes;
+}
+
+void ClientSession::batched_written(std::size_t bytes, long result) {
+  if (released_) return;
+  asio::error_code ec;
+  if (result < 0) ec = asio::error_code(static_cast<int>(-result), asio::system_category());
+  if (written_directly(result < 0 ? 0 : static_cast<std::size_t>(result), bytes, ec)) write_more();
 }
 
 // Leaves in buffers_ only what the first `written` bytes did not cover (in_flight_ keeps the frames alive).

@@ -11,6 +11,7 @@
 #include <asio.hpp>
 
 #include "core/time.hpp"
+#include "daemon/batch_send.hpp"
 #include "daemon/config.hpp"
 #include "daemon/delivery_queue.hpp"
 #include "daemon/interfaces.hpp"
@@ -45,6 +46,14 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
   void deliver(const Outgoing& event, graspd::v1::Stream stream);  // if subscribed, under the policy
   void close_now();                                        // server shutdown
 
+  // The fan-out's batched path (BatchSend): deliver_batched() queues the event and returns true when this client
+  // is idle, so its write can join the batch; otherwise it does what deliver() does and returns false. For a
+  // client that joined, prepare_batched() adds its write to the batch (returning the bytes, 0 for none) and,
+  // after the batch is flushed, batched_written() takes the result (bytes written or -errno).
+  bool deliver_batched(const Outgoing& event, graspd::v1::Stream stream);
+  std::size_t prepare_batched(BatchSend& batch);
+  void batched_written(std::size_t bytes, long result);
+
   std::uint64_t id() const { return id_; }
   bool has_subscriptions() const { return stream_mask_ != 0; }
   bool subscribed_to(int stream) const { return (stream_mask_ & (1u << stream)) != 0; }
@@ -62,7 +71,10 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
   void send_control(graspd::v1::ServerMessage message);
   void reply_error(std::uint64_t request_id, graspd::v1::ErrorCode code, std::string message);
   void fail(graspd::v1::ErrorCode code, std::string message);
+  bool queue_event(const Outgoing& event);
   void write_more();
+  std::size_t gather();
+  bool written_directly(std::size_t written, std::size_t bytes, const asio::error_code& ec);
   void drop_written(std::size_t written);
   void resume_reading_if_drained();
   void on_written(const asio::error_code& ec);

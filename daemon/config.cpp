@@ -83,6 +83,7 @@ void read_server(Section s, Config& c) {
   if (auto v = s.integer("max_message_bytes", 1024, 1 << 20)) c.max_message_bytes = static_cast<std::uint32_t>(*v);
   if (auto v = s.integer("send_buffer_bytes", 0, 64 << 20)) c.send_buffer_bytes = static_cast<std::uint32_t>(*v);
   if (auto v = s.integer("delivery_threads", 0, 64)) c.delivery_threads = static_cast<std::uint32_t>(*v);
+  if (auto v = s.boolean("io_uring")) c.io_uring = *v;
   const auto token = s.str("token");
   const auto token_file = s.str("token_file");
   if (token && token_file) fail(s.origin(), s.key("token_file"), "set token or token_file, not both");

@@ -66,6 +66,7 @@ struct Config {
   std::uint32_t max_message_bytes = 1u << 20;
   std::uint32_t send_buffer_bytes = 0;  // SO_SNDBUF per client; 0 = the kernel's default
   std::uint32_t delivery_threads = 0;   // threads that write to clients; 0 = cores - 1 (at least 1, at most 4)
+  bool io_uring = true;                 // an event's writes to a thread's clients in one io_uring call, if allowed
   std::string token;                    // control over TCP needs it; empty = no control over TCP
   UnixListenerConfig unix_listener;
   TcpListenerConfig tcp_listener;

@@ -25,7 +25,7 @@ void print_config(const daemon::Config& c) {
             << "\nserver.max_clients = " << c.max_clients << "\nserver.max_message_bytes = " << c.max_message_bytes
             << "\nserver.delivery_threads = "
             << (c.delivery_threads ? std::to_string(c.delivery_threads) : "0 (one per core but one)")
-            << "\nserver.token = " << (c.token.empty() ? "(none: no control over TCP)" : "(set)")
+            << "\nserver.io_uring = " << (c.io_uring ? "true" : "false") << "\nserver.token = " << (c.token.empty() ? "(none: no control over TCP)" : "(set)")
             << "\nlisten.unix = " << (c.unix_listener.enabled ? c.unix_listener.path : "(disabled)")
             << "\nlisten.tcp = "
             << (c.tcp_listener.enabled ? c.tcp_listener.address + ":" + std::to_string(c.tcp_listener.port) : "(disabled)")

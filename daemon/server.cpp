@@ -42,8 +42,33 @@ class Server::Shard final : public SessionHost {
       own_->stop();
     }
   }
+  // With a BatchSend, the writes of every idle client go out in one system call; a client already writing (or
+  // with frames waiting) queues the event behind them as deliver() does.
   void deliver(const Outgoing& out, v1::Stream stream) {
-    for (const auto& [id, s] : sessions) s->deliver(out, stream);
+    if (!batch) {
+      for (const auto& [id, s] : sessions) s->deliver(out, stream);
+      return;
+    }
+    joined_.clear();
+    for (const auto& [id, s] : sessions) {
+      if (s->deliver_batched(out, stream)) joined_.push_back(Joined{s.get(), 0});
+    }
+    std::size_t added = 0;
+    for (auto& j : joined_) added += (j.bytes = j.session->prepare_batched(*batch)) > 0 ? 1 : 0;
+    if (added == 0) return;
+    // The sessions stay alive through this: a session that closes is erased later, from a posted handler.
+    const std::span<const long> results = batch->flush();
+    std::size_t k = 0;
+    for (const auto& j : joined_) {
+      if (j.bytes > 0) j.session->batched_written(j.bytes, results[k++]);
+    }
+    batched_writes += added;
+    batch_calls = batch->system_calls();
+    if (batch->failure()) {
+      spdlog::error("delivery: {}; the clients it was writing to are closed, and this thread now uses send(2)",
+                    batch->failure()->message);
+      batch.reset();
+    }
   }
   void add(std::uint64_t id, std::shared_ptr<ClientSession> session) {
     sessions[id] = std::move(session);
@@ -88,8 +113,17 @@ class Server::Shard final : public SessionHost {
   std::atomic<std::size_t> clients{0};
   std::atomic<std::size_t> subscribers{0};
   std::array<std::atomic<std::size_t>, kStreams> stream_subscribers{};  // this shard's clients subscribed to each
+  std::unique_ptr<BatchSend> batch;            // null: one send(2) per client (io_uring off or refused)
+  std::atomic<std::uint64_t> batched_writes{0};  // client writes that went through `batch`
+  std::atomic<std::uint64_t> batch_calls{0};     // the io_uring_enter calls they took
 
  private:
+  struct Joined {
+    ClientSession* session;
+    std::size_t bytes;
+  };
+  std::vector<Joined> joined_;  // deliver()'s scratch, kept to reuse its memory
+
   Server& server_;
   std::unique_ptr<asio::io_context> own_;
   std::optional<asio::executor_work_guard<asio::io_context::executor_type>> work_;
@@ -226,8 +260,41 @@ core::Status Server::start() {
   }
   for (auto& a : unix_acceptors_) accept_loop(*a, Transport::unix_socket);
   for (auto& a : tcp_acceptors_) accept_loop(*a, Transport::tcp);
+  open_batches();
   for (auto& sh : shards_) sh->start_thread();
   return core::ok_status();
+}
+
+// One ring per delivery thread, sized for the clients one thread may hold (larger fan-outs go in chunks).
+void Server::open_batches() {
+  if (!config_.io_uring) {
+    spdlog::info("delivery: one send(2) per client (server.io_uring = false)");
+    return;
+  }
+  const auto entries = static_cast<unsigned>(std::min<std::size_t>(config_.max_clients, 1024));
+  for (auto& sh : shards_) {
+    auto b = BatchSend::open(entries);
+    if (!b) {
+      spdlog::warn("delivery: {}; writing with one send(2) per client instead", b.error().message);
+      for (auto& other : shards_) other->batch.reset();
+      return;
+    }
+    sh->batch = std::move(*b);
+  }
+  spdlog::info("delivery: each event's writes to a thread's clients in one io_uring call ({} thread{})", shards_.size(),
+               shards_.size() == 1 ? "" : "s");
+}
+
+std::uint64_t Server::batched_writes() const {
+  std::uint64_t n = 0;
+  for (const auto& sh : shards_) n += sh->batched_writes.load();
+  return n;
+}
+
+std::uint64_t Server::batch_system_calls() const {
+  std::uint64_t n = 0;
+  for (const auto& sh : shards_) n += sh->batch_calls.load();
+  return n;
 }
 
 template <class Acceptor>

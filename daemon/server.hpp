@@ -57,6 +57,9 @@ class Server final : public EventSink {
   // event of a stream nobody wants is dropped by publish() before it is copied or serialised.
   bool has_subscribers(graspd::v1::Stream stream) const;
   std::size_t delivery_threads() const { return shards_.size(); }
+  // Client writes that went out batched through io_uring (server.io_uring), and the system calls they took.
+  std::uint64_t batched_writes() const;
+  std::uint64_t batch_system_calls() const;
   std::uint64_t dropped_total() const { return dropped_total_.load(); }
   std::vector<std::string> listening_on() const;  // "unix:/run/graspd/graspd.sock", "tcp:127.0.0.1:7390"
   std::uint16_t tcp_port() const { return tcp_port_.load(); }  // the bound port (useful with port = 0)
@@ -91,6 +94,7 @@ class Server final : public EventSink {
   graspd::v1::ServerMessage make_hello() const;
   void post_event(std::shared_ptr<graspd::v1::ServerMessage> message, graspd::v1::Stream stream);
   void watchdog_tick();
+  void open_batches();
   void add_listening(std::string what);
 
   Config config_;

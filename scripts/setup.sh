@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
-  libusb-1.0-0-dev libhidapi-dev libasio-dev
+  libusb-1.0-0-dev libhidapi-dev libasio-dev liburing-dev
   libprotobuf-dev protobuf-compiler python3 python3-protobuf
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libnanoflann-dev

@@ -48,6 +48,7 @@ struct Args {
   std::string graspd = GRASPD_LOAD_GRASPD;
   std::string subject = GRASPD_LOAD_SUBJECT;
   std::string work = "/tmp/graspd-load";
+  std::string io_uring = "on";          // graspd's server.io_uring
 };
 
 // graspd as a child: started once, reaped once; alive() reports an exit as it happens.
@@ -139,7 +140,7 @@ double percentile_ms(std::vector<Nanos> v, double q) {
 
 void write_config(const Args& a, const graspd::bench::LoadDevices& d, const std::string& tree, const fs::path& sock) {
   std::ofstream(fs::path(a.work) / "graspd.toml")
-      << "[server]\nlog_level = \"warn\"\nmax_clients = " << (*std::max_element(a.subscribers.begin(), a.subscribers.end()) + 16)
+      << "[server]\nlog_level = \"warn\"\nio_uring = " << (a.io_uring == "on" ? "true" : "false") << "\nmax_clients = " << (*std::max_element(a.subscribers.begin(), a.subscribers.end()) + 16)
       << "\n[listen.unix]\npath = \"" << sock.string() << "\"\ngroup = \"\"\n[listen.tcp]\nenabled = false\n"
       << "[files]\nsubject = \"" << a.subject << "\"\ntree = \"" << tree << "\"\n[recorder]\nclips_dir = \""
       << a.work << "/clips\"\n[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\nrate_hz = 120\npath = \"" << d.glove_path()
@@ -327,6 +328,8 @@ int main(int argc, char** argv) {
   app.add_option("--subject", a.subject, "Subject file: graspd's fusion calibration and, with --tree sim, the "
                  "simulated subject")->capture_default_str();
   app.add_option("--work", a.work, "Scratch directory (recreated)")->capture_default_str();
+  app.add_option("--io-uring", a.io_uring, "graspd's server.io_uring: on = an event's writes to all clients in one "
+                 "io_uring call, off = one send(2) per client")->capture_default_str()->check(CLI::IsMember({"on", "off"}));
   CLI11_PARSE(app, argc, argv);
   return run(a);
 }

@@ -27,6 +27,15 @@ v1::Prediction big_prediction(std::uint64_t sequence) {
   return p;
 }
 
+// Why this kernel refuses io_uring, if it does (then the server writes with send(2) and says so).
+const std::optional<core::Error>& io_uring_refused() {
+  static const std::optional<core::Error> why = [] {
+    auto b = BatchSend::open(8);
+    return b ? std::optional<core::Error>{} : std::optional<core::Error>{b.error()};
+  }();
+  return why;
+}
+
 struct FastReader {
   std::uint64_t received = 0;
   std::uint64_t last_sequence = 0;
@@ -53,6 +62,7 @@ struct SlowCase {
   const char* name;
   v1::DeliveryPolicy policy;
   std::uint32_t queue;
+  bool io_uring;  // server.io_uring: the fan-out batched through io_uring, or one send(2) per client
 };
 
 class SlowSubscriber : public ServerFixture, public ::testing::WithParamInterface<SlowCase> {};
@@ -61,6 +71,7 @@ TEST_P(SlowSubscriber, OthersAreUnaffectedAndTheSlowOneFollowsItsPolicy) {
   config_.max_clients = kSubscribers + 8;
   config_.queue.max_size = 4096;
   config_.send_buffer_bytes = 16 * 1024;  // so the kernel holds little for the slow client
+  config_.io_uring = GetParam().io_uring;
   start();
   std::vector<TestClient> fast;
   ASSERT_NO_FATAL_FAILURE(add_prediction_subscribers(fast, kSubscribers - 1, v1::QUEUE_DROP_OLDEST, 1024));
@@ -84,7 +95,18 @@ TEST_P(SlowSubscriber, OthersAreUnaffectedAndTheSlowOneFollowsItsPolicy) {
     EXPECT_FALSE(state[i].any_dropped) << "subscriber " << i;
   }
   std::cout << "[ measure  ] " << fast.size() << " fast subscribers x " << kPredictions << " predictions in "
-            << elapsed_ms.count() << " ms\n";
+            << elapsed_ms.count() << " ms; " << server_->batched_writes() << " writes batched in "
+            << server_->batch_system_calls() << " io_uring calls\n";
+  if (!GetParam().io_uring) {
+    EXPECT_EQ(server_->batched_writes(), 0u) << "server.io_uring = false must write with send(2) only";
+  } else if (io_uring_refused()) {
+    std::cout << "[ skipped  ] the batched path: " << io_uring_refused()->message << "\n";
+  } else {
+    // This burst fills the 16 KiB send buffers, so clients move between the batch (idle) and their own
+    // asynchronous writes (behind); both paths ran, and every fast client still got everything in order.
+    EXPECT_GT(server_->batched_writes(), 0u);
+    EXPECT_LT(server_->batch_system_calls(), server_->batched_writes());
+  }
 
   // Now the slow client reads what it was left with.
   std::uint64_t received = 0, dropped = 0, last = 0;
@@ -121,9 +143,12 @@ TEST_P(SlowSubscriber, OthersAreUnaffectedAndTheSlowOneFollowsItsPolicy) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Policies, SlowSubscriber,
-                         ::testing::Values(SlowCase{"queue_drop_oldest", v1::QUEUE_DROP_OLDEST, 8},
-                                           SlowCase{"latest_only", v1::LATEST_ONLY, 0},
-                                           SlowCase{"disconnect_when_slow", v1::DISCONNECT_WHEN_SLOW, 8}),
+                         ::testing::Values(SlowCase{"queue_drop_oldest", v1::QUEUE_DROP_OLDEST, 8, true},
+                                           SlowCase{"latest_only", v1::LATEST_ONLY, 0, true},
+                                           SlowCase{"disconnect_when_slow", v1::DISCONNECT_WHEN_SLOW, 8, true},
+                                           SlowCase{"queue_drop_oldest_send", v1::QUEUE_DROP_OLDEST, 8, false},
+                                           SlowCase{"latest_only_send", v1::LATEST_ONLY, 0, false},
+                                           SlowCase{"disconnect_when_slow_send", v1::DISCONNECT_WHEN_SLOW, 8, false}),
                          [](const auto& param_info) { return std::string(param_info.param.name); });
 
 }  // namespace
