@@ -31,6 +31,8 @@ BatchSend::BatchSend(std::unique_ptr<io_uring> ring, unsigned entries) : ring_(s
 
 BatchSend::~BatchSend() { io_uring_queue_exit(ring_.get()); }
 
+int BatchSend::ring_fd() const { return ring_->ring_fd; }
+
 void BatchSend::add(int fd, std::span<const asio::const_buffer> buffers) {
   sends_.push_back(Send{fd, iovs_.size(), buffers.size()});
   for (const auto& b : buffers) iovs_.push_back(iovec{const_cast<void*>(b.data()), b.size()});

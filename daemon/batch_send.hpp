@@ -44,6 +44,7 @@ class BatchSend {
   const std::optional<core::Error>& failure() const { return failure_; }
 
   std::uint64_t system_calls() const { return system_calls_; }  // io_uring_enter calls made so far
+  int ring_fd() const;  // the ring's descriptor (the tests break a ring by closing it)
 
  private:
   explicit BatchSend(std::unique_ptr<io_uring> ring, unsigned entries);

@@ -2,5 +2,5 @@
 # daemon work; compare its figures with graspd_load's.
 add_executable(graspd_socket_floor socket_floor.cpp)
 target_compile_options(graspd_socket_floor PRIVATE ${GRASPD_WARNINGS})
-target_link_libraries(graspd_socket_floor PRIVATE graspd::transport graspd::protocol graspd::core CLI11::CLI11
+target_link_libraries(graspd_socket_floor PRIVATE graspd::daemon graspd::transport graspd::protocol graspd::core CLI11::CLI11
                       fmt::fmt Threads::Threads)

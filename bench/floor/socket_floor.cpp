@@ -2,8 +2,8 @@
 // same hops a prediction makes, each doing nothing but pass the event on: a writer puts a glove-sized record on a
 // pty; a reader thread reads the slave (as the glove driver does) and hands the event to a fan-out thread over an
 // eventfd-woken queue (as asio::post does); the fan-out thread sends one prediction-sized frame to each of N Unix
-// stream sockets (one send(2) each, as graspd's delivery does); one epoll client reads them all (as graspd_load's
-// subscribers do). What it reports is what graspd_load would measure for a daemon that took no time at all.
+// stream sockets (one send(2) each, or with --fan-out io_uring all of them in one io_uring call, as graspd's
+// delivery does with server.io_uring); one epoll client reads them all (as graspd_load's subscribers do). What it reports is what graspd_load would measure for a daemon that took no time at all.
 // Built only with -DGRASPD_BENCH=ON; bounded in time and in events; never part of ctest.
 #include <fcntl.h>
 #include <poll.h>
@@ -17,18 +17,22 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 #include <vector>
 
+#include <asio/buffer.hpp>
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include "core/time.hpp"
+#include "daemon/batch_send.hpp"
 #include "drivers/transport/pty.hpp"
 #include "graspd/v1/graspd.pb.h"
 #include "protocol/framing.hpp"
@@ -46,6 +50,7 @@ struct Args {
   std::uint64_t max_events = 500;
   double rate_hz = 120.0;
   std::size_t frame_bytes = 0;  // 0: the size of a framed Prediction with two 22-angle handshapes
+  std::string fan_out = "send";  // send: one send(2) per subscriber; io_uring: one batch (graspd's BatchSend)
 };
 
 // Times of one event, by sequence number (written once by each stage, read by the client after the run).
@@ -211,6 +216,16 @@ class FloorRun {
   void fan_out_loop() {
     std::vector<std::uint8_t> frame(args_.frame_bytes, 0x5a);
     std::deque<std::uint64_t> batch;
+    std::unique_ptr<graspd::daemon::BatchSend> ring;
+    if (args_.fan_out == "io_uring") {
+      auto r = graspd::daemon::BatchSend::open(static_cast<unsigned>(std::min<std::size_t>(n_, 1024)));
+      if (!r) {
+        std::cerr << "graspd_socket_floor: " << r.error().message << "\n";
+        std::exit(1);
+      }
+      ring = std::move(*r);
+    }
+    const std::array<asio::const_buffer, 1> one{asio::buffer(frame)};
     while (!stop_.load()) {
       pollfd p{wake_, POLLIN, 0};
       if (::poll(&p, 1, 20) <= 0) continue;
@@ -223,7 +238,12 @@ class FloorRun {
       for (const std::uint64_t seq : batch) {
         times_[seq].fan_start.store(monotonic_now_ns());
         std::memcpy(frame.data(), &seq, sizeof seq);
-        for (int fd : server_fds_) (void)::send(fd, frame.data(), frame.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+        if (ring) {
+          for (int fd : server_fds_) ring->add(fd, one);
+          (void)ring->flush();
+        } else {
+          for (int fd : server_fds_) (void)::send(fd, frame.data(), frame.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+        }
         times_[seq].fan_end.store(monotonic_now_ns());
       }
       batch.clear();
@@ -274,7 +294,7 @@ class FloorRun {
 int main(int argc, char** argv) {
   Args a;
   CLI::App app{"The latency floor of graspd's path on this machine: a pty, a thread hand-off, one send(2) per "
-               "subscriber and an epoll client, with no daemon work in between (see bench/RESULTS.md)"};
+               "subscriber (or one io_uring batch) and an epoll client, with no daemon work in between (see bench/RESULTS.md)"};
   app.add_option("--subscribers", a.subscribers, "Subscriber counts, one run each")->delimiter(',')
       ->capture_default_str();
   app.add_option("--seconds", a.seconds, "Longest run, s")->capture_default_str()->check(CLI::Range(0.1, 120.0));
@@ -284,6 +304,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 2000.0));
   app.add_option("--frame-bytes", a.frame_bytes, "Bytes sent per subscriber and event (default: a framed "
                  "Prediction with two 22-angle handshapes)")->check(CLI::Range(8, 1 << 20));
+  app.add_option("--fan-out", a.fan_out, "send: one send(2) per subscriber; io_uring: every subscriber's send in "
+                 "one io_uring call (graspd's server.io_uring)")->capture_default_str()
+      ->check(CLI::IsMember({"send", "io_uring"}));
   CLI11_PARSE(app, argc, argv);
   try {
     if (a.frame_bytes == 0) a.frame_bytes = prediction_frame_bytes();
@@ -295,8 +318,8 @@ int main(int argc, char** argv) {
     double load[3] = {0, 0, 0};
     (void)::getloadavg(load, 3);
     std::cout << fmt::format("machine: nproc {}, loadavg {:.2f} {:.2f} {:.2f}; {} bytes per event and subscriber, "
-                             "{:.0f} Hz\n", std::thread::hardware_concurrency(), load[0], load[1], load[2],
-                             a.frame_bytes, a.rate_hz);
+                             "{:.0f} Hz; fan-out {}\n", std::thread::hardware_concurrency(), load[0], load[1], load[2],
+                             a.frame_bytes, a.rate_hz, a.fan_out);
     for (const std::size_t n : a.subscribers) {
       FloorRun run(a, n);
       run.run();

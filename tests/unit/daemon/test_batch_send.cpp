@@ -129,6 +129,24 @@ TEST(BatchSend, AFullSocketAnswersEagainAndAGonePeerEpipeWithoutASignal) {
   EXPECT_FALSE(batch->failure()) << "one socket's error is not the ring's";
 }
 
+TEST(BatchSend, ABrokenRingSaysWhyAndMarksEveryUnsentWriteAsFailed) {
+  OPEN_OR_SKIP(batch, 8);
+  Pair a, b;
+  const std::string text = "event";
+  const std::array<asio::const_buffer, 1> one{asio::buffer(text)};
+  batch->add(a.writer, one);
+  batch->add(b.writer, one);
+  ASSERT_EQ(::close(batch->ring_fd()), 0);
+  const auto results = batch->flush();
+  ASSERT_TRUE(batch->failure()) << "io_uring_enter on a closed ring must fail";
+  EXPECT_NE(batch->failure()->message.find("io_uring_enter"), std::string::npos) << batch->failure()->message;
+  ASSERT_EQ(results.size(), 2u);
+  EXPECT_EQ(results[0], -EIO) << "an outcome the ring cannot tell is a failure: the caller closes that client";
+  EXPECT_EQ(results[1], -EIO);
+  EXPECT_EQ(a.drain(), "");
+  EXPECT_TRUE(batch->flush().empty()) << "a broken ring's next flush has nothing queued";
+}
+
 TEST(BatchSend, AnEmptyFlushMakesNoCall) {
   OPEN_OR_SKIP(batch, 8);
   EXPECT_TRUE(batch->flush().empty());
