@@ -191,8 +191,9 @@ TEST(SessionCli, TwoTrialsRecordedEachClipVerifiesManifestComplete) {
     EXPECT_EQ(commands.back(), 'S') << clip;
   }
   // Replayed offline, every glove byte decodes (the exchange says the record format; the header names the port
-  // only) and the joint angles and cf, pure functions of the bytes, re-fuse exactly. (Frame times are not
-  // checked here: a loaded host's arrival jitter can pass the replay's 4 ms tolerance.)
+  // only), every frame inside the clip pairs with the re-fused frame of its glove sample, and the joint angles and
+  // cf, pure functions of the bytes, re-fuse exactly. (Frame times are not checked here: a loaded host's arrival
+  // jitter can pass the replay's 4 ms tolerance; it does not move the pairing, which goes by order.)
   Proc replay({kGraspctl, "clip", "replay", dir + "/S01-a00-t01.clip"});
   replay.wait_exit(10 * kSec);
   const std::string replayed = replay.output();
@@ -202,6 +203,7 @@ TEST(SessionCli, TwoTrialsRecordedEachClipVerifiesManifestComplete) {
   EXPECT_NE(glove.find("timestamp, status; from the start-up exchange"), std::string::npos) << replayed;
   EXPECT_NE(glove.find(" 0 bad records, 0 discarded bytes"), std::string::npos) << replayed;
   EXPECT_EQ(glove.find("\n  0 records"), std::string::npos) << replayed;
+  EXPECT_NE(replayed.find("(0 away from the clip's ends)"), std::string::npos) << replayed;
   EXPECT_NE(replayed.find("hand_rad 0 (frame"), std::string::npos) << replayed;
   EXPECT_NE(replayed.find("cf 0 (frame"), std::string::npos) << replayed;
   std::string log;
