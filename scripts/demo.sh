@@ -77,9 +77,10 @@ for _ in $(seq 100); do [ -S "$sock" ] && break; sleep 0.05; done
 [ -S "$sock" ] || { echo "demo: graspd did not start" >&2; cat "$work/graspd.log" >&2; exit 1; }
 
 "$graspctl" tree load --socket "$sock" "$work/tree.gmt"
-# The object the simulated subject reaches for, with a grasp margin that makes the wrist (the end effector) pass
-# through the far, near and inside zones (the zones of a 0.26 x 0.26 x 0.30 m box).
-"$graspctl" object set --socket "$sock" --name demo-box --center 0.12,-0.40,1.15 --size 0.06,0.06,0.10 --margin 0.10
+# The object the simulated subject reaches for (its default, box-60mm: `graspctl emulate subject --list-trials`),
+# with a grasp margin that makes the wrist (the end effector) pass through the far, near and inside zones (the
+# zones of a 0.26 x 0.26 x 0.32 m box).
+"$graspctl" object set --socket "$sock" --name box-60mm --center 0.12,-0.40,1.15 --size 0.06,0.06,0.12 --margin 0.10
 "$graspctl" status --socket "$sock"
 echo "demo: live predictions for ${seconds}s"
 "$graspctl" watch --socket "$sock" --seconds "$seconds"

@@ -31,6 +31,16 @@ find "$dest" -name 99-graspd.rules | grep -q . || fail "udev rules not installed
 find "$dest" -path '*sysusers.d/graspd.conf' | grep -q . || fail "sysusers.d/graspd.conf not installed"
 find "$dest" -name graspd.toml.example | grep -q . || fail "example configuration not installed"
 grep -q "^ExecStart=$sbindir/graspd " "$dest$unitdir/graspd.service" || fail "ExecStart does not name $sbindir/graspd"
+# A prefix given at install time (cmake --install --prefix) must reach ExecStart too, not only the binary.
+other=/opt/graspd-prefix-test
+DESTDIR=$dest/other cmake --install "$build" --component daemon --prefix "$other" > "$dest.log" 2>&1 || { cat "$dest.log"; exit 1; }
+rm -f "$dest.log"
+installed=$(find "$dest/other$other" -path '*bin/graspd' | head -1)
+[ -n "$installed" ] || fail "--prefix $other: graspd not installed under it"
+unit=$(find "$dest/other" -name graspd.service | head -1)
+grep -q "^ExecStart=${installed#"$dest/other"} " "$unit" ||
+  fail "--prefix $other: ExecStart does not name ${installed#"$dest/other"}: $(grep ^ExecStart "$unit")"
+rm -rf "$dest/other"
 [ $failures = 0 ] || exit 1
 
 [ -d "$sbindir" ] || { echo "SKIP: $sbindir does not exist on this host to mount over"; exit 77; }
