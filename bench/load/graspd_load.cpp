@@ -205,17 +205,26 @@ void latency_run(const Args& a, const fs::path& sock, const graspd::bench::LoadD
   graspd::bench::LoadSubscribers subs(sock.string(), n, d);
   subs.start(graspd::core::monotonic_now_ns() + 500 * graspd::core::kNsPerMs);  // 0.5 s warm-up, not counted
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // graspd's CPU time per glove record over the counted part: its cost per event, all n writes included. Unlike
+  // the latency it does not wait on the scheduler, so it compares builds on a machine that is not quiet.
+  const double cpu0 = cpu_seconds_of(graspd.pid());
+  const std::uint64_t g0 = d.glove_records();
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.seconds);
   while (std::chrono::steady_clock::now() < end && subs.predictions() < n * a.max_predictions) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     graspd.check(during);
   }
+  const double cpu_s = cpu_seconds_of(graspd.pid()) - cpu0;
+  const std::uint64_t records = d.glove_records() - g0;
   subs.stop();
   const auto& l = subs.latencies();
   std::cout << fmt::format("N={:<5} predictions {:>8}  p50 {:.3f} ms  p99 {:.3f} ms  max {:.3f} ms  (unmatched {}, "
                            "closed {}; loadavg {})\n",
                            n, l.size(), percentile_ms(l, 0.5), percentile_ms(l, 0.99), percentile_ms(l, 1.0),
                            subs.unmatched(), subs.closed(), loadavg());
+  std::cout << fmt::format("        graspd CPU {:.1f} us per glove record ({:.2f} s over {} records; clock ticks of "
+                           "10 ms, so short runs are coarse)\n",
+                           records ? 1e6 * cpu_s / static_cast<double>(records) : 0.0, cpu_s, records);
   print_breakdown(subs);
 }
 
