@@ -42,10 +42,18 @@ std::span<const std::uint8_t> bytes_of(const v1::RawChunk& r) {
   return {reinterpret_cast<const std::uint8_t*>(r.data().data()), r.data().size()};
 }
 
-// Counts per direction, the device's time span, and the index after the last host→device chunk of the take (the
-// start-up copies at the head of the clip are counted apart).
-std::size_t count_chunks(const ClipContents& clip, v1::ClipDevice device, DeviceReplay& d) {
-  std::size_t stream_from = 0;
+// Where the take's own start-up exchange is: from its first host→device chunk up to its last one. The
+// device→host chunks inside are replies; those before it are records too (a trial whose device was lost and
+// reconnected, or a glove left streaming). No host→device chunk: no exchange.
+struct ExchangeSpan {
+  std::size_t from = 0, to = 0;  // raw chunk indices [from, to)
+  bool holds(std::size_t i) const { return i >= from && i < to; }
+};
+
+// Counts per direction, the device's time span, and where the take's start-up exchange is (the start-up copies at
+// the head of the clip are counted apart).
+ExchangeSpan count_chunks(const ClipContents& clip, v1::ClipDevice device, DeviceReplay& d) {
+  ExchangeSpan exchange;
   for (std::size_t i = 0; i < clip.raw.size(); ++i) {
     const v1::RawChunk& r = clip.raw[i].raw;
     if (r.device() != device) continue;
@@ -55,9 +63,10 @@ std::size_t count_chunks(const ClipContents& clip, v1::ClipDevice device, Device
       continue;
     }
     if (r.direction() == v1::RAW_DIRECTION_TO_DEVICE) {
+      if (d.chunks_to == 0) exchange.from = i;
       ++d.chunks_to;
       d.bytes_to += r.data().size();
-      stream_from = i + 1;
+      exchange.to = i + 1;
       continue;
     }
     if (d.chunks_from == 0) d.first_host_ns = r.host_ns();
@@ -65,18 +74,18 @@ std::size_t count_chunks(const ClipContents& clip, v1::ClipDevice device, Device
     ++d.chunks_from;
     d.bytes_from += r.data().size();
   }
-  return stream_from;
+  return exchange;
 }
 
 // Names the device in `d`, notes whether the header lists it and counts its chunks; returns its header entry
-// (nullptr when the header does not list it) and, in stream_from, where the take's stream starts.
+// (nullptr when the header does not list it) and, in exchange, where the take's start-up exchange is.
 const v1::ClipDeviceInfo* start_device(const ClipContents& clip, v1::ClipDevice device, const char* name,
-                                       DeviceReplay& d, std::size_t& stream_from) {
+                                       DeviceReplay& d, ExchangeSpan& exchange) {
   const v1::ClipDeviceInfo* info = device_info(clip, device);
   d.device = device;
   d.name = name;
   d.in_header = info != nullptr;
-  stream_from = count_chunks(clip, device, d);
+  exchange = count_chunks(clip, device, d);
   return info;
 }
 
@@ -147,8 +156,8 @@ std::uint64_t glove_gaps(const std::vector<core::GloveSample>& samples) {
 void decode_glove(const ClipContents& clip, DecodedDevices& out) {
   DeviceReplay& d = out.glove;
   const v1::ClipDevice dev = v1::CLIP_DEVICE_CYBERGLOVE;
-  std::size_t stream_from = 0;
-  const v1::ClipDeviceInfo* info = start_device(clip, dev, "cyberglove", d, stream_from);
+  ExchangeSpan exchange;
+  const v1::ClipDeviceInfo* info = start_device(clip, dev, "cyberglove", d, exchange);
   bool used_startup = false;
   const cg::RecordFormat format =
       glove_format(info, clip.header ? &*clip.header : nullptr, glove_format_from_startup(clip), used_startup);
@@ -161,7 +170,7 @@ void decode_glove(const ClipContents& clip, DecodedDevices& out) {
   for (std::size_t i = 0; i < clip.raw.size(); ++i) {
     const v1::RawChunk& r = clip.raw[i].raw;
     if (r.device() != dev || r.startup() || r.direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
-    if (i < stream_from) {
+    if (exchange.holds(i)) {
       d.handshake_bytes += r.data().size();
       continue;
     }
@@ -214,8 +223,8 @@ void exo_counts(DeviceReplay& d, const Stats& stats, const gy::CounterTracker& t
 void decode_exo(const ClipContents& clip, DecodedDevices& out) {
   DeviceReplay& d = out.exo;
   const v1::ClipDevice dev = v1::CLIP_DEVICE_GYPSY;
-  std::size_t stream_from = 0;  // the exoskeleton is not commanded: every device→host chunk is decoded
-  const v1::ClipDeviceInfo* info = start_device(clip, dev, "gypsy", d, stream_from);
+  ExchangeSpan exchange;  // the exoskeleton is not commanded: every device→host chunk is decoded
+  const v1::ClipDeviceInfo* info = start_device(clip, dev, "gypsy", d, exchange);
   const long rate = std::max(1L, option_int(info, "rate_hz").value_or(120));
   const bool can = exo_is_can(clip, info);
   gy::CanConfig cfg;

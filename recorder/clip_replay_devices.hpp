@@ -22,7 +22,7 @@ struct DeviceReplay {
   bool in_header = false;              // the header lists this device
   std::uint64_t chunks_from = 0, chunks_to = 0;  // raw chunks device→host / host→device
   std::uint64_t bytes_from = 0, bytes_to = 0;
-  std::uint64_t handshake_bytes = 0;   // device→host bytes before the last host→device chunk (replies)
+  std::uint64_t handshake_bytes = 0;   // device→host bytes amid the take's host→device chunks (replies)
   std::uint64_t startup_chunks = 0;    // the copied start-up exchange (RawChunk.startup), both directions:
   std::uint64_t startup_bytes = 0;     // not decoded (its replies and early records are from before the take)
   std::uint64_t records = 0;           // good records (glove) or frames (gypsy) decoded
