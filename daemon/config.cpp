@@ -2,6 +2,7 @@
 #include "daemon/config.hpp"
 
 #include <arpa/inet.h>
+#include <grp.h>
 
 #include <fstream>
 #include <set>
@@ -159,7 +160,10 @@ void read_queue(Section s, Config& c) {
 
 void read_files(Section s, Config& c) {
   if (auto v = s.str("tree")) c.tree_path = *v;
-  if (auto v = s.str("clips_dir")) c.clips_dir = *v;  // the old name of recorder.clips_dir
+  if (auto v = s.str("clips_dir")) {  // the old name of recorder.clips_dir: the same rule
+    if (v->empty() || (*v)[0] != '/') fail(s.origin(), s.key("clips_dir"), "must be an absolute path");
+    c.clips_dir = *v;
+  }
   if (auto v = s.str("subject")) c.subject_path = *v;
   s.refuse_unknown();
 }
@@ -274,6 +278,40 @@ std::string DeviceConfig::selector() const {
   if (!can_interface.empty()) return "can " + can_interface;
   if (usb_vid && usb_pid) return fmt::format("usb {:04x}:{:04x} serial {}", *usb_vid, *usb_pid, usb_serial);
   return "";
+}
+
+namespace {
+
+bool group_exists(const std::string& name) {
+  std::vector<char> buf(16384);
+  group g{};
+  group* found = nullptr;
+  return ::getgrnam_r(name.c_str(), &g, buf.data(), buf.size(), &found) == 0 && found != nullptr;
+}
+
+}  // namespace
+
+std::vector<std::string> config_warnings(const Config& c) {
+  std::vector<std::string> out;
+  if (c.subject_path.empty() && !c.devices.empty()) {
+    std::string names;
+    for (const auto& d : c.devices) names += fmt::format("{}'{}' ({})", names.empty() ? "" : ", ", d.name, d.selector());
+    out.push_back(fmt::format("files.subject is not set, so the device pipeline does not run and the configured "
+                              "device(s) {} will not be opened; set files.subject to the subject file to open them",
+                              names));
+  }
+  if (c.subject_path.empty() && !c.tree_path.empty()) {
+    out.push_back(fmt::format("files.subject is not set, so files.tree ({}) will not be loaded; set files.subject "
+                              "to run the device pipeline with it",
+                              c.tree_path));
+  }
+  const auto& u = c.unix_listener;
+  if (u.enabled && !u.group.empty() && u.group != UnixListenerConfig{}.group && !group_exists(u.group)) {
+    out.push_back(fmt::format("listen.unix.group: there is no group '{}' on this host; the socket {} keeps the "
+                              "process's group",
+                              u.group, u.path));
+  }
+  return out;
 }
 
 const char* to_string(QueuePolicy policy) {

@@ -86,6 +86,12 @@ struct ConfigError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// What a valid configuration will not do that its author likely meant it to, one line each naming the key:
+// [[device]] entries or files.tree without files.subject (no device pipeline runs, so they are ignored), and a
+// listen.unix.group other than the default "graspd" that does not exist on this host (the default missing is
+// normal on a development machine: not reported). graspd logs each at warn, at start and with --check-config.
+std::vector<std::string> config_warnings(const Config& config);
+
 const char* to_string(QueuePolicy policy);
 bool is_loopback_address(const std::string& address);
 

@@ -1,12 +1,14 @@
-// The device manager: device lookup (path, udev symlink, USB → tty), one reader thread per device with
-// reconnects, and the DeviceStatus events that tell clients what happened.
+// The device manager: one reader thread per device with reconnects, the DeviceStatus events that tell clients
+// what happened, and the log of devices that cannot be opened (device_manager_log.hpp). Lookup: device_manager_lookup.cpp.
 #include "daemon/device_manager.hpp"
+#include "daemon/device_manager_probe.hpp"
 
 #include <pthread.h>
 #include <sched.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -50,54 +52,10 @@ struct DeviceManager::Runner {
   std::thread thread;
   graspd::v1::DeviceStatus status;  // guarded by DeviceManager::mutex_
   bool ever_connected = false;
+  OpenFailureLog open_log;            // the device's own thread only
+  std::uint64_t open_failures = 0;    // failed attempts to open the device (in status.health.errors)
+  std::uint64_t driver_errors = 0;    // the glove: errors of the drivers before the current one
 };
-
-core::Result<std::string> usb_tty_for_port(const std::string& sysfs_root, const std::string& dev_root,
-                                           const std::string& port_path) {
-  const fs::path devices = fs::path(sysfs_root) / "bus/usb/devices";
-  std::error_code ec;
-  std::vector<std::string> found;
-  for (const auto& entry : fs::directory_iterator(devices, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind(port_path + ":", 0) != 0) continue;  // the device's interfaces: "1-2.3:1.0"
-    for (const auto& sub : fs::directory_iterator(entry.path(), ec)) {
-      const std::string s = sub.path().filename().string();
-      if (s.rfind("ttyUSB", 0) == 0) found.push_back(s);
-      if (s == "tty") {
-        for (const auto& t : fs::directory_iterator(sub.path(), ec)) found.push_back(t.path().filename().string());
-      }
-    }
-  }
-  if (ec && found.empty()) return core::make_error("sysfs " + devices.string() + ": " + ec.message());
-  if (found.empty()) return core::make_error("USB device at port " + port_path + " has no tty under " + devices.string());
-  std::sort(found.begin(), found.end());
-  return (fs::path(dev_root) / found.front()).string();
-}
-
-core::Result<std::string> resolve_device_path(const DeviceConfig& d, const DeviceManagerOptions& options) {
-  if (!d.path.empty()) return d.path;
-  if (!d.udev_symlink.empty()) {
-    const fs::path p = fs::path(options.dev_root) / d.udev_symlink;
-    std::error_code ec;
-    if (!fs::exists(p, ec)) return core::make_error("device " + d.name + ": udev symlink " + p.string() + " is absent");
-    return p.string();
-  }
-  if (d.usb_vid && d.usb_pid) {
-    auto backend = tp::make_libusb_backend();
-    if (!backend) return core::make_error("device " + d.name + ": libusb: " + backend.error().message);
-    tp::UsbMatch match;
-    match.vendor_id = d.usb_vid;
-    match.product_id = d.usb_pid;
-    if (!d.usb_serial.empty()) match.serial_number = d.usb_serial;
-    tp::UsbEnumerator enumerator(**backend);
-    auto info = enumerator.find_one(match);
-    if (!info) return core::make_error("device " + d.name + ": " + info.error().message);
-    auto tty = usb_tty_for_port(options.sysfs_root, options.dev_root, info->port_path);
-    if (!tty) return core::make_error("device " + d.name + ": " + tty.error().message);
-    return *tty;
-  }
-  return core::make_error("device " + d.name + ": none of path, udev_symlink, usb_vid/usb_pid is set");
-}
 
 DeviceManager::DeviceManager(std::vector<DeviceConfig> devices, DeviceCallbacks callbacks, DeviceManagerOptions options)
     : devices_(std::move(devices)), callbacks_(std::move(callbacks)), options_(std::move(options)) {}
@@ -173,7 +131,7 @@ void DeviceManager::roll_latency(Runner& r) {
   r.latency.roll(*r.status.mutable_health());
 }
 
-void DeviceManager::report(Runner& r, DeviceState state, const std::string& message) {
+void DeviceManager::report(Runner& r, DeviceState state, const std::string& message, bool log) {
   graspd::v1::DeviceStatus copy;
   {
     std::lock_guard lock(mutex_);
@@ -183,9 +141,49 @@ void DeviceManager::report(Runner& r, DeviceState state, const std::string& mess
     r.status.set_t_ns(core::monotonic_now_ns());
     if (state == graspd::v1::DEVICE_STATE_CONNECTED) r.ever_connected = true;
     copy = r.status;
-    if (changed) spdlog::info("device {} ({}): {}: {}", r.config.name, r.status.path(), graspd::v1::DeviceState_Name(state), message);
+    if (changed && log) spdlog::info("device {} ({}): {}: {}", r.config.name, r.status.path(), graspd::v1::DeviceState_Name(state), message);
   }
   if (callbacks_.on_status) callbacks_.on_status(copy);
+}
+
+namespace {
+
+// A reason without what comes up to the openers' "device NAME: " (the driver's "cyberglove: open: " before it):
+// the log line names the device already.
+std::string_view without_device_prefix(std::string_view why, const std::string& name) {
+  const std::string prefix = "device " + name + ": ";
+  if (const auto at = why.find(prefix); at != std::string_view::npos) why.remove_prefix(at + prefix.size());
+  return why;
+}
+
+}  // namespace
+
+void DeviceManager::open_failed(Runner& r, const std::string& why) {
+  std::string path;
+  {
+    std::lock_guard lock(mutex_);
+    ++r.open_failures;
+    auto* h = r.status.mutable_health();
+    h->set_errors(h->errors() + 1);
+    h->set_rate_hz(0.0);
+    path = r.status.path();
+  }
+  if (auto line = r.open_log.failed(without_device_prefix(why, r.config.name), core::monotonic_now_ns())) {
+    spdlog::warn("device {} ({}): {}; retrying every {} ms", r.config.name, path, *line, options_.retry_ns / core::kNsPerMs);
+  }
+  report(r, r.ever_connected ? graspd::v1::DEVICE_STATE_RECONNECTING : graspd::v1::DEVICE_STATE_OFFLINE, why,
+         /*log=*/false);
+}
+
+void DeviceManager::opened(Runner& r) {
+  if (auto line = r.open_log.recovered(core::monotonic_now_ns())) {
+    std::string path;
+    {
+      std::lock_guard lock(mutex_);
+      path = r.status.path();
+    }
+    spdlog::info("device {} ({}): {}", r.config.name, path, *line);
+  }
 }
 
 namespace {
@@ -262,8 +260,7 @@ void DeviceManager::run_glove(Runner& r) {
   while (!stopping_.load()) {
     cg::Driver driver(serial_opener(r.config, options_, &path, raw_tap(r.config, callbacks_)), dc);
     if (auto st = driver.start(); !st) {
-      report(r, r.ever_connected ? graspd::v1::DEVICE_STATE_RECONNECTING : graspd::v1::DEVICE_STATE_OFFLINE,
-             st.error().message);
+      open_failed(r, st.error().message);
       if (!sleep_for(options_.retry_ns)) break;
       continue;
     }
@@ -271,6 +268,7 @@ void DeviceManager::run_glove(Runner& r) {
       std::lock_guard lock(mutex_);
       r.status.set_path(path);
     }
+    opened(r);
     lost_reported = false;
     report(r, graspd::v1::DEVICE_STATE_CONNECTED, "handshake ok on " + path);
     std::uint64_t reconnects = driver.health().reconnects;
@@ -289,7 +287,7 @@ void DeviceManager::run_glove(Runner& r) {
         dh->set_samples(h.records);
         dh->set_resyncs(h.resyncs);
         dh->set_discarded_bytes(h.discarded_bytes);
-        dh->set_errors(h.errors + h.bad_records);
+        dh->set_errors(r.open_failures + r.driver_errors + h.errors + h.bad_records);
         dh->set_reconnects(h.reconnects);
       }
       if (h.reconnects != reconnects) {
@@ -315,6 +313,7 @@ void DeviceManager::run_glove(Runner& r) {
         report(r, graspd::v1::DEVICE_STATE_CONNECTED, "streaming");
       }
     }
+    r.driver_errors += driver.health().errors + driver.health().bad_records;
     driver.stop();
     if (!stopping_.load() && !sleep_for(options_.retry_ns)) break;
   }
@@ -325,23 +324,41 @@ void DeviceManager::run_exo(Runner& r) {
   gy::DriverConfig dc;
   dc.backoff_initial_ns = 100 * core::kNsPerMs;
   dc.backoff_max_ns = 400 * core::kNsPerMs;
+  // The device manager opens the port itself while the link is closed, so that an absent device is retried and
+  // logged here (open_failed), not by the driver at every attempt; the driver's open takes the opened port.
   std::unique_ptr<gy::Driver> driver;
+  std::optional<ProbedOpener<tp::ByteTransport>> serial_probe;
+  std::optional<ProbedOpener<tp::CanTransport>> can_probe;
   if (r.config.transport == "can") {
     dc.can.base_id = r.config.can_base_id;
     dc.can.channels = static_cast<int>(r.config.can_channels);
     path = r.config.can_interface;
-    driver = gy::Driver::can(r.config.name, can_opener(r.config, options_, raw_tap(r.config, callbacks_)), dc);
+    can_probe.emplace(can_opener(r.config, options_, raw_tap(r.config, callbacks_)));
+    driver = gy::Driver::can(r.config.name, can_probe->for_driver(), dc);
   } else {
-    driver = gy::Driver::serial(r.config.name, serial_opener(r.config, options_, &path, raw_tap(r.config, callbacks_)), dc);
+    serial_probe.emplace(serial_opener(r.config, options_, &path, raw_tap(r.config, callbacks_)));
+    driver = gy::Driver::serial(r.config.name, serial_probe->for_driver(), dc);
   }
+  const auto probe = [&]() { return can_probe ? can_probe->probe() : serial_probe->probe(); };
   gy::LinkState last = gy::LinkState::closed;
-  std::string open_error;
   Nanos next_health = core::monotonic_now_ns() + options_.health_period_ns;
   const auto sink = [this, &r](const core::ExoSample& s) {
     if (callbacks_.on_exo) callbacks_.on_exo(s);
     r.latency.add(core::monotonic_now_ns() - s.host_ns);
   };
   while (!stopping_.load()) {
+    if (driver->health().state == gy::LinkState::closed && !(can_probe ? can_probe->ready() : serial_probe->ready())) {
+      if (auto st = probe(); !st) {
+        open_failed(r, st.error().message);
+        if (!sleep_for(options_.retry_ns)) break;
+        continue;
+      }
+      if (!path.empty()) {
+        std::lock_guard lock(mutex_);
+        r.status.set_path(path);
+      }
+      opened(r);
+    }
     driver->poll_once(sink);
     const gy::Health& h = driver->health();
     {
@@ -351,17 +368,12 @@ void DeviceManager::run_exo(Runner& r) {
       dh->set_samples(h.frames);
       dh->set_resyncs(h.resyncs);
       dh->set_discarded_bytes(h.discarded_bytes);
-      dh->set_errors(h.bad_frames + h.open_failures);
+      dh->set_errors(r.open_failures + h.bad_frames + h.open_failures);
       dh->set_gaps(h.gaps);
       dh->set_reconnects(h.reconnects);
       if (!path.empty()) r.status.set_path(path);
     }
     const Nanos now = core::monotonic_now_ns();
-    if (h.state == gy::LinkState::closed && !h.last_error.empty() && h.last_error != open_error) {
-      open_error = h.last_error;  // a failed open: say why, once per distinct reason
-      report(r, r.ever_connected ? graspd::v1::DEVICE_STATE_RECONNECTING : graspd::v1::DEVICE_STATE_OFFLINE, open_error);
-    }
-    if (h.state == gy::LinkState::streaming) open_error.clear();
     if (h.state != last) {
       const gy::LinkState was = last;
       last = h.state;

@@ -18,6 +18,7 @@
 #include "core/samples.hpp"
 #include "core/time.hpp"
 #include "daemon/config.hpp"
+#include "daemon/device_manager_log.hpp"
 #include "drivers/transport/capture.hpp"
 #include "drivers/transport/transport.hpp"
 #include "graspd/v1/graspd.pb.h"
@@ -76,7 +77,9 @@ class DeviceManager {
   DeviceManager& operator=(const DeviceManager&) = delete;
 
   // Starts one thread per configured device (cyberglove | gypsy; others fail naming the key). Never blocks on
-  // a device: an absent device is retried on its thread.
+  // a device: an absent device is retried on its thread every retry_ns. Each failed attempt counts in the
+  // device's health.errors; the first is logged at warn naming the device, its path and the reason, repeats of
+  // the same reason after 2, 4, 8 ... attempts (at least every 5 minutes), and the recovery once at info.
   core::Status start();
   void stop();  // joins the threads; devices are closed (the glove is told to stop streaming)
 
@@ -87,7 +90,10 @@ class DeviceManager {
   struct Runner;
   void run_glove(Runner& r);
   void run_exo(Runner& r);
-  void report(Runner& r, graspd::v1::DeviceState state, const std::string& message);
+  // Sets the state and message and sends the status; logs at info when the state changed (and `log`).
+  void report(Runner& r, graspd::v1::DeviceState state, const std::string& message, bool log = true);
+  void open_failed(Runner& r, const std::string& why);  // an attempt to open (and start) the device failed
+  void opened(Runner& r);                               // an attempt succeeded
   void roll_latency(Runner& r);  // the last health period's latency into the status
   bool sleep_for(core::Nanos ns) const;  // false when stopping
 

@@ -140,6 +140,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   spdlog::set_level(level);
+  for (const auto& w : graspd::daemon::config_warnings(config)) spdlog::warn("{}", w);
   if (check) {
     print_config(config);
     return 0;

@@ -10,3 +10,5 @@ if(TARGET graspd_matcher AND TARGET graspd_fusion)
   graspd_test(test_daemon_object_margin SOURCES test_pipeline_object_margin.cpp
     DEPS graspd::daemon graspd::fusion graspd::matcher graspd::protocol graspd::core TIMEOUT 30)
 endif()
+# What the device manager logs and counts about a device it cannot open (a missing path, a non-tty, a comeback).
+graspd_test(test_daemon_device_logging SOURCES test_device_manager_logging.cpp DEPS graspd::daemon TIMEOUT 60)

@@ -194,5 +194,57 @@ TEST(Config, RecorderClipsDirWithItsOldNameAccepted) {
   EXPECT_NE(error_of("[recorder]\nclip_dir = \"/b\"\n").find("recorder.clip_dir: unknown key"), std::string::npos);
 }
 
+TEST(Config, FilesClipsDirRefusesARelativePathLikeRecorderClipsDir) {
+  EXPECT_NE(error_of("[files]\nclips_dir = \"rel/dir\"\n").find("files.clips_dir: must be an absolute path"),
+            std::string::npos);
+  EXPECT_NE(error_of("[files]\nclips_dir = \"\"\n").find("files.clips_dir: must be an absolute path"),
+            std::string::npos);
+}
+
+// The warnings graspd logs at start and with --check-config, from a configuration that parses.
+std::vector<std::string> warnings_of(const std::string& text) { return config_warnings(parse_config(text, "test.toml")); }
+
+TEST(ConfigWarnings, DevicesWithoutASubjectAreNamedWithTheKeyToSet) {
+  const auto w = warnings_of(
+      "[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\npath = \"/dev/ttyUSB0\"\n"
+      "[[device]]\nname = \"exo\"\nkind = \"gypsy\"\nudev_symlink = \"graspd/exo\"\n");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("files.subject is not set"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("'glove' (/dev/ttyUSB0)"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("'exo' (/dev/graspd/exo)"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("will not be opened"), std::string::npos) << w[0];
+}
+
+TEST(ConfigWarnings, ATreeWithoutASubjectIsNamed) {
+  const auto w = warnings_of("[files]\ntree = \"/srv/tree.gmt\"\n");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("files.tree (/srv/tree.gmt) will not be loaded"), std::string::npos) << w[0];
+}
+
+TEST(ConfigWarnings, ASubjectMakesDevicesAndTreeQuiet) {
+  EXPECT_TRUE(warnings_of("[files]\nsubject = \"/etc/graspd/s.toml\"\ntree = \"/t.gmt\"\n[[device]]\nname = \"g\"\n"
+                          "kind = \"cyberglove\"\npath = \"/dev/x\"\n")
+                  .empty());
+  EXPECT_TRUE(warnings_of("").empty());
+}
+
+TEST(ConfigWarnings, TheShippedExampleSaysItsDevicesWillNotBeOpened) {
+  const auto w = config_warnings(load_config(GRASPD_SOURCE_DIR "/daemon/graspd.toml.example"));
+  bool devices = false;
+  for (const auto& line : w) devices |= line.find("'glove' (/dev/graspd/cyberglove), 'exo' (/dev/graspd/exo)") != std::string::npos;
+  EXPECT_TRUE(devices) << (w.empty() ? "(no warning)" : w[0]);
+}
+
+TEST(ConfigWarnings, ASetGroupThatDoesNotExistIsNamedButTheMissingDefaultIsNot) {
+  const auto w = warnings_of("[listen.unix]\ngroup = \"nosuchgroup-graspd-test\"\npath = \"/tmp/g.sock\"\n");
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("listen.unix.group: there is no group 'nosuchgroup-graspd-test'"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("/tmp/g.sock"), std::string::npos) << w[0];
+  EXPECT_TRUE(warnings_of("[listen.unix]\ngroup = \"root\"\n").empty());  // exists on every Linux host
+  EXPECT_TRUE(warnings_of("[listen.unix]\ngroup = \"\"\n").empty());
+  EXPECT_TRUE(warnings_of("[listen.unix]\ngroup = \"graspd\"\n").empty());  // the default: quiet either way
+  EXPECT_TRUE(warnings_of("[listen.unix]\nenabled = false\ngroup = \"nosuchgroup-graspd-test\"\n").empty());
+}
+
 }  // namespace
 }  // namespace graspd::daemon
