@@ -36,4 +36,16 @@ struct CandumpAlignment {
 CandumpAlignment align_candump(const CaptureStart& glove, core::Nanos first_glove_host_ns,
                                core::Nanos first_candump_ns);
 
+// The first and last host times of one stream's samples.
+struct TimeRange {
+  core::Nanos first_ns = 0;
+  core::Nanos last_ns = 0;
+};
+
+// Whether some time of b lies within slack_ns of a's range (b's samples can reach a's times).
+bool reaches(const TimeRange& a, const TimeRange& b, core::Nanos slack_ns);
+
+// "12.345..14.000 s" for an operator's message (seconds on the shared host clock).
+std::string range_text(const TimeRange& r);
+
 }  // namespace graspd::fusion

@@ -29,6 +29,11 @@ struct IoResult {
   std::string message;        // names the transport and the call that failed
 };
 
+// Error messages (IoResult::message and the open functions' errors) read "NAME: CALL: REASON", NAME being the
+// port path or interface (name()), e.g. "/dev/ttyUSB0: open: No such file or directory". They already say the
+// path and the step, so a caller adds only what the transport cannot know (the device's name, the driver) and
+// repeats neither.
+
 // A byte stream to or from one device.
 class ByteTransport {
  public:

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -239,6 +240,27 @@ void print_totals(const fusion::Fuser& fuser) {
       st.rejected_exo, fuser.glove_clock().stats().resets, fuser.exo_clock().stats().resets);
 }
 
+fusion::TimeRange range_of(std::span<const Timed> samples) {
+  fusion::TimeRange r{samples.front().host_ns, samples.front().host_ns};
+  for (const Timed& t : samples) {
+    r.first_ns = std::min(r.first_ns, t.host_ns);
+    r.last_ns = std::max(r.last_ns, t.host_ns);
+  }
+  return r;
+}
+
+// samples holds the glove's records, then the exoskeleton's frames. When no exo frame comes within the
+// extrapolation bound of the glove's times every frame will be stale: say so, with both logs' time ranges.
+bool warn_if_apart(const FuseArgs& args, std::span<const Timed> samples, std::size_t gloves, Nanos slack_ns) {
+  const fusion::TimeRange glove = range_of(samples.first(gloves));
+  const fusion::TimeRange exo = range_of(samples.subspan(gloves));
+  if (fusion::reaches(glove, exo, slack_ns)) return false;
+  std::cerr << "graspctl fuse: warning: no exoskeleton frame overlaps the glove's times: " << args.glove << " "
+            << fusion::range_text(glove) << ", " << args.exo << " " << fusion::range_text(exo)
+            << " (host clock; is one log stamped from 0 s, or from another run?)\n";
+  return true;
+}
+
 int run_fuse(const FuseArgs& args) {
   auto subject = core::load_subject(args.subject);
   if (!subject) fail("--subject: " + subject.error().message);
@@ -285,6 +307,7 @@ int run_fuse(const FuseArgs& args) {
     fail(args.exo + ": frames carry " + std::to_string(n) + " channels but " + args.subject + "'s exo.offset has " +
          std::to_string(subject->exo.channels()));
   }
+  const bool apart = warn_if_apart(args, samples, gloves, options.exo_history.max_extrapolation_ns);
   std::stable_sort(samples.begin(), samples.end(), [](const Timed& a, const Timed& b) { return a.host_ns < b.host_ns; });
 
   std::vector<fusion::FusedFrame> frames;
@@ -306,8 +329,13 @@ int run_fuse(const FuseArgs& args) {
   print();
   std::fwrite(out.data(), 1, out.size(), stdout);
   std::fflush(stdout);
-  print_totals(*fuser);
-  return 0;
+  const bool all_stale = apart && fuser->stats().stale_frames == fuser->stats().frames;
+  if (all_stale) {
+    std::cerr << "graspctl fuse: every frame is stale: " << args.glove << " and " << args.exo
+              << " do not overlap in time\n";
+  }
+  print_totals(*fuser);  // the totals stay the last stderr line
+  return all_stale ? 1 : 0;
 }
 
 
@@ -354,7 +382,9 @@ void add_fusion_commands(CLI::App& app) {
       "(capture '# host_start_ns:' + capture time, device ticks dejittered). A candump log in wall-clock (epoch) "
       "time is moved onto that clock through the glove capture's '# start_realtime_ns:' (written by `graspctl "
       "capture`); without it its first frame is put at the first glove record, with a warning. A stale frame (no arm within "
-      "--max-extrapolation-ms) has null arm and keypoints. Raw byte files are refused: fusion needs host times.");
+      "--max-extrapolation-ms) has null arm and keypoints. Raw byte files are refused: fusion needs host times. "
+      "When no exoskeleton frame comes within --max-extrapolation-ms of the glove's times a warning on stderr "
+      "gives both files' time ranges, and if every frame is then stale fuse exits 1.");
   cmd->callback([args] {
     if (const int rc = run_fuse(*args); rc != 0) throw CLI::RuntimeError(rc);
   });

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <iterator>
+#include <memory>
 #include <sstream>
 #include <string_view>
 
@@ -174,10 +175,25 @@ int decode_file(const DecodeArgs& args) {
   return decode_serial_bytes(dev_bytes);
 }
 
+// The end of a live run: why nothing came, then the totals. A port that never opened fails the run.
+int report_live(const DecodeArgs& args, const gy::Health& h, bool opened, const std::string& open_error) {
+  if (!opened) {
+    std::cerr << "graspctl decode: gypsy " << (args.can ? "CAN interface " : "port ") << *args.port
+              << " never opened (" << h.open_failures
+              << " attempts): " << (open_error.empty() ? "no attempt finished" : open_error) << "\n";
+  } else if (h.frames == 0 && !h.last_error.empty()) {
+    std::cerr << "graspctl decode: " << h.last_error << "\n";
+  }
+  std::cerr << gy::health_json(h, true) << "\n";  // the totals stay the last stderr line
+  return opened ? 0 : 1;
+}
+
 int decode_live(const DecodeArgs& args) {
   const std::string port = *args.port;
   gy::DriverConfig cfg;
   std::unique_ptr<gy::Driver> driver;
+  // The transport's own words for the last failed open ("PORT: CALL: REASON"), for the one final message.
+  auto open_error = std::make_shared<std::string>();
   if (args.can) {
     const auto& extras = gypsy_cli::decode_extras();
     if (extras.can_channels) cfg.can.channels = *extras.can_channels;
@@ -187,16 +203,18 @@ int decode_live(const DecodeArgs& args) {
       cfg.can.base_id = id.value();
     }
     const std::uint32_t base = cfg.can.base_id;
-    driver = gy::Driver::can(port, [port, base]() -> core::Result<std::unique_ptr<tp::CanTransport>> {
+    driver = gy::Driver::can(port, [port, base, open_error]() -> core::Result<std::unique_ptr<tp::CanTransport>> {
       std::vector<tp::CanFilter> filters;
       for (std::uint32_t k = 0; k <= gy::kMaxCanGroups; ++k) filters.push_back({base + k, 0x7FF, false});
       auto r = tp::SocketCanTransport::open(port, filters);
+      if (!r) *open_error = r.error().message;
       if (!r) return r.error();
       return std::unique_ptr<tp::CanTransport>(std::move(r.value()));
     }, cfg);
   } else {
-    driver = gy::Driver::serial(port, [port]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
+    driver = gy::Driver::serial(port, [port, open_error]() -> core::Result<std::unique_ptr<tp::ByteTransport>> {
       auto r = tp::SerialPort::open(port, tp::SerialConfig{});
+      if (!r) *open_error = r.error().message;
       if (!r) return r.error();
       return std::unique_ptr<tp::ByteTransport>(std::move(r.value()));
     }, cfg);
@@ -209,12 +227,13 @@ int decode_live(const DecodeArgs& args) {
     std::fwrite(line.data(), 1, line.size(), stdout);
     std::fflush(stdout);
   };
-  while (!gypsy_cli::g_stop.load() && core::monotonic_now_ns() < end) driver->poll_once(sink);
+  bool opened = false;  // the driver retries a failed open; a port that never opened is a failed run
+  while (!gypsy_cli::g_stop.load() && core::monotonic_now_ns() < end) {
+    driver->poll_once(sink);
+    opened = opened || driver->health().state != gy::LinkState::closed || driver->health().frames > 0;
+  }
   driver->close();
-  const gy::Health& h = driver->health();
-  if (h.frames == 0 && !h.last_error.empty()) std::cerr << "graspctl decode: " << h.last_error << "\n";
-  std::cerr << gy::health_json(h, true) << "\n";  // the totals stay the last stderr line
-  return 0;
+  return report_live(args, driver->health(), opened, *open_error);
 }
 
 void extend_decode(CLI::App& app) {

@@ -26,7 +26,8 @@ void add_decode_command(CLI::App& app) {
                                            "to one JSON object per record; totals go to stderr");
   cmd->add_option("--device", args->device, "Device family")->required()->check(CLI::IsMember({"cyberglove", "gypsy"}));
   cmd->add_option("input", args->input, "Raw byte file or graspd capture file, - for stdin")->capture_default_str();
-  cmd->add_option("--port", args->port, "Run the live driver on this serial port instead of reading a file");
+  cmd->add_option("--port", args->port, "Run the live driver on this serial port (gypsy --can: this CAN interface) instead of "
+                 "reading a file; exits 1 when the port never opens");
   cmd->add_option("--seconds", args->seconds, "With --port: stop after this many seconds (0 = until Ctrl-C)");
   cmd->add_option("--sensors", args->sensors, "cyberglove: sensors per record")->check(CLI::IsMember({18, 22}))
       ->capture_default_str();
@@ -50,8 +51,10 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("graspctl ") + graspd::core::kVersion);
   app.require_subcommand(1);
   std::string log_level = "warn";
-  app.add_option("--log-level", log_level, "trace (raw device bytes) | debug | info | warn | error | off")
-      ->capture_default_str();
+  app.add_option("--log-level", log_level,
+                 "trace (raw device bytes) | debug | info | warn | error | critical | off; anything else is refused")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   app.parse_complete_callback([&log_level] {
     auto logger = spdlog::stderr_color_mt("graspctl");
     spdlog::set_default_logger(logger);

@@ -1,6 +1,7 @@
 // graspctl clip list | info | verify | recover.
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include <fmt/format.h>
@@ -174,11 +175,41 @@ void print_info_text(const std::string& file, const rec::ClipScan& s) {
     std::cout << fmt::format("status: {}{}\n", rec::status_name(s.footer->status()),
                              s.footer->status_text().empty() ? "" : " (" + s.footer->status_text() + ")");
   } else {
-    std::cout << "status: no footer (unfinished; `graspctl clip recover` makes it final)\n";
+    std::cout << (s.first_bad ? "status: no footer (damaged; `graspctl clip recover` keeps the good chunks before "
+                                "the bad one)\n"
+                              : "status: no footer (unfinished; `graspctl clip recover` makes it final)\n");
   }
   for (const auto& e : s.events) {
     std::cout << fmt::format("event: {} host_ns {} {}\n", rec::event_kind_name(e.kind()), e.host_ns(), e.text());
   }
+}
+
+// The first bytes of a file that is not a clip, for its error: printable ASCII as is, anything else as \xNN.
+std::string head_text(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  char buf[16] = {};
+  in.read(buf, sizeof buf);
+  const auto n = static_cast<std::size_t>(in.gcount());
+  if (n == 0) return "nothing (the file is empty)";
+  std::string out = "\"";
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(buf[i]);
+    out += c >= 0x20 && c < 0x7f && c != '"' && c != '\\' ? std::string(1, static_cast<char>(c)) : fmt::format("\\x{:02x}", c);
+  }
+  return out + "\"" + (n == sizeof buf ? " ..." : "");
+}
+
+// A file with no good header chunk is not something info can describe or recover can mend: say what it holds.
+int no_header_error(const std::string& file, const rec::ClipScan& s) {
+  const std::string reason = s.first_bad ? s.first_bad->reason : std::string("no header chunk");
+  if (rec::clip_state(s) == "not-a-clip") {
+    std::cerr << fmt::format("graspctl clip info: {}: not a clip: {}; byte 0 holds {}\n", file,
+                             reason.starts_with("not a graspd clip: ") ? reason.substr(19) : reason, head_text(file));
+  } else {
+    std::cerr << fmt::format("graspctl clip info: {}: no clip header: offset {}: {}\n", file,
+                             s.first_bad ? s.first_bad->offset : 0, reason);
+  }
+  return 1;
 }
 
 }  // namespace
@@ -186,6 +217,7 @@ void print_info_text(const std::string& file, const rec::ClipScan& s) {
 int clip_info(const InfoArgs& args) {
   const auto scan = load(args.file);
   if (!scan) return 1;
+  if (!scan->header) return no_header_error(args.file, *scan);
   if (!args.json) {
     print_info_text(args.file, *scan);
     return 0;

@@ -50,6 +50,26 @@ TEST(ClipCli, VerifyNamesTheOffsetOfTheFirstBadChunk) {
       << bad.output;
 }
 
+// A file that is not a clip (here: the clip magic then two bytes, shorter than the preamble) is an error for
+// info: it names the file and what byte 0 holds, and gives no recover advice (recover has nothing to work on).
+TEST(ClipCli, InfoOnANonClipFailsNamingTheFileAndItsFirstBytes) {
+  TempDir dir;
+  const std::string tiny = dir.file("tiny.clip");
+  std::ofstream(tiny, std::ios::binary).write("GRASPCLP\x01\x00", 10);
+  const e2e::Run r = e2e::info(tiny);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find(tiny + ": not a clip: file is 10 bytes, shorter than the 16-byte clip preamble; "
+                          "byte 0 holds \"GRASPCLP\\x01\\x00\""), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("recover"), std::string::npos) << r.output;
+  const std::string text = dir.file("notes.clip");
+  std::ofstream(text) << "trial notes, not a clip at all\n";
+  const e2e::Run t = e2e::info(text);
+  EXPECT_EQ(t.exit_code, 1) << t.output;
+  EXPECT_NE(t.output.find(text + ": not a clip: the file does not start with \"GRASPCLP\"; byte 0 holds "
+                          "\"trial notes, not\" ..."), std::string::npos) << t.output;
+  EXPECT_EQ(t.output.find("recover"), std::string::npos) << t.output;
+}
+
 TEST(ClipCli, ListShowsEachClipWithItsState) {
   TempDir dir;
   write_clip(dir.path(), "t01", 30, true);

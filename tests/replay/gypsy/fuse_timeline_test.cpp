@@ -126,6 +126,27 @@ TEST(FuseTimeline, AMonotonicCandumpFromTheEmulatorIsUsedAsItIs) {
   EXPECT_EQ(can.out, pair.out);
 }
 
+// `emulate gypsy --candump exo.candump` alone stamps its log from 0 s: no frame comes near the glove capture's
+// host times, so every frame would be stale. fuse says so, naming both files' time ranges, and exits 1.
+TEST(FuseTimeline, ACandumpThatNeverOverlapsTheGloveIsAWarningAndAllStaleExitsOne) {
+  const std::string exo = write("exo-from-zero.candump", candump_of_pair(0));
+  const FuseRun can = fuse(kCases + "pair_cyberglove.cap", exo);
+  EXPECT_EQ(WIFEXITED(can.rc) ? WEXITSTATUS(can.rc) : -1, 1) << can.err;  // rc is the wait status
+  EXPECT_NE(can.err.find("warning: no exoskeleton frame overlaps the glove's times: " + kCases +
+                         "pair_cyberglove.cap "), std::string::npos) << can.err;
+  EXPECT_NE(can.err.find(", " + exo + " 0.000.."), std::string::npos) << can.err;
+  EXPECT_NE(can.err.find("every frame is stale"), std::string::npos) << can.err;
+}
+
+TEST(FuseTimeline, OverlappingLogsGiveNoOverlapWarning) {
+  auto cap = tp::load_capture_or_raw(kCases + "pair_gypsy.cap");
+  ASSERT_TRUE(cap.ok());
+  const std::string exo = write("exo-overlap.candump", candump_of_pair(*cap->header.get_int("host_start_ns")));
+  const FuseRun can = fuse(kCases + "pair_cyberglove.cap", exo);
+  ASSERT_EQ(can.rc, 0) << can.err;
+  EXPECT_EQ(can.err.find("overlaps"), std::string::npos) << can.err;
+}
+
 // `graspctl capture` writes both clocks at its start: host_start_ns (monotonic) and start_realtime_ns (wall).
 TEST(FuseTimeline, CaptureWritesTheWallClockAtItsStart) {
   graspd::testing::Child emu(GRASPCTL_PATH, {"graspctl", "emulate", "cyberglove", "--pty"});

@@ -39,5 +39,27 @@ TEST(CandumpTimeline, MonotonicCandumpTimesAreUsedAsTheyAre) {
   EXPECT_TRUE(is_wall_clock(kWallStart));
 }
 
+TEST(StreamRanges, AnExoLogStampedFromZeroDoesNotReachAGloveCaptureOnTheHostClock) {
+  const TimeRange glove{kHostStart, kHostStart + 2 * kNsPerSec};
+  const TimeRange exo{0, 2 * kNsPerSec};  // `emulate gypsy --candump` alone: stamped from 0 s
+  EXPECT_FALSE(reaches(glove, exo, 20 * core::kNsPerMs));
+}
+
+TEST(StreamRanges, OverlappingOrAdjoiningWithinTheSlackReaches) {
+  const TimeRange glove{kHostStart, kHostStart + 2 * kNsPerSec};
+  EXPECT_TRUE(reaches(glove, {kHostStart + kNsPerSec, kHostStart + 5 * kNsPerSec}, 0));
+  EXPECT_TRUE(reaches(glove, {kHostStart - 5 * kNsPerSec, kHostStart + 3 * kNsPerSec}, 0)) << "exo spans the glove";
+  const Nanos after = kHostStart + 2 * kNsPerSec + 10 * core::kNsPerMs;
+  EXPECT_TRUE(reaches(glove, {after, after + kNsPerSec}, 20 * core::kNsPerMs));
+  EXPECT_FALSE(reaches(glove, {after, after + kNsPerSec}, 5 * core::kNsPerMs));
+  const Nanos before = kHostStart - 10 * core::kNsPerMs;
+  EXPECT_TRUE(reaches(glove, {before - kNsPerSec, before}, 20 * core::kNsPerMs));
+  EXPECT_FALSE(reaches(glove, {before - kNsPerSec, before}, 5 * core::kNsPerMs));
+}
+
+TEST(StreamRanges, RangeTextGivesSecondsOnTheHostClock) {
+  EXPECT_EQ(range_text({kHostStart, kHostStart + 2'500 * core::kNsPerMs}), "5000.000..5002.500 s");
+}
+
 }  // namespace
 }  // namespace graspd::fusion
