@@ -96,6 +96,13 @@ const char* zone_text(v1::Zone z) {
   }
 }
 
+// The device's sample rate, or "-" unless it is streaming (CONNECTED): the last rate of a device that is lost,
+// reconnecting or offline is stale.
+std::string rate_text(const v1::DeviceStatus& d) {
+  if (d.state() != v1::DEVICE_STATE_CONNECTED) return "-";
+  return fmt::format("{:.1f}", d.health().rate_hz());
+}
+
 // ---- status ------------------------------------------------------------------------------------------------
 // DeviceHealth.latency_ns / latency_max_ns: arrival to taken by the pipeline, over the last health period.
 std::string latency_text(const v1::DeviceHealth& h) {
@@ -124,8 +131,8 @@ void run_status(const Connection& c, bool json) {
                              ss.trial_running() ? " running" : "", ss.clips_done(), ss.clips_total(), ss.session_dir());
   }
   for (const v1::DeviceStatus& d : s.devices()) {
-    std::cout << fmt::format("device {} ({}) {}: {}  {:.1f} Hz, {} samples, {} reconnects, {} errors, {} — {}\n",
-                             d.device(), d.kind(), d.path(), short_state(d.state()), d.health().rate_hz(),
+    std::cout << fmt::format("device {} ({}) {}: {}  {} Hz, {} samples, {} reconnects, {} errors, {} — {}\n",
+                             d.device(), d.kind(), d.path(), short_state(d.state()), rate_text(d),
                              d.health().samples(), d.health().reconnects(), d.health().errors(),
                              latency_text(d.health()), d.message());
   }
@@ -152,8 +159,8 @@ std::string prediction_line(const v1::Prediction& p) {
 }
 
 std::string device_line(const v1::DeviceStatus& d) {
-  return fmt::format("device {:<6} {:<12} {:6.1f} Hz  {} samples  {} reconnects  {}  {}", d.device(),
-                     short_state(d.state()), d.health().rate_hz(), d.health().samples(), d.health().reconnects(),
+  return fmt::format("device {:<6} {:<12} {:>6} Hz  {} samples  {} reconnects  {}  {}", d.device(),
+                     short_state(d.state()), rate_text(d), d.health().samples(), d.health().reconnects(),
                      latency_text(d.health()), d.message());
 }
 
@@ -244,7 +251,8 @@ void add_object(CLI::App& app) {
                   "(0 = the plain box)")->capture_default_str()->check(CLI::NonNegativeNumber);
   set->add_option("--name", a->name, "A name for the object (shown by status)")->capture_default_str();
   add_connection_options(set, a->c);
-  set->callback([a] {
+  set->callback([a, set] {
+    const bool name_given = set->count("--name") > 0;
     v1::ClientMessage m;
     auto* s = m.mutable_set_object();
     s->set_name(a->name);
@@ -252,7 +260,9 @@ void add_object(CLI::App& app) {
     s->mutable_size()->set_x(a->size[0]), s->mutable_size()->set_y(a->size[1]), s->mutable_size()->set_z(a->size[2]);
     s->set_margin_m(a->margin_m);
     (void)control("object set", a->c, m);
-    std::cout << "object " << a->name << " set\n";
+    std::cout << fmt::format("object set: '{}'{}, centre {},{},{} m, size {},{},{} m, margin {} m\n", a->name,
+                             name_given ? "" : " (the default name; --name names it)", a->center[0], a->center[1],
+                             a->center[2], a->size[0], a->size[1], a->size[2], a->margin_m);
   });
 }
 

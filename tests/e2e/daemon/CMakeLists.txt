@@ -18,6 +18,6 @@ target_compile_definitions(test_e2e_python_client PRIVATE GRASPD_PB2_DIR="${GRAS
 
 graspd_test(test_e2e_graspd SOURCES test_graspd_binary.cpp ../../unit/daemon/test_client.cpp
   DEPS graspd::daemon TIMEOUT 60)
-add_dependencies(test_e2e_graspd graspd)
+add_dependencies(test_e2e_graspd graspd graspctl)
 target_include_directories(test_e2e_graspd PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/daemon)
-target_compile_definitions(test_e2e_graspd PRIVATE GRASPD_EXE="$<TARGET_FILE:graspd>")
+target_compile_definitions(test_e2e_graspd PRIVATE GRASPD_EXE="$<TARGET_FILE:graspd>" GRASPCTL_EXE="$<TARGET_FILE:graspctl>")

@@ -161,5 +161,74 @@ TEST_F(GraspdBinary, ServesTheSocketSystemdPasses) {
   EXPECT_NE(read_text(dir_ + "/log").find("from systemd, fd 3"), std::string::npos) << read_text(dir_ + "/log");
 }
 
+TEST_F(GraspdBinary, CheckConfigWarnsThatTheExamplesDevicesWillNotBeOpenedWithoutASubject) {
+  auto c = spawn({GRASPD_EXE, "--config", GRASPD_SOURCE_DIR "/daemon/graspd.toml.example", "--check-config"}, {}, dir_ + "/out");
+  EXPECT_EQ(c.wait(), 0);
+  const auto out = read_text(dir_ + "/out");
+  EXPECT_NE(out.find("warning: files.subject is not set"), std::string::npos) << out;
+  EXPECT_NE(out.find("'glove' (/dev/graspd/cyberglove), 'exo' (/dev/graspd/exo) will not be opened"), std::string::npos) << out;
+}
+
+TEST_F(GraspdBinary, AListenGroupThatDoesNotExistIsAWarningNamingTheKeyAndTheGroup) {
+  const auto cfg = write("graspd.toml", "[listen.unix]\npath = \"" + dir_ + "/g.sock\"\ngroup = \"nosuchgroup\"\n");
+  auto c = spawn({GRASPD_EXE, "--config", cfg, "--check-config"}, {}, dir_ + "/out");
+  EXPECT_EQ(c.wait(), 0);
+  const auto out = read_text(dir_ + "/out");
+  EXPECT_NE(out.find("warning: listen.unix.group: there is no group 'nosuchgroup'"), std::string::npos) << out;
+}
+
+TEST_F(GraspdBinary, TheOldFilesClipsDirRefusesARelativePathNamingTheKey) {
+  const auto cfg = write("graspd.toml", "[files]\nclips_dir = \"rel/dir\"\n");
+  auto c = spawn({GRASPD_EXE, "--config", cfg, "--check-config"}, {}, dir_ + "/out");
+  EXPECT_EQ(c.wait(), 2);
+  EXPECT_NE(read_text(dir_ + "/out").find("files.clips_dir: must be an absolute path"), std::string::npos)
+      << read_text(dir_ + "/out");
+}
+
+// graspd with the pipeline and both devices absent: each device's first failure is in the log at warn (path and
+// reason) and few repeats follow; `graspctl status` counts the errors and shows no rate for a device that is not
+// streaming; `graspctl object set` without --name says what it set.
+TEST_F(GraspdBinary, AbsentDevicesAreLoggedAndGraspctlShowsNoStaleRate) {
+  const auto sock = dir_ + "/g.sock";
+  const auto cfg = write("graspd.toml", "[listen.unix]\npath = \"" + sock + "\"\ngroup = \"\"\n[listen.tcp]\nenabled = false\n"
+                         "[files]\nsubject = \"" GRASPD_SOURCE_DIR "/tests/fixtures/subjects/S01.toml\"\n"
+                         "[recorder]\nclips_dir = \"" + dir_ + "/clips\"\n"
+                         "[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\npath = \"" + dir_ + "/no-glove\"\n"
+                         "[[device]]\nname = \"exo\"\nkind = \"gypsy\"\npath = \"" + dir_ + "/no-exo\"\n");
+  auto d = spawn({GRASPD_EXE, "--config", cfg}, {}, dir_ + "/log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  const auto has = [&](const std::string& what) { return read_text(dir_ + "/log").find(what) != std::string::npos; };
+  // Both devices failed at least twice (the second failure is logged too): retries every 250 ms.
+  while (!(has("no-glove): still failing") && has("no-exo): still failing") && has("serving on")) &&
+         std::chrono::steady_clock::now() < deadline) {
+    usleep(20000);
+  }
+  auto st = spawn({GRASPCTL_EXE, "status", "--socket", sock}, {}, dir_ + "/status");
+  EXPECT_EQ(st.wait(), 0) << read_text(dir_ + "/status");
+  auto ob = spawn({GRASPCTL_EXE, "object", "set", "--center", "0.1,0.2,0.3", "--size", "0.05,0.05,0.1", "--socket", sock},
+                  {}, dir_ + "/object");
+  EXPECT_EQ(ob.wait(), 0) << read_text(dir_ + "/object");
+  kill(d.pid, SIGTERM);
+  EXPECT_EQ(d.wait(), 0);
+  const auto log = read_text(dir_ + "/log");
+  for (const char* name : {"glove", "exo"}) {
+    const std::string dev = name;
+    const std::string first = "warning: device " + dev + " (" + dir_ + "/no-" + dev + "): open " + dir_ + "/no-" + dev;
+    EXPECT_NE(log.find(first), std::string::npos) << log;
+    std::size_t warns = 0;
+    for (auto at = log.find("warning: device " + dev + " ("); at != std::string::npos; at = log.find("warning: device " + dev + " (", at + 1)) ++warns;
+    EXPECT_LE(warns, 5u) << log;  // 1st, 2nd, 4th, 8th, 16th: 16 attempts take 4 s
+  }
+  EXPECT_EQ(log.find("next attempt in"), std::string::npos) << log;
+  const auto status = read_text(dir_ + "/status");
+  EXPECT_NE(status.find("device glove (cyberglove) " + dir_ + "/no-glove: offline  - Hz"), std::string::npos) << status;
+  EXPECT_NE(status.find("device exo (gypsy) " + dir_ + "/no-exo: offline  - Hz"), std::string::npos) << status;
+  EXPECT_EQ(status.find(" 0 errors"), std::string::npos) << "every failed attempt is an error:\n" << status;
+  const auto object = read_text(dir_ + "/object");
+  EXPECT_EQ(object.find("object object"), std::string::npos) << object;
+  EXPECT_NE(object.find("object set: 'object' (the default name; --name names it), centre 0.1,0.2,0.3 m"), std::string::npos)
+      << object;
+}
+
 }  // namespace
 }  // namespace graspd::daemon::testing
