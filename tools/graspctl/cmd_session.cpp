@@ -27,9 +27,11 @@ void add_device_options(CLI::App* cmd, Devices& d) {
 
 constexpr const char* kLiveHelp =
     " On a terminal: a prompt with the trial, angle and attempt n/N, a progress bar for the whole session and a "
-    "device-health line per device (~4 Hz); keys: space/enter start or stop the trial, n next, r redo the last "
-    "trial, t add a note, a abort, q quit (the session stays resumable). When stdin is not a terminal: one "
-    "command per line (start, stop, next, redo, note TEXT, abort, quit, wait SECONDS, status) and one JSON line "
+    "device-health line per device (~4 Hz); keys: space/enter start or stop the trial (stop moves on to the next "
+    "trial, ready to start), n skip the current trial (it stays pending and comes round again at the end; with a "
+    "trial running, n stops it and moves on as stop does), r redo the last trial, t add a note, a abort, q quit "
+    "(the session stays resumable). When stdin is not a terminal: one command per line (start, stop, next = n, "
+    "redo, note TEXT, abort, quit, wait SECONDS, status) and one JSON line "
     "per event on stdout ({\"session_event\":…}, {\"device_status\":…} on a state change, {\"error\":…}); the end "
     "of input quits as q does. SIGINT/SIGTERM quit likewise.";
 
@@ -133,7 +135,9 @@ void add_session_commands(CLI::App& app) {
   add_start(*session);
   add_resume(*session);
   add_status(*session);
-  add_remote(*session, "next", "Tell graspd's session to move to the next trial (a running trial is stopped first)",
+  add_remote(*session, "next",
+             "Tell graspd's session to skip the current trial (it stays pending and comes round again at the end; "
+             "`trial stop` already moves on). A running trial is stopped instead, as `trial stop` does",
              RemoteCommand::next);
   add_remote(*session, "redo", "Tell graspd's session to record the last trial again (a new clip; the old is kept)",
              RemoteCommand::redo);

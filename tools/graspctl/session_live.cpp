@@ -86,6 +86,19 @@ class LiveSession {
   void report(const core::Status& st) {
     if (!st) prompt_.error("session: " + st.error().message);
   }
+  // `next` with no take running skips the current trial (stop already moved on to it): say which, so a
+  // `start, stop, next` that meant "go on" shows what it did.
+  void skip_trial(Nanos now) {
+    recorder::SessionRecorder& r = *recorder_;
+    const bool running = r.trial_running();
+    const std::string was = r.status().trial_id();
+    const core::Status st = r.next(now);
+    report(st);
+    if (!st || running || was.empty()) return;
+    const std::string now_on = r.status().trial_id();
+    prompt_.message("session: next skipped " + was + " (still pending: it comes round again at the end)" +
+                    (now_on.empty() ? std::string() : "; now on " + now_on));
+  }
 
   Devices devices_;
   Prompt prompt_;
@@ -148,7 +161,7 @@ bool LiveSession::dispatch(const Command& c) {
     case Command::toggle: report(r.trial_running() ? r.stop_trial(now) : r.start_trial(now)); return true;
     case Command::start: report(r.start_trial(now)); return true;
     case Command::stop: report(r.stop_trial(now)); return true;
-    case Command::next: report(r.next(now)); return true;
+    case Command::next: skip_trial(now); return true;
     case Command::redo: report(r.redo(now)); return true;
     case Command::note:
       if (c.text.empty()) prompt_.error("session note: no text");

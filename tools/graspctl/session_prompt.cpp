@@ -197,7 +197,7 @@ void Prompt::refresh(const v1::SessionStatus& s, core::Nanos now_ns, core::Nanos
     b += fmt::format("  {:<6} {:<12} {:7.1f} Hz  {} errors  {} reconnects\n", name, state_word(d.state()),
                      d.health().rate_hz(), d.health().errors(), d.health().reconnects());
   }
-  b += "space start/stop  n next  r redo  t note  a abort  q quit\n";
+  b += "space start/stop (stop moves on)  n skip this trial  r redo  t note  a abort  q quit\n";
   if (b == block_) return;
   clear_block();
   block_ = b;

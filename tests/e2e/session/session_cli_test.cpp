@@ -6,6 +6,7 @@
 // incomplete with a GAP, the glove reconnects and the next trial is complete and carries the new start-up.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "drivers/cyberglove/driver.hpp"
@@ -219,6 +220,30 @@ TEST(SessionCli, TwoTrialsRecordedEachClipVerifiesManifestComplete) {
   for (const auto& t : m->trials) EXPECT_EQ(t.status, "complete") << t.trial_id;
   Proc status({kGraspctl, "session", "status", dir, "--json"});
   EXPECT_FALSE(status.wait_for("\"complete\":2", 5 * kSec).empty()) << status.output();
+}
+
+// stop already moves on, so a `next` after it skips the trial stop moved to: the session says which trial it
+// skipped and where it is now, that trial stays pending, and the help says what n does.
+TEST(SessionCli, NextAfterStopSaysItSkippedTheTrialStopMovedToAndHelpSaysSo) {
+  Subject subject;
+  ASSERT_FALSE(subject.glove.empty() || subject.exo.empty()) << subject.proc.output();
+  const std::string dir = fresh_dir("next-after-stop");
+  Proc s(session_args(dir, subject.glove, subject.exo, {"--attempts", "3"}), true);
+  ASSERT_TRUE(connected(s, "glove") && connected(s, "exo")) << s.output();
+  EXPECT_NE(record_trial(s, 300 * kMs).find("TRIAL_STOPPED"), std::string::npos) << s.output();
+  s.send("next");
+  EXPECT_FALSE(s.wait_for("next skipped S01-a00-t02 (still pending", 5 * kSec).empty()) << s.output();
+  EXPECT_NE(s.output().find("now on S01-a00-t03"), std::string::npos) << s.output();
+  s.send("quit");
+  EXPECT_EQ(s.wait_exit(5 * kSec), 0) << s.output();
+  auto m = recorder::load_manifest(dir);
+  ASSERT_TRUE(m) << m.error().message;
+  const auto skipped = std::find_if(m->trials.begin(), m->trials.end(),
+                                    [](const auto& t) { return t.trial_id == "S01-a00-t02"; });
+  ASSERT_NE(skipped, m->trials.end());
+  EXPECT_EQ(skipped->status, "pending") << "a skipped trial is not lost";
+  Proc help({kGraspctl, "session", "start", "--help"});
+  EXPECT_FALSE(help.wait_for("n skip the current trial", 5 * kSec).empty()) << help.output();
 }
 
 TEST(SessionCli, AutoTriggerRecordsATrialFromMotionOnsetToOffset) {
