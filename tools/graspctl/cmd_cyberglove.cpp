@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 #include <iterator>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -107,8 +108,16 @@ int decode_port(const DecodeArgs& args) {
   cyberglove_cli::install_stop_signals();
   cg::DriverConfig config;
   config.hires = args.hires;
-  cg::Driver driver(cyberglove_cli::serial_opener(*args.port), config);
-  if (auto s = driver.start(); !s) fail("decode: " + s.error().message);
+  // A port that does not open: the transport's own words ("PORT: open: REASON") once, not under the driver's prefix.
+  auto open_error = std::make_shared<std::string>();
+  cg::Driver driver([open = cyberglove_cli::serial_opener(*args.port), open_error]() {
+    auto port = open();
+    if (!port) *open_error = port.error().message;
+    return port;
+  }, config);
+  if (auto s = driver.start(); !s) {
+    fail("decode: " + (open_error->empty() ? s.error().message : "cyberglove: " + *open_error));
+  }
   const auto cal = calibration_for(args, driver.info().format.sensors);
   const core::Nanos end = args.seconds > 0 ? core::monotonic_now_ns() + static_cast<core::Nanos>(args.seconds * 1e9)
                                            : std::numeric_limits<core::Nanos>::max();

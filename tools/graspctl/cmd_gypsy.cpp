@@ -178,9 +178,12 @@ int decode_file(const DecodeArgs& args) {
 // The end of a live run: why nothing came, then the totals. A port that never opened fails the run.
 int report_live(const DecodeArgs& args, const gy::Health& h, bool opened, const std::string& open_error) {
   if (!opened) {
-    std::cerr << "graspctl decode: gypsy " << (args.can ? "CAN interface " : "port ") << *args.port
-              << " never opened (" << h.open_failures
-              << " attempts): " << (open_error.empty() ? "no attempt finished" : open_error) << "\n";
+    // The transport's words already say the port, the step and the reason: add only the device and the count.
+    std::cerr << "graspctl decode: gypsy: "
+              << (open_error.empty() ? *args.port + ": never opened (no attempt finished)"
+                                     : open_error + " (never opened, " + std::to_string(h.open_failures) +
+                                           " attempts)")
+              << "\n";
   } else if (h.frames == 0 && !h.last_error.empty()) {
     std::cerr << "graspctl decode: " << h.last_error << "\n";
   }

@@ -32,15 +32,17 @@ const std::string kNoPort = "/dev/graspd-cli-test-no-such-port";
 TEST(CliLiveErrors, GypsyDecodeOnAPortThatNeverOpensExitsOneNamingThePort) {
   const Result r = graspctl("decode --device gypsy --port " + kNoPort + " --seconds 0.3");
   EXPECT_EQ(r.rc, 1) << r.err;
-  EXPECT_NE(r.err.find("graspctl decode: gypsy port " + kNoPort + " never opened"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("No such file or directory"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("graspctl decode: gypsy: " + kNoPort + ": open: No such file or directory (never opened, "),
+            std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
 TEST(CliLiveErrors, GypsyCanDecodeOnAnInterfaceThatNeverOpensExitsOneNamingIt) {
   const Result r = graspctl("decode --device gypsy --can --port gcan9 --seconds 0.3");
   EXPECT_EQ(r.rc, 1) << r.err;
-  EXPECT_NE(r.err.find("graspctl decode: gypsy CAN interface gcan9 never opened"), std::string::npos) << r.err;
+  // No SocketCAN in this kernel (socket fails) or no such interface (if_nametoindex): either names gcan9.
+  EXPECT_NE(r.err.find("graspctl decode: gypsy: gcan9: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(never opened, "), std::string::npos) << r.err;
 }
 
 TEST(CliLiveErrors, CybergloveLiveCommandsOnAPortThatNeverOpensExitOneNamingThePort) {
@@ -52,6 +54,10 @@ TEST(CliLiveErrors, CybergloveLiveCommandsOnAPortThatNeverOpensExitOneNamingTheP
     EXPECT_EQ(r.rc, 1) << cmd << ": " << r.err;
     EXPECT_NE(r.err.find(kNoPort + ": open: No such file or directory"), std::string::npos) << cmd << ": " << r.err;
   }
+  // decode says it once: the command, the device, then the transport's port, step and reason.
+  const Result d = graspctl("decode --device cyberglove --port " + kNoPort + " --seconds 0.3");
+  EXPECT_NE(d.err.find("graspctl: decode: cyberglove: " + kNoPort + ": open: No such file or directory"),
+            std::string::npos) << d.err;
 }
 
 TEST(CliOptions, ALogLevelThatIsNotALevelIsRefusedListingTheLevels) {
