@@ -156,7 +156,10 @@ core::Result<MoveTree> MoveTree::build(std::vector<Tag> tags, const TreeParams& 
   };
   std::sort(order.begin(), order.end(), by_id);
   for (std::size_t i = 1; i < n; ++i) {
-    if (!by_id(order[i - 1], order[i])) return core::make_error(name_of(tags[order[i]]) + ": duplicate tag");
+    if (!by_id(order[i - 1], order[i])) {
+      return core::make_error(name_of(tags[order[i]]) +
+                              ": duplicate tag (two tags of this clip name and frame: a clip name must name one clip)");
+    }
   }
   std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return tags[a].cf < tags[b].cf; });
   drop_shadowed(order, tags, params.weights);

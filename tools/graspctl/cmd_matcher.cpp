@@ -28,6 +28,7 @@ struct BuildArgs {
   std::string tags;
   std::string output;
   std::uint32_t interval = 10;
+  std::string takes = "final";
   TreeParams params;
   std::vector<double> weights{1.0, 1.0, 1.0};
 };
@@ -50,9 +51,15 @@ void run_build(BuildArgs& a) {
   a.params.weights = {a.weights[0], a.weights[1], a.weights[2]};
   const std::string& source = a.clips_dir.empty() ? a.tags : a.clips_dir;
   if (stderr_is_terminal()) std::fprintf(stderr, "reading %s\n", source.c_str());
-  std::size_t clips = 0;
-  auto tags = a.clips_dir.empty() ? read_tags_file(a.tags) : tags_from_clips(a.clips_dir, a.interval, &clips);
+  const auto takes = takes_from_name(a.takes);
+  if (!takes) fail("tree build", "--takes: expected final or all, got '" + a.takes + "'", 2);
+  TakeSelection selection;
+  auto tags = a.clips_dir.empty() ? read_tags_file(a.tags) : tags_from_clips(a.clips_dir, a.interval, *takes, &selection);
   if (!tags) fail("tree build", tags.error().message);
+  if (const std::string skipped = selection.summary(); !skipped.empty()) {
+    std::fprintf(stderr, "tree build: %s: %zu %s read, %s\n", a.clips_dir.c_str(), selection.files.size(),
+                 selection.files.size() == 1 ? "clip" : "clips", skipped.c_str());
+  }
   const std::size_t n = tags->size();
   const auto t0 = std::chrono::steady_clock::now();
   auto tree = MoveTree::build(std::move(tags.value()), a.params, terminal_progress("building KD indexes"));
@@ -72,7 +79,13 @@ void run_build(BuildArgs& a) {
 void add_tree_build(CLI::App& tree) {
   auto a = std::make_shared<BuildArgs>();
   auto* cmd = tree.add_subcommand("build", "Build a move tree file from clips or from tag lines (JSON lines)");
-  cmd->add_option("clips_dir", a->clips_dir, "Directory of recorder clips (*.clip), tagged every --interval frames");
+  cmd->add_option("clips_dir", a->clips_dir, "Directory of recorder clips, read as `eval --clips` reads it: "
+                  "DIR/*.clip and DIR/*/*.clip (each folder one session), tagged every --interval frames; each "
+                  "tag's clip is the file's path below DIR without .clip (S01-a00-t01-r2, S01-box/S01-a00-t01)");
+  cmd->add_option("--takes", a->takes, "final: each trial's final take only (the one its session.json names for "
+                  "a complete trial, else its latest <trial>-rN.clip; superseded and not-complete takes are "
+                  "skipped and counted on stderr); all: every .clip")->capture_default_str()
+      ->check(CLI::IsMember({"final", "all"}));
   cmd->add_option("--tags", a->tags, "Tag interchange file (JSON lines, one tag a line)");
   cmd->add_option("-o,--output", a->output, "Tree file to write")->required();
   cmd->add_option("--interval", a->interval, "Frames between tags when tagging clips (recorded in the tree)")

@@ -8,13 +8,17 @@
 
 #include "core/result.hpp"
 #include "matcher/tag.hpp"
+#include "tools/graspctl/matcher_takes.hpp"
 
 namespace graspd::tools {
 
 void add_tree_info(CLI::App& tree);  // matcher_info.cpp
 
-// Tags every `interval` frames of each DIR/*.clip (recorder clips; stale frames are not tagged). matcher_clips.cpp
-core::Result<std::vector<matcher::Tag>> tags_from_clips(const std::string& dir, std::uint32_t interval,
-                                                        std::size_t* clips);
+// Tags every `interval` frames of the clips select_takes(dir, takes) chooses (DIR/*.clip and DIR/*/*.clip, by
+// default each trial's final take; stale frames are not tagged), each tag's clip the file's name from there. Two
+// files that are the same take are an error naming both. *selection says what was read and skipped.
+// matcher_clips.cpp
+core::Result<std::vector<matcher::Tag>> tags_from_clips(const std::string& dir, std::uint32_t interval, Takes takes,
+                                                        TakeSelection* selection);
 
 }  // namespace graspd::tools

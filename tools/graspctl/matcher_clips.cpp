@@ -18,7 +18,9 @@ bool vec3_at(const google::protobuf::RepeatedField<double>& v, int i, core::Vec3
 }
 
 // One clip's frames; a stale frame (no arm state) ends a run: tags need this frame and the next one whole.
-core::Result<std::vector<matcher::Tag>> tags_of_clip(const std::filesystem::path& path, std::uint32_t interval) {
+core::Result<std::vector<matcher::Tag>> tags_of_clip(const TakeFile& file, std::uint32_t interval,
+                                                     TakeIdentities& identities) {
+  const std::filesystem::path& path = file.path;
   std::ifstream in(path, std::ios::binary);
   if (!in) return core::make_error(path.string() + ": cannot open for reading");
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -39,32 +41,24 @@ core::Result<std::vector<matcher::Tag>> tags_of_clip(const std::filesystem::path
   };
   const recorder::ClipScan scan = recorder::scan_clip(bytes, visit);
   if (!scan.header) return core::make_error(path.string() + ": not a clip (no valid header)");
-  std::string id = scan.header->trial_id();
-  if (id.empty()) id = scan.header->clip_name();
-  if (id.empty()) id = path.stem().string();
-  return matcher::tag_frames(id, frames, interval);
+  if (auto st = identities.add(*scan.header, path); !st) return st.error();
+  return matcher::tag_frames(file.name, frames, interval);
 }
 
 }  // namespace
 
-core::Result<std::vector<matcher::Tag>> tags_from_clips(const std::string& dir, std::uint32_t interval,
-                                                        std::size_t* clips) {
-  std::error_code ec;
-  if (!std::filesystem::is_directory(dir, ec)) return core::make_error(dir + ": not a directory");
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
-    if (e.is_regular_file() && e.path().extension() == ".clip") files.push_back(e.path());
-  }
-  if (ec) return core::make_error(dir + ": " + ec.message());
-  if (files.empty()) return core::make_error(dir + ": no .clip files");
-  std::sort(files.begin(), files.end());
+core::Result<std::vector<matcher::Tag>> tags_from_clips(const std::string& dir, std::uint32_t interval, Takes takes,
+                                                        TakeSelection* selection) {
+  auto chosen = select_takes(dir, takes);
+  if (!chosen) return chosen.error();
+  TakeIdentities identities;
   std::vector<matcher::Tag> all;
-  for (const auto& f : files) {
-    auto t = tags_of_clip(f, interval);
+  for (const TakeFile& f : chosen->files) {
+    auto t = tags_of_clip(f, interval, identities);
     if (!t) return t.error();
     all.insert(all.end(), std::make_move_iterator(t->begin()), std::make_move_iterator(t->end()));
   }
-  *clips = files.size();
+  *selection = std::move(*chosen);
   return all;
 }
 

@@ -1,11 +1,15 @@
 // graspctl eval: leave-one-out evaluation of the live matcher on a directory of sessions, beside two baselines.
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <set>
 
 #include "tools/graspctl/commands.hpp"
 #include "tools/graspctl/matcher_eval.hpp"
@@ -34,6 +38,7 @@ struct EvalArgs {
   double near_scale = matcher::ZoneParams{}.near_scale;
   std::vector<std::string> object_margins;  // --object-margin NAME=METRES
   std::string json;
+  std::string takes = "final";
 };
 
 matcher::ProgressFn progress_line(const char* what) {
@@ -68,10 +73,20 @@ std::map<std::string, double> parse_object_margins(const std::vector<std::string
 // Each clip's grasp margin: --object-margin for its object, else --box-margin when given, else the margin its
 // header records (0 in clips written before margins). The report names the non-zero margins by object that came
 // from --object-margin or from the clips (a --box-margin applies to all and is reported on its own).
+// An --object-margin for an object no clip has is refused, naming the objects the clips have.
 void apply_margins(const EvalArgs& a, EvalRun& run, std::vector<matcher::EvalClip>& clips) {
   run.box_margin_m = a.box_margin_m;
   run.object_margins_m = parse_object_margins(a.object_margins);
   const std::map<std::string, double> overrides = run.object_margins_m;
+  std::set<std::string> objects;
+  for (const matcher::EvalClip& c : clips) objects.insert(c.object_name);
+  for (const auto& [name, m] : overrides) {
+    if (objects.count(name)) continue;
+    std::string have;
+    for (const std::string& o : objects) have += (have.empty() ? "'" : ", '") + o + "'";
+    fail("--object-margin " + name + ": no clip in " + a.clips + " has object '" + name + "' (the clips' objects: " +
+         have + ")", 2);
+  }
   for (matcher::EvalClip& c : clips) {
     if (const auto it = overrides.find(c.object_name); it != overrides.end()) {
       c.object.margin_m = it->second;
@@ -84,11 +99,28 @@ void apply_margins(const EvalArgs& a, EvalRun& run, std::vector<matcher::EvalCli
   }
 }
 
+// --json's file can be written: checked before the run, so a bad path fails in a moment, not after every fold.
+// A file that was not there before is removed again.
+void check_json_path(const std::string& path) {
+  if (path.empty()) return;
+  std::error_code ec;
+  const bool existed = std::filesystem::exists(path, ec);
+  {
+    std::ofstream probe(path, std::ios::app);
+    if (!probe) fail("--json " + path + ": cannot open for writing: " + std::strerror(errno));
+  }
+  if (!existed) std::filesystem::remove(path, ec);
+}
+
 void run_eval(const EvalArgs& a) {
   const auto holdout = matcher::holdout_from_name(a.holdout);
   if (!holdout) fail("--holdout: expected trial or subject, got '" + a.holdout + "'", 2);
+  const auto takes = takes_from_name(a.takes);
+  if (!takes) fail("--takes: expected final or all, got '" + a.takes + "'", 2);
+  check_json_path(a.json);
   EvalRun run;
   run.clips_dir = a.clips;
+  run.takes = a.takes;
   matcher::EvalOptions& o = run.options;
   o.holdout = *holdout;
   o.interval = a.interval;
@@ -102,10 +134,16 @@ void run_eval(const EvalArgs& a) {
   o.live.switch_margin = a.switch_margin;
   o.baseline_fraction = a.fraction;
   const auto t0 = std::chrono::steady_clock::now();
-  auto data = load_eval_data(a.clips, progress_line("reading clips"));
+  auto data = load_eval_data(a.clips, *takes, progress_line("reading clips"));
   if (!data) fail(data.error().message);
   apply_margins(a, run, data->clips);
-  auto report = matcher::evaluate(data->clips, data->subjects, o, progress_line("folds"));
+  run.trials = std::set<std::string>(data->trials.begin(), data->trials.end()).size();
+  run.superseded = data->superseded;
+  run.not_final = data->not_final;
+  run.skipped = data->skipped;
+  auto report = o.holdout == matcher::Holdout::trial
+                    ? evaluate_by_trial(*data, o, progress_line("folds"))
+                    : matcher::evaluate(data->clips, data->subjects, o, progress_line("folds"));
   if (!report) fail(a.clips + ": " + report.error().message);
   run.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << eval_table(*report, run) << std::flush;
@@ -118,11 +156,17 @@ void run_eval(const EvalArgs& a) {
 }
 
 constexpr const char* kEvalHelp =
-    "Leave-one-out evaluation of the live matcher. CLIPS DIR holds recorder clips, in it or one session folder per "
-    "subject (as `graspctl sim dataset` writes them); each clip header gives the trial id, subject (its subject "
-    "file: the hand model), object box and grasp margin. For each held-out trial a move tree is built from every other clip "
-    "(--holdout trial) or from the other subjects' clips only (--holdout subject), tagged every --interval frames "
-    "as `tree build` does. graspd's live matcher (threshold, hysteresis, blending) then follows the held-out "
+    "Leave-one-out evaluation of the live matcher. CLIPS DIR holds recorder clips, in it (DIR/*.clip) or in "
+    "session folders (DIR/*/*.clip, as `graspctl sim dataset` and `graspctl session` write them; `tree build` "
+    "reads a directory the same way); by default (--takes final) only each trial's final take: the clip the "
+    "folder's session.json names for a trial whose status is complete (without a manifest, a trial's latest "
+    "<trial>-rN.clip); superseded takes (a redo supersedes them) and takes of trials not complete are skipped and "
+    "counted in the report. Each clip is named by its path below DIR without .clip (the tags' clip); each clip "
+    "header gives the subject (its subject file: the hand model), object box and grasp margin. A trial is one "
+    "subject, object and trial id (angle and attempt): with --holdout trial each fold holds out every take of one "
+    "trial (in every session of that subject and object) and builds the move tree from all other clips; with "
+    "--holdout subject a fold holds out all of one subject's clips and builds it from the other subjects' clips "
+    "only. Tags every --interval frames, as `tree build` does. graspd's live matcher (threshold, hysteresis, blending) then follows the held-out "
     "clip's frames in time order (arm components from consecutive frames, the header's object box grown by its "
     "grasp margin, see --object-margin; stale frames are skipped) and its blended handshape is compared with the recorded one at every frame: joint-angle error "
     "(mean |predicted - recorded| over the glove's joints, degrees), fingertip error (the predicted angles through "
@@ -162,9 +206,14 @@ void add_tree_options(CLI::App& cmd, EvalArgs& a) {
 void add_eval(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   auto* cmd = app.add_subcommand("eval", kEvalHelp);
-  cmd->add_option("--clips", a->clips, "Directory of sessions (DIR/*.clip and DIR/*/*.clip)")->required();
-  cmd->add_option("--holdout", a->holdout, "trial: the tree from every other clip; subject: from the other "
-                  "subjects' clips only")->required()->check(CLI::IsMember({"trial", "subject"}));
+  cmd->add_option("--clips", a->clips, "Directory of sessions (DIR/*.clip and DIR/*/*.clip, as `tree build`)")
+      ->required();
+  cmd->add_option("--holdout", a->holdout, "trial: a fold holds out every take of one trial (subject, object, "
+                  "trial id), the tree from every other clip; subject: the tree from the other subjects' clips "
+                  "only")->required()->check(CLI::IsMember({"trial", "subject"}));
+  cmd->add_option("--takes", a->takes, "final: each trial's final take only (its session.json's clip for a "
+                  "complete trial, else its latest <trial>-rN.clip); all: every .clip (a trial's takes are still "
+                  "held out together)")->capture_default_str()->check(CLI::IsMember({"final", "all"}));
   cmd->add_option("--interval", a->interval, "Frames between tags of the training clips")->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--threshold", a->threshold, "Arm threshold τ")->capture_default_str()
@@ -179,9 +228,11 @@ void add_eval(CLI::App& app) {
                   "one its header records (0 = the plain boxes); the zones and the distance-only hand use the "
                   "object box grown by the margin on every side")->check(CLI::NonNegativeNumber);
   cmd->add_option("--object-margin", a->object_margins, "NAME=METRES: the grasp margin of the clips whose header "
-                  "names object NAME, instead of the recorded one or --box-margin (repeatable)");
+                  "names object NAME, instead of the recorded one or --box-margin (repeatable; a NAME no clip has is "
+                  "refused)");
   add_tree_options(*cmd, *a);
-  cmd->add_option("--json", a->json, "Also write the report as JSON to this file");
+  cmd->add_option("--json", a->json, "Also write the report as JSON to this file (checked to be writable before "
+                  "the run)");
   cmd->callback([a, cmd] {
     a->box_margin_given = cmd->count("--box-margin") > 0;
     run_eval(*a);

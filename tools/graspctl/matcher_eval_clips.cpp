@@ -46,7 +46,8 @@ core::Status add_subject(const fs::path& path, const v1::ClipHeader& h, EvalData
   return core::Ok{};
 }
 
-core::Status read_clip(const fs::path& path, EvalData& data) {
+core::Status read_clip(const TakeFile& file, TakeIdentities& identities, EvalData& data) {
+  const fs::path& path = file.path;
   std::ifstream in(path, std::ios::binary);
   if (!in) return core::make_error(path.string() + ": cannot open for reading");
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -61,7 +62,9 @@ core::Status read_clip(const fs::path& path, EvalData& data) {
   }
   if (h.subject_id().empty()) return core::make_error(path.string() + ": header: subject_id is empty");
   if (auto st = add_subject(path, h, data); !st) return st;
-  clip.id = !h.trial_id().empty() ? h.trial_id() : (!h.clip_name().empty() ? h.clip_name() : path.stem().string());
+  if (auto st = identities.add(h, path); !st) return st;
+  clip.id = file.name;
+  data.trials.push_back(trial_key(h, file.name));
   clip.subject = h.subject_id();
   clip.object_name = h.object_name();
   clip.object.center_m = {h.object_center_m(0), h.object_center_m(1), h.object_center_m(2)};
@@ -75,37 +78,21 @@ core::Status read_clip(const fs::path& path, EvalData& data) {
   return core::Ok{};
 }
 
-// DIR/*.clip and DIR/*/*.clip, sorted by path.
-core::Result<std::vector<fs::path>> clip_paths(const std::string& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return core::make_error(dir + ": not a directory");
-  std::vector<fs::path> files;
-  auto collect = [&files](const fs::path& d) {
-    std::error_code e;
-    for (const auto& entry : fs::directory_iterator(d, e)) {
-      if (entry.is_regular_file() && entry.path().extension() == ".clip") files.push_back(entry.path());
-    }
-  };
-  collect(dir);
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    if (entry.is_directory()) collect(entry.path());
-  }
-  if (ec) return core::make_error(dir + ": " + ec.message());
-  if (files.empty()) return core::make_error(dir + ": no .clip files in it or in its subfolders");
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 }  // namespace
 
-core::Result<EvalData> load_eval_data(const std::string& dir, const matcher::ProgressFn& progress) {
-  auto files = clip_paths(dir);
-  if (!files) return files.error();
+core::Result<EvalData> load_eval_data(const std::string& dir, Takes takes, const matcher::ProgressFn& progress) {
+  auto chosen = select_takes(dir, takes);
+  if (!chosen) return chosen.error();
   EvalData data;
-  for (std::size_t i = 0; i < files->size(); ++i) {
-    if (auto st = read_clip((*files)[i], data); !st) return st.error();
-    if (progress) progress(i + 1, files->size());
+  TakeIdentities identities;
+  const std::vector<TakeFile>& files = chosen->files;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (auto st = read_clip(files[i], identities, data); !st) return st.error();
+    if (progress) progress(i + 1, files.size());
   }
+  data.superseded = chosen->superseded;
+  data.not_final = chosen->not_final;
+  data.skipped = chosen->summary();
   return data;
 }
 

@@ -133,6 +133,11 @@ std::string eval_table(const EvalReport& r, const EvalRun& run) {
     for (const auto& [name, m] : run.object_margins_m) out += " " + name + "=" + fmt("%.3f", m) + " m";
     out += "\n";
   }
+  if (!run.skipped.empty() || run.trials != r.clips) {  // takes: said only when a trial has other takes
+    if (!out.empty() && out.back() == '\n') out.pop_back();
+    out += "; takes " + run.takes + ": " + std::to_string(r.clips) + " clips of " + std::to_string(run.trials) +
+           " trials" + (run.skipped.empty() ? "" : ", " + run.skipped) + "\n";
+  }
   out += columns("zone", 7);
   for (const auto& m : r.methods) out += row("all", matcher::method_name(m.method), m.all);
   for (int z = 0; z < matcher::kZoneCount; ++z) {
@@ -155,6 +160,8 @@ nlohmann::json eval_json(const EvalReport& r, const EvalRun& run) {
       {"clips", r.clips},
       {"subjects", r.subjects},
       {"folds", r.folds},
+      {"takes", {{"mode", run.takes}, {"trials", run.trials}, {"superseded_skipped", run.superseded},
+                 {"not_final_skipped", run.not_final}}},
       {"frames", r.frames},
       {"stale_frames", r.unscored_frames},
       {"training_tags_mean", r.training_tags_mean},
