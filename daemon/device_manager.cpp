@@ -326,9 +326,9 @@ void DeviceManager::run_exo(Runner& r) {
   dc.backoff_max_ns = 400 * core::kNsPerMs;
   // The device manager opens the port itself while the link is closed, so that an absent device is retried and
   // logged here (open_failed), not by the driver at every attempt; the driver's open takes the opened port.
-  std::unique_ptr<gy::Driver> driver;
-  std::optional<ProbedOpener<tp::ByteTransport>> serial_probe;
+  std::optional<ProbedOpener<tp::ByteTransport>> serial_probe;  // before the driver: it holds their openers
   std::optional<ProbedOpener<tp::CanTransport>> can_probe;
+  std::unique_ptr<gy::Driver> driver;
   if (r.config.transport == "can") {
     dc.can.base_id = r.config.can_base_id;
     dc.can.channels = static_cast<int>(r.config.can_channels);

@@ -260,9 +260,10 @@ void add_object(CLI::App& app) {
     s->mutable_size()->set_x(a->size[0]), s->mutable_size()->set_y(a->size[1]), s->mutable_size()->set_z(a->size[2]);
     s->set_margin_m(a->margin_m);
     (void)control("object set", a->c, m);
-    std::cout << fmt::format("object set: '{}'{}, centre {},{},{} m, size {},{},{} m, margin {} m\n", a->name,
-                             name_given ? "" : " (the default name; --name names it)", a->center[0], a->center[1],
-                             a->center[2], a->size[0], a->size[1], a->size[2], a->margin_m);
+    const std::string what = name_given ? "object " + a->name + " set"
+                                        : "object set (no --name: status shows it as '" + a->name + "')";
+    std::cout << fmt::format("{}: centre {},{},{} m, size {},{},{} m, margin {} m\n", what, a->center[0],
+                             a->center[1], a->center[2], a->size[0], a->size[1], a->size[2], a->margin_m);
   });
 }
 

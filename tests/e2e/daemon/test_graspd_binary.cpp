@@ -226,7 +226,8 @@ TEST_F(GraspdBinary, AbsentDevicesAreLoggedAndGraspctlShowsNoStaleRate) {
   EXPECT_EQ(status.find(" 0 errors"), std::string::npos) << "every failed attempt is an error:\n" << status;
   const auto object = read_text(dir_ + "/object");
   EXPECT_EQ(object.find("object object"), std::string::npos) << object;
-  EXPECT_NE(object.find("object set: 'object' (the default name; --name names it), centre 0.1,0.2,0.3 m"), std::string::npos)
+  EXPECT_NE(object.find("object set (no --name: status shows it as 'object'): centre 0.1,0.2,0.3 m, size 0.05,0.05,0.1 m"),
+            std::string::npos)
       << object;
 }
 
