@@ -54,7 +54,8 @@ void run_build(BuildArgs& a) {
   const auto takes = takes_from_name(a.takes);
   if (!takes) fail("tree build", "--takes: expected final or all, got '" + a.takes + "'", 2);
   TakeSelection selection;
-  auto tags = a.clips_dir.empty() ? read_tags_file(a.tags) : tags_from_clips(a.clips_dir, a.interval, *takes, &selection);
+  auto tags = a.clips_dir.empty() ? read_tags_file(a.tags)
+                                  : tags_from_clips(a.clips_dir, a.interval, *takes, &selection);
   if (!tags) fail("tree build", tags.error().message);
   if (const std::string skipped = selection.summary(); !skipped.empty()) {
     std::fprintf(stderr, "tree build: %s: %zu %s read, %s\n", a.clips_dir.c_str(), selection.files.size(),

@@ -98,7 +98,9 @@ std::optional<Takes> takes_from_name(const std::string& name) {
 
 std::string TakeSelection::summary() const {
   std::string s;
-  if (superseded > 0) s = plural(superseded, "superseded take", "superseded takes") + " (an earlier take of a redone trial)";
+  if (superseded > 0) {
+    s = plural(superseded, "superseded take", "superseded takes") + " (an earlier take of a redone trial)";
+  }
   if (not_final > 0) {
     s += (s.empty() ? "" : ", ") + plural(not_final, "take", "takes") + " of trials whose final take is not complete";
   }

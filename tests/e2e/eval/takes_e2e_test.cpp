@@ -147,7 +147,8 @@ TEST_F(Takes, TreeBuildUsesTheRedoTakeOnlyAndSaysItSkippedTheOriginal) {
   const Outcome b = graspctl("tree info " + dir_ + "/redo-only.gmt");
   ASSERT_EQ(a.rc, 0) << a.out;
   EXPECT_NE(line_starting(a.out, "tags ").find("clips 2,"), std::string::npos) << a.out;
-  EXPECT_EQ(line_starting(a.out, "version "), line_starting(b.out, "version ")) << "the same tags as without the original";
+  EXPECT_EQ(line_starting(a.out, "version "), line_starting(b.out, "version "))
+      << "the same tags as without the original";
   // --takes all reads every take: 3 clips, the original under its own name.
   const Outcome all = graspctl("tree build " + dir_ + "/redo --takes all -o " + dir_ + "/redo-all.gmt");
   ASSERT_EQ(all.rc, 0) << all.out;
@@ -183,7 +184,8 @@ TEST_F(Takes, TrialHoldoutNeverTrainsOnAnotherTakeOfTheHeldOutTrial) {
   ASSERT_EQ(j["folds"], 3) << "one fold a trial: the original and the redo of a00-t01 held out together";
   // Each fold trains on the clips of the other trials only.
   const double t01 = static_cast<double>(tags_of(dir_, "P01-a00-t01") + tags_of(dir_, "P01-a00-t02"));
-  const double a1 = static_cast<double>(tags_of(dir_, "P01-a90-t01")), a2 = static_cast<double>(tags_of(dir_, "P01-a90-t02"));
+  const double a1 = static_cast<double>(tags_of(dir_, "P01-a90-t01"));
+  const double a2 = static_cast<double>(tags_of(dir_, "P01-a90-t02"));
   EXPECT_DOUBLE_EQ(j["training_tags_mean"].get<double>(), ((a1 + a2) + (t01 + a2) + (t01 + a1)) / 3.0);
 }
 
