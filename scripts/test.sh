@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test command of the README: set-up, a -Werror build, the whole ctest suite, then a bounded fuzz run.
-# Usage: bash scripts/test.sh      (as root on a fresh Debian 12; ~10 minutes on 2 cores)
+# Usage: bash scripts/test.sh      (as root on a fresh Debian 12; about 20 minutes on 2 cores, most of it the two
+# builds; ctest itself takes about a minute)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
