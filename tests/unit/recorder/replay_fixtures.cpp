@@ -45,6 +45,23 @@ v1::ClipHeader header_for(const core::Subject& s, bool bare_glove_options) {
   return h;
 }
 
+core::ExoSample exo_frame(int i, Nanos arrival, std::vector<std::uint8_t>& bytes) {
+  gy::Frame f;
+  f.counter = static_cast<std::uint16_t>(i);
+  f.channel_count = 7;
+  for (int k = 0; k < 7; ++k) {
+    f.channels[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(2048 + 300 * std::sin(0.02 * i + k));
+  }
+  bytes = gy::encode_serial(f);
+  core::ExoSample e;
+  e.host_ns = arrival;
+  e.counter = f.counter;
+  e.device_ns = i * core::kNsPerSec / 120;
+  e.channels = 7;
+  std::copy_n(f.channels.begin(), 7, e.raw.begin());
+  return e;
+}
+
 // A hand closing and opening and an arm swinging; arrivals 1–3 ms after sampling (deterministic jitter).
 Streams make_streams() {
   Streams s;
@@ -71,19 +88,10 @@ Streams make_streams() {
     s.glove.push_back(g);
   }
   for (int i = 0; i < kExoFrames; ++i) {
-    gy::Frame f;
-    f.counter = static_cast<std::uint16_t>(i);
-    f.channel_count = 7;
-    for (int k = 0; k < 7; ++k) f.channels[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(2048 + 300 * std::sin(0.02 * i + k));
     const Nanos arrival = kT0 + i * core::kNsPerSec / 120 + jitter_us(rng) * core::kNsPerUs;
-    s.exo_bytes.push_back({arrival, gy::encode_serial(f)});
-    core::ExoSample e;
-    e.host_ns = arrival;
-    e.counter = f.counter;
-    e.device_ns = i * core::kNsPerSec / 120;
-    e.channels = 7;
-    std::copy_n(f.channels.begin(), 7, e.raw.begin());
-    s.exo.push_back(e);
+    std::vector<std::uint8_t> bytes;
+    s.exo.push_back(exo_frame(i, arrival, bytes));
+    s.exo_bytes.push_back({arrival, std::move(bytes)});
   }
   return s;
 }

@@ -33,6 +33,10 @@ struct Streams {
   std::vector<core::ExoSample> exo;
 };
 
+// The fixtures' i-th exoskeleton frame (7 channels on a slow sine, device clock at 120 Hz) arriving at `arrival`:
+// its serial bytes in `bytes`, and the sample the driver makes of it.
+core::ExoSample exo_frame(int i, Nanos arrival, std::vector<std::uint8_t>& bytes);
+
 // A hand closing and opening and an arm swinging; arrivals 1–3 ms after sampling (deterministic jitter).
 Streams make_streams();
 // What the recorder stores: the values (not the bytes) fused in arrival order, as `sim dataset` fuses them.

@@ -229,23 +229,6 @@ core::GloveSample glove_record(int i, Nanos arrival, std::vector<std::uint8_t>& 
   return g;
 }
 
-core::ExoSample exo_frame(int i, Nanos arrival, std::vector<std::uint8_t>& bytes) {
-  drivers::gypsy::Frame f;
-  f.counter = static_cast<std::uint16_t>(i);
-  f.channel_count = 7;
-  for (int k = 0; k < 7; ++k) {
-    f.channels[static_cast<std::size_t>(k)] = static_cast<std::uint16_t>(2048 + 300 * std::sin(0.02 * i + k));
-  }
-  bytes = drivers::gypsy::encode_serial(f);
-  core::ExoSample e;
-  e.host_ns = arrival;
-  e.counter = f.counter;
-  e.device_ns = i * core::kNsPerSec / 120;
-  e.channels = 7;
-  std::copy_n(f.channels.begin(), 7, e.raw.begin());
-  return e;
-}
-
 // Both devices from 3 s before the take to its end, fused in arrival order by one Fuser (as graspd's pipeline
 // does); the take keeps the raw bytes that arrived from its start (the exoskeleton's from 30 ms before, so the
 // replay has the arm around the first glove sample) and the frames of the glove samples that arrived in it.
@@ -265,7 +248,7 @@ Recording record(const core::Subject& subject) {
   for (int i = 0; exo_start + i * core::kNsPerSec / 120 < kTake + kTakeRecords * kPeriod; ++i) {
     const Nanos arrival = exo_start + i * core::kNsPerSec / 120 + latency_us(rng) * core::kNsPerUs;
     std::vector<std::uint8_t> bytes;
-    const core::ExoSample e = exo_frame(i, arrival, bytes);
+    const core::ExoSample e = replay_testing::exo_frame(i, arrival, bytes);
     arrivals.emplace_back(arrival, 1, core::GloveSample{}, e, bytes);
   }
   std::stable_sort(arrivals.begin(), arrivals.end(), by_time);
