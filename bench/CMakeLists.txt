@@ -14,5 +14,6 @@ foreach(src ${GRASPD_BENCHES})
     target_link_libraries(${name} PRIVATE graspd::daemon)
   endif()
 endforeach()
+add_subdirectory(reader) # the load tools' batched socket reads
 add_subdirectory(load)   # the whole-daemon load tool
 add_subdirectory(floor)  # the same path with no daemon work: its latency floor

@@ -3,4 +3,4 @@
 add_executable(graspd_socket_floor socket_floor.cpp)
 target_compile_options(graspd_socket_floor PRIVATE ${GRASPD_WARNINGS})
 target_link_libraries(graspd_socket_floor PRIVATE graspd::daemon graspd::transport graspd::protocol graspd::core CLI11::CLI11
-                      fmt::fmt Threads::Threads)
+                      fmt::fmt Threads::Threads graspd_bench_reader)

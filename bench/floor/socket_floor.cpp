@@ -3,7 +3,9 @@
 // pty; a reader thread reads the slave (as the glove driver does) and hands the event to a fan-out thread over an
 // eventfd-woken queue (as asio::post does); the fan-out thread sends one prediction-sized frame to each of N Unix
 // stream sockets (one send(2) each, or with --fan-out io_uring all of them in one io_uring call, as graspd's
-// delivery does with server.io_uring); one epoll client reads them all (as graspd_load's subscribers do). What it reports is what graspd_load would measure for a daemon that took no time at all.
+// delivery does with server.io_uring); one epoll client reads them all, with a read(2) each or one io_uring call
+// (--reader, as graspd_load's subscribers do). What it reports is what graspd_load would measure for a daemon
+// that took no time at all.
 // Built only with -DGRASPD_BENCH=ON; bounded in time and in events; never part of ctest.
 #include <fcntl.h>
 #include <poll.h>
@@ -36,6 +38,7 @@
 #include "drivers/transport/pty.hpp"
 #include "graspd/v1/graspd.pb.h"
 #include "protocol/framing.hpp"
+#include "recv_batch.hpp"
 
 namespace {
 
@@ -51,6 +54,7 @@ struct Args {
   double rate_hz = 120.0;
   std::size_t frame_bytes = 0;  // 0: the size of a framed Prediction with two 22-angle handshapes
   std::string fan_out = "send";  // send: one send(2) per subscriber; io_uring: one batch (graspd's BatchSend)
+  std::string reader = "io_uring";  // the client: read = one read(2) per ready socket, io_uring = one RecvBatch
 };
 
 // Times of one event, by sequence number (written once by each stage, read by the client after the run).
@@ -250,30 +254,51 @@ class FloorRun {
     }
   }
 
-  // graspd_load's client: one epoll thread, a batch stamped when epoll_wait returns it.
+  // graspd_load's client: one epoll thread, a batch stamped when epoll_wait returns it, its sockets read with
+  // one read(2) each or in one io_uring call (--reader).
   void client_loop() {
     std::vector<std::vector<std::uint8_t>> partial(n_);
     std::vector<epoll_event> events(1024);
-    std::vector<std::uint8_t> buf(1 << 16);
-    const std::size_t fb = args_.frame_bytes;
+    constexpr std::size_t kSlice = 16 * 1024;
+    std::unique_ptr<graspd::bench::RecvBatch> batch;
+    if (args_.reader == "io_uring") batch = std::make_unique<graspd::bench::RecvBatch>(1024);
+    std::vector<std::uint8_t> buf(batch ? events.size() * kSlice : (1 << 16));
     while (!stop_.load()) {
       const int k = ::epoll_wait(epoll_, events.data(), static_cast<int>(events.size()), 20);
       const Nanos received = monotonic_now_ns();
-      for (int e = 0; e < k; ++e) {
-        const std::size_t i = events[static_cast<std::size_t>(e)].data.u64;
-        const ssize_t got = ::read(client_fds_[i], buf.data(), buf.size());
-        if (got <= 0) continue;
-        auto& p = partial[i];
-        p.insert(p.end(), buf.begin(), buf.begin() + got);
-        std::size_t at = 0;
-        for (; p.size() - at >= fb; at += fb) {
-          std::uint64_t seq = 0;
-          std::memcpy(&seq, p.data() + at, sizeof seq);
-          if (seq < times_.size()) receipts_.emplace_back(seq, received);
+      if (k <= 0) continue;
+      if (batch) {
+        for (int e = 0; e < k; ++e) {
+          batch->add(client_fds_[events[static_cast<std::size_t>(e)].data.u64], buf.data() + e * kSlice, kSlice);
         }
-        p.erase(p.begin(), p.begin() + static_cast<std::ptrdiff_t>(at));
+        const auto results = batch->flush();
+        for (int e = 0; e < k; ++e) {
+          take(events[static_cast<std::size_t>(e)].data.u64, partial, buf.data() + e * kSlice,
+               results[static_cast<std::size_t>(e)], received);
+        }
+      } else {
+        for (int e = 0; e < k; ++e) {
+          const std::size_t i = events[static_cast<std::size_t>(e)].data.u64;
+          take(i, partial, buf.data(), ::read(client_fds_[i], buf.data(), buf.size()), received);
+        }
       }
     }
+  }
+
+  // One socket's bytes: every whole frame in them is a receipt of its event at `received`.
+  void take(std::size_t i, std::vector<std::vector<std::uint8_t>>& partial, const std::uint8_t* data, long got,
+            Nanos received) {
+    if (got <= 0) return;
+    const std::size_t fb = args_.frame_bytes;
+    auto& p = partial[i];
+    p.insert(p.end(), data, data + got);
+    std::size_t at = 0;
+    for (; p.size() - at >= fb; at += fb) {
+      std::uint64_t seq = 0;
+      std::memcpy(&seq, p.data() + at, sizeof seq);
+      if (seq < times_.size()) receipts_.emplace_back(seq, received);
+    }
+    p.erase(p.begin(), p.begin() + static_cast<std::ptrdiff_t>(at));
   }
 
   const Args& args_;
@@ -304,6 +329,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 2000.0));
   app.add_option("--frame-bytes", a.frame_bytes, "Bytes sent per subscriber and event (default: a framed "
                  "Prediction with two 22-angle handshapes)")->check(CLI::Range(8, 1 << 20));
+  app.add_option("--reader", a.reader, "The client: read = one read(2) per socket epoll reports ready, io_uring = "
+                 "all of them in one io_uring call (graspd_load's --reader)")
+      ->capture_default_str()->check(CLI::IsMember({"read", "io_uring"}));
   app.add_option("--fan-out", a.fan_out, "send: one send(2) per subscriber; io_uring: every subscriber's send in "
                  "one io_uring call (graspd's server.io_uring)")->capture_default_str()
       ->check(CLI::IsMember({"send", "io_uring"}));
@@ -318,8 +346,8 @@ int main(int argc, char** argv) {
     double load[3] = {0, 0, 0};
     (void)::getloadavg(load, 3);
     std::cout << fmt::format("machine: nproc {}, loadavg {:.2f} {:.2f} {:.2f}; {} bytes per event and subscriber, "
-                             "{:.0f} Hz; fan-out {}\n", std::thread::hardware_concurrency(), load[0], load[1], load[2],
-                             a.frame_bytes, a.rate_hz, a.fan_out);
+                             "{:.0f} Hz; fan-out {}, reader {}\n", std::thread::hardware_concurrency(), load[0], load[1],
+                             load[2], a.frame_bytes, a.rate_hz, a.fan_out, a.reader);
     for (const std::size_t n : a.subscribers) {
       FloorRun run(a, n);
       run.run();

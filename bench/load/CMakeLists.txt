@@ -4,7 +4,8 @@ if(TARGET graspd_daemon AND TARGET graspd_matcher AND TARGET graspd_sim AND TARG
                             load_tree.cpp prediction_scan.cpp)
   target_compile_options(graspd_load PRIVATE ${GRASPD_WARNINGS})
   target_link_libraries(graspd_load PRIVATE graspd::daemon graspd::matcher graspd::sim graspd::fusion
-                        graspd::cyberglove graspd::gypsy graspd::transport graspd::protocol graspd::core CLI11::CLI11 fmt::fmt Threads::Threads)
+                        graspd::cyberglove graspd::gypsy graspd::transport graspd::protocol graspd::core CLI11::CLI11 fmt::fmt Threads::Threads
+                        graspd_bench_reader)
   target_compile_definitions(graspd_load PRIVATE
     GRASPD_LOAD_GRASPD="$<TARGET_FILE:graspd>"
     GRASPD_LOAD_SUBJECT="${CMAKE_SOURCE_DIR}/tests/fixtures/subjects/S01.toml")

@@ -49,6 +49,7 @@ struct Args {
   std::string subject = GRASPD_LOAD_SUBJECT;
   std::string work = "/tmp/graspd-load";
   std::string io_uring = "on";          // graspd's server.io_uring
+  std::string reader = "io_uring";      // how this tool's subscriber thread reads the ready sockets
 };
 
 // graspd as a child: started once, reaped once; alive() reports an exit as it happens.
@@ -102,6 +103,10 @@ class Child {
   int status_ = 0;
   bool exited_ = false;
 };
+
+graspd::bench::Reader reader_of(const Args& a) {
+  return a.reader == "read" ? graspd::bench::Reader::read : graspd::bench::Reader::io_uring;
+}
 
 double cpu_seconds_of(pid_t pid) {  // utime + stime
   std::ifstream in(fmt::format("/proc/{}/stat", pid));
@@ -159,12 +164,13 @@ void set_object(const std::string& address, const LoadObject& object) {
   o->mutable_size()->set_x(object.size_m.x);
   o->mutable_size()->set_y(object.size_m.y);
   o->mutable_size()->set_z(object.size_m.z);
+  o->set_margin_m(object.margin_m);
   auto r = c->request(m);
   if (!r) throw std::runtime_error("set_object: " + r.error().message);
   if (r->reply().has_error()) throw std::runtime_error("set_object refused: " + r->reply().error().message());
-  std::cout << fmt::format("object: {}, centre {:.3f},{:.3f},{:.3f} m, size {:.3f},{:.3f},{:.3f} m\n", object.name,
-                           object.center_m.x, object.center_m.y, object.center_m.z, object.size_m.x,
-                           object.size_m.y, object.size_m.z);
+  std::cout << fmt::format("object: {}, centre {:.3f},{:.3f},{:.3f} m, size {:.3f},{:.3f},{:.3f} m, margin {:.2f} m\n",
+                           object.name, object.center_m.x, object.center_m.y, object.center_m.z, object.size_m.x,
+                           object.size_m.y, object.size_m.z, object.margin_m);
 }
 
 // Where the time goes: the device path (record written -> graspd read it), graspd's pipeline (read -> published,
@@ -202,7 +208,7 @@ void latency_run(const Args& a, const fs::path& sock, const graspd::bench::LoadD
                  Child& graspd) {
   const std::string during = fmt::format("during the run with {} subscribers", n);
   graspd.check(during);
-  graspd::bench::LoadSubscribers subs(sock.string(), n, d);
+  graspd::bench::LoadSubscribers subs(sock.string(), n, d, reader_of(a));
   subs.start(graspd::core::monotonic_now_ns() + 500 * graspd::core::kNsPerMs);  // 0.5 s warm-up, not counted
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   // graspd's CPU time per glove record over the counted part: its cost per event, all n writes included. Unlike
@@ -223,8 +229,9 @@ void latency_run(const Args& a, const fs::path& sock, const graspd::bench::LoadD
                            n, l.size(), percentile_ms(l, 0.5), percentile_ms(l, 0.99), percentile_ms(l, 1.0),
                            subs.unmatched(), subs.closed(), loadavg());
   std::cout << fmt::format("        graspd CPU {:.1f} us per glove record ({:.2f} s over {} records; clock ticks of "
-                           "10 ms, so short runs are coarse)\n",
-                           records ? 1e6 * cpu_s / static_cast<double>(records) : 0.0, cpu_s, records);
+                           "10 ms, so short runs are coarse); this tool read {} sockets in {} system calls ({})\n",
+                           records ? 1e6 * cpu_s / static_cast<double>(records) : 0.0, cpu_s, records, subs.reads(),
+                           subs.read_calls(), a.reader);
   print_breakdown(subs);
 }
 
@@ -232,7 +239,7 @@ void cpu_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevic
   const std::string during = "during the CPU/RSS run";
   child.check(during);
   const pid_t graspd = child.pid();
-  graspd::bench::LoadSubscribers subs(sock.string(), a.cpu_subscribers, d);
+  graspd::bench::LoadSubscribers subs(sock.string(), a.cpu_subscribers, d, reader_of(a));
   subs.start();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   child.check(during);
@@ -287,8 +294,8 @@ int run(const Args& a) {
   (void)::signal(SIGPIPE, SIG_IGN);            // a graspd that died: a write fails, it does not kill the tool
   fs::remove_all(a.work);
   fs::create_directories(a.work);
-  std::cout << fmt::format("machine: nproc {}, loadavg {}; --tree {}\n", std::thread::hardware_concurrency(),
-                           loadavg(), a.tree);
+  std::cout << fmt::format("machine: nproc {}, loadavg {}; --tree {}, --io-uring {}, --reader {}\n",
+                           std::thread::hardware_concurrency(), loadavg(), a.tree, a.io_uring, a.reader);
   LoadSetup setup;
   try {
     setup = a.tree == "sim" ? graspd::bench::sim_setup(a.work, a.tags, a.subject)
@@ -339,6 +346,10 @@ int main(int argc, char** argv) {
   app.add_option("--work", a.work, "Scratch directory (recreated)")->capture_default_str();
   app.add_option("--io-uring", a.io_uring, "graspd's server.io_uring: on = an event's writes to all clients in one "
                  "io_uring call, off = one send(2) per client")->capture_default_str()->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--reader", a.reader, "How this tool's one subscriber thread reads the sockets epoll reports "
+                 "ready: read = one read(2) each, io_uring = all of them in one io_uring call (at 1000 subscribers "
+                 "on two cores the read(2) loop, not graspd, sets the pace)")
+      ->capture_default_str()->check(CLI::IsMember({"read", "io_uring"}));
   CLI11_PARSE(app, argc, argv);
   return run(a);
 }

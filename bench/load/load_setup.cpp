@@ -55,14 +55,15 @@ LoadSetup synthetic_setup(const std::string& work_dir, std::size_t tags) {
 LoadSetup sim_setup(const std::string& work_dir, std::size_t tags, const std::string& subject_file) {
   auto subject = core::load_subject(subject_file);
   if (!subject) throw std::runtime_error("sim: " + subject.error().message);
-  const sim::GraspObject object = sim::object_for(*subject);
+  sim::GraspObject object = sim::object_for(*subject);
+  object.margin_m = kSimGraspMargin_m;
   const std::vector<sim::TrialSpec> specs = sim::protocol_trials(object, kLiveAttempts, kLiveSeed);
   auto seq = sim::TrialSequence::create(*subject, sim::SubjectStyle{}, specs, true);
   if (!seq) throw std::runtime_error("sim: " + subject_file + ": live trials: " + seq.error().message);
   LoadSetup s;
   s.live = std::make_unique<sim::TrialSequence>(std::move(*seq));
   s.motion = sim_motion(*s.live);
-  s.object = {"box-60mm", object.center_m, object.size_m};
+  s.object = {"box-60mm", object.center_m, object.size_m, object.margin_m};
   SimTreeInput in;
   in.subject = *subject;
   in.object = object;

@@ -16,6 +16,7 @@ namespace graspd::bench {
 struct LoadObject {
   std::string name;
   core::Vec3 center_m, size_m;
+  double margin_m = 0.0;  // grasp margin: the zones use the box grown by it (SetObject.margin_m)
 };
 
 struct LoadSetup {
@@ -30,9 +31,14 @@ struct LoadSetup {
 LoadSetup synthetic_setup(const std::string& work_dir, std::size_t tags);
 
 // The subject of `subject_file` (the file graspd fuses with) doing `graspctl emulate subject`'s protocol with
-// its default object (sim::object_for: 4 angles × 3 attempts, seed 1, looping), and a tree of `tags` tags from
-// simulated clips of other trials of that subject and object. Prints how long making and building took.
+// its default object (sim::object_for: 4 angles × 3 attempts, seed 1, looping) with the README demo's grasp
+// margin (kSimGraspMargin_m), so that the wrist passes through the far, near and inside zones, and a tree of `tags`
+// tags from simulated clips of other trials of that subject and object. Prints how long making and building took.
 // Throws std::runtime_error naming the step.
+// The demo's margin round the 6 × 6 × 12 cm box (scripts/demo.sh): without it the wrist never comes within 1.5×
+// the box and every prediction is in the far zone (bench/RESULTS.md, fourth session).
+inline constexpr double kSimGraspMargin_m = 0.10;
+
 LoadSetup sim_setup(const std::string& work_dir, std::size_t tags, const std::string& subject_file);
 
 }  // namespace graspd::bench
