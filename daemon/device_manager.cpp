@@ -141,22 +141,13 @@ void DeviceManager::report(Runner& r, DeviceState state, const std::string& mess
     r.status.set_t_ns(core::monotonic_now_ns());
     if (state == graspd::v1::DEVICE_STATE_CONNECTED) r.ever_connected = true;
     copy = r.status;
-    if (changed && log) spdlog::info("device {} ({}): {}: {}", r.config.name, r.status.path(), graspd::v1::DeviceState_Name(state), message);
+    if (changed && log) {
+      spdlog::info("device {} ({}): {}: {}", r.config.name, r.status.path(), graspd::v1::DeviceState_Name(state),
+                   without_path(message, r.status.path()));
+    }
   }
   if (callbacks_.on_status) callbacks_.on_status(copy);
 }
-
-namespace {
-
-// A reason without what comes up to the openers' "device NAME: " (the driver's "cyberglove: open: " before it):
-// the log line names the device already.
-std::string_view without_device_prefix(std::string_view why, const std::string& name) {
-  const std::string prefix = "device " + name + ": ";
-  if (const auto at = why.find(prefix); at != std::string_view::npos) why.remove_prefix(at + prefix.size());
-  return why;
-}
-
-}  // namespace
 
 void DeviceManager::open_failed(Runner& r, const std::string& why) {
   std::string path;
@@ -168,10 +159,11 @@ void DeviceManager::open_failed(Runner& r, const std::string& why) {
     h->set_rate_hz(0.0);
     path = r.status.path();
   }
-  if (auto line = r.open_log.failed(without_device_prefix(why, r.config.name), core::monotonic_now_ns())) {
+  const std::string reason = status_reason(why, r.config.kind, r.config.name);
+  if (auto line = r.open_log.failed(without_path(reason, path), core::monotonic_now_ns())) {
     spdlog::warn("device {} ({}): {}; retrying every {} ms", r.config.name, path, *line, options_.retry_ns / core::kNsPerMs);
   }
-  report(r, r.ever_connected ? graspd::v1::DEVICE_STATE_RECONNECTING : graspd::v1::DEVICE_STATE_OFFLINE, why,
+  report(r, r.ever_connected ? graspd::v1::DEVICE_STATE_RECONNECTING : graspd::v1::DEVICE_STATE_OFFLINE, reason,
          /*log=*/false);
 }
 
@@ -215,7 +207,7 @@ auto serial_opener(const DeviceConfig& d, const DeviceManagerOptions& o, std::st
     tp::SerialConfig sc;
     sc.baud = static_cast<int>(d.baud);
     auto port = tp::SerialPort::open(*path, sc);
-    if (!port) return core::make_error("device " + d.name + ": open " + *path + ": " + port.error().message);
+    if (!port) return port.error();  // "PATH: open: REASON" (transport.hpp): the caller names the device
     if (!tap) return std::unique_ptr<tp::ByteTransport>(std::move(*port));
     return std::unique_ptr<tp::ByteTransport>(std::make_unique<tp::TapByteTransport>(std::move(*port), tap));
   };
@@ -225,10 +217,33 @@ auto serial_opener(const DeviceConfig& d, const DeviceManagerOptions& o, std::st
 auto can_opener(const DeviceConfig& d, const DeviceManagerOptions& o, tp::TapCallback tap) {
   return [d, factory = o.can_factory, tap]() -> core::Result<std::unique_ptr<tp::CanTransport>> {
     auto can = factory(d);
-    if (!can) return core::make_error("device " + d.name + ": can " + d.can_interface + ": " + can.error().message);
+    if (!can) {  // "IFACE: CALL: REASON" (transport.hpp) becomes "can IFACE: CALL: REASON", the device's selector
+      const std::string& why = can.error().message;
+      if (why.starts_with(d.can_interface + ": ")) return core::make_error("can " + why, can.error().code);
+      return core::make_error("can " + d.can_interface + ": " + why, can.error().code);
+    }
     if (!tap) return std::move(*can);
     return std::unique_ptr<tp::CanTransport>(std::make_unique<tp::TapCanTransport>(std::move(*can), tap));
   };
+}
+
+// The DeviceStatus of the exoskeleton's link going from `was` to h.state.
+void report_exo_change(const std::function<void(DeviceState, const std::string&)>& report, const DeviceConfig& d,
+                       gy::LinkState was, const gy::Health& h, const std::string& path, bool ever_connected) {
+  switch (h.state) {
+    case gy::LinkState::streaming: report(graspd::v1::DEVICE_STATE_CONNECTED, "frames arriving on " + path); break;
+    case gy::LinkState::silent: report(graspd::v1::DEVICE_STATE_LOST, "silent: no frame"); break;
+    case gy::LinkState::closed:
+      if (was == gy::LinkState::streaming || was == gy::LinkState::silent) {
+        report(graspd::v1::DEVICE_STATE_LOST,
+               h.last_error.empty() ? "port closed" : status_reason(h.last_error, d.kind, d.name));
+      }
+      if (ever_connected) report(graspd::v1::DEVICE_STATE_RECONNECTING, "waiting to reopen");
+      break;
+    case gy::LinkState::opened:
+      if (ever_connected) report(graspd::v1::DEVICE_STATE_RECONNECTING, "reopened " + path + ", no frame yet");
+      break;
+  }
 }
 
 }  // namespace
@@ -276,7 +291,7 @@ void DeviceManager::run_glove(Runner& r) {
     while (!stopping_.load()) {
       auto s = driver.next_sample(20 * core::kNsPerMs);
       if (!s) {
-        report(r, graspd::v1::DEVICE_STATE_LOST, s.error().message);
+        report(r, graspd::v1::DEVICE_STATE_LOST, status_reason(s.error().message, r.config.kind, r.config.name));
         break;
       }
       const auto& h = driver.health();
@@ -341,6 +356,7 @@ void DeviceManager::run_exo(Runner& r) {
   }
   const auto probe = [&]() { return can_probe ? can_probe->probe() : serial_probe->probe(); };
   gy::LinkState last = gy::LinkState::closed;
+  bool in_silence = false;  // the driver's last health had silences since the last frame
   Nanos next_health = core::monotonic_now_ns() + options_.health_period_ns;
   const auto sink = [this, &r](const core::ExoSample& s) {
     if (callbacks_.on_exo) callbacks_.on_exo(s);
@@ -375,26 +391,18 @@ void DeviceManager::run_exo(Runner& r) {
     }
     const Nanos now = core::monotonic_now_ns();
     if (h.state != last) {
-      const gy::LinkState was = last;
+      // While the port is open but silent, the driver's silence log speaks (rarely); these changes only go to
+      // clients, up to and including the first frame after it.
+      const bool quiet = in_silence || h.silences_since_frame > 0;
+      const auto tell = [&](DeviceState state, const std::string& message) { report(r, state, message, !quiet); };
+      report_exo_change(tell, r.config, last, h, path, r.ever_connected);
       last = h.state;
-      switch (h.state) {
-        case gy::LinkState::streaming: report(r, graspd::v1::DEVICE_STATE_CONNECTED, "frames arriving on " + path); break;
-        case gy::LinkState::silent: report(r, graspd::v1::DEVICE_STATE_LOST, "silent: no frame"); break;
-        case gy::LinkState::closed:
-          if (was == gy::LinkState::streaming || was == gy::LinkState::silent) {
-            report(r, graspd::v1::DEVICE_STATE_LOST, h.last_error.empty() ? "port closed" : h.last_error);
-          }
-          if (r.ever_connected) report(r, graspd::v1::DEVICE_STATE_RECONNECTING, "waiting to reopen");
-          break;
-        case gy::LinkState::opened:
-          if (r.ever_connected) report(r, graspd::v1::DEVICE_STATE_RECONNECTING, "reopened " + path + ", no frame yet");
-          break;
-      }
     } else if (h.state == gy::LinkState::streaming && now >= next_health) {
       next_health = now + options_.health_period_ns;
       roll_latency(r);
       report(r, graspd::v1::DEVICE_STATE_CONNECTED, "streaming");
     }
+    in_silence = h.silences_since_frame > 0;
   }
   driver->close();
 }

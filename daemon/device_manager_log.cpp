@@ -1,4 +1,5 @@
-// The device manager's open-failure log: which failed attempts are worth a line, and what the line says.
+// The device manager's open-failure log: which failed attempts are worth a line, and what the line says; the texts
+// of failures without a repeated device name or path.
 #include "daemon/device_manager_log.hpp"
 
 #include <fmt/format.h>
@@ -11,6 +12,20 @@ bool is_power_of_two(std::uint64_t n) { return n != 0 && (n & (n - 1)) == 0; }
 std::string seconds_text(core::Nanos ns) { return fmt::format("{:.1f} s", static_cast<double>(ns) / 1e9); }
 
 }  // namespace
+
+std::string status_reason(std::string_view why, const std::string& kind, const std::string& name) {
+  if (why.starts_with(kind + " ")) why.remove_prefix(kind.size() + 1);
+  if (why.starts_with(name + ": ")) why.remove_prefix(name.size() + 2);  // the gypsy driver's "gypsy NAME: "
+  if (const std::string device = "device " + name + ": "; why.starts_with(device)) why.remove_prefix(device.size());
+  return std::string(why);
+}
+
+std::string_view without_path(std::string_view message, const std::string& path) {
+  if (!path.empty() && message.starts_with(path) && message.substr(path.size()).starts_with(": ")) {
+    message.remove_prefix(path.size() + 2);
+  }
+  return message;
+}
 
 std::optional<std::string> OpenFailureLog::failed(std::string_view reason, core::Nanos now_ns) {
   if (attempts_ == 0) first_ns_ = now_ns;

@@ -1,5 +1,6 @@
 // What the device manager logs about a device that cannot be opened: the first failure at once, the same failure
-// again only after 2, 4, 8 ... attempts (or when max_quiet_ns passed), a changed reason at once, the recovery once.
+// again only after 2, 4, 8 ... attempts (or when max_quiet_ns passed), a changed reason at once, the recovery once;
+// and the texts that say each of device, path, step and reason once.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +11,14 @@
 #include "core/time.hpp"
 
 namespace graspd::daemon {
+
+// A failure as a device's status message says it: the transport's or the lookup's own words ("PATH: CALL: REASON",
+// "udev symlink P is absent"), without the drivers' "KIND " / "KIND NAME: " or the lookup's "device NAME: " before
+// them (the status names the device and its kind).
+std::string status_reason(std::string_view why, const std::string& kind, const std::string& name);
+
+// A message for a log line that names the path already ("device NAME (PATH): "): without that path before it.
+std::string_view without_path(std::string_view message, const std::string& path);
 
 class OpenFailureLog {
  public:

@@ -60,7 +60,9 @@ core::Status apply_mode_and_group(const UnixListenerConfig& c) {
   group g{};
   group* found = nullptr;
   if (::getgrnam_r(c.group.c_str(), &g, buf.data(), buf.size(), &found) != 0 || !found) {
-    spdlog::info("listen.unix.group: no group '{}' on this host; {} keeps the process's group", c.group, c.path);
+    // Another group than the default is config_warnings' (graspd says it at warn at start): not said twice.
+    const auto level = c.group == UnixListenerConfig{}.group ? spdlog::level::info : spdlog::level::debug;
+    spdlog::log(level, "listen.unix.group: no group '{}' on this host; {} keeps the process's group", c.group, c.path);
     return core::ok_status();
   }
   if (::chown(c.path.c_str(), static_cast<uid_t>(-1), found->gr_gid) != 0) {

@@ -19,7 +19,8 @@ core::Status Driver::open_and_configure() {
   streaming_ = false;
   link_.reset();
   auto opened = opener_();
-  if (!opened) return core::make_error("cyberglove: open: " + opened.error().message, opened.error().code);
+  // The transport's words name the port, the step and the reason ("PORT: open: REASON"): only the driver is added.
+  if (!opened) return core::make_error("cyberglove " + opened.error().message, opened.error().code);
   link_ = std::move(opened.value());
   port_name_ = link_->name();
   clear_input();
@@ -34,6 +35,13 @@ core::Status Driver::open_and_configure() {
 }
 
 core::Status Driver::start() { return open_and_configure(); }
+
+std::string Driver::without_own_prefix(const std::string& message) const {
+  const std::string own = "cyberglove " + port_name_ + ": ";
+  if (message.starts_with(own)) return message.substr(own.size());
+  if (message.starts_with("cyberglove ")) return message.substr(std::string("cyberglove ").size());
+  return message;
+}
 
 void Driver::stop() {
   if (link_ && streaming_) {
@@ -112,7 +120,7 @@ core::Status Driver::reconnect(const std::string& why) {
       ++health_.reconnects;
       return s;
     } else {
-      last = s.error().message;
+      last = without_own_prefix(s.error().message);
     }
     backoff = std::min(backoff * 2, config_.backoff_max_ns);
   }

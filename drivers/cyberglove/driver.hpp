@@ -94,6 +94,8 @@ class Driver {
   friend class Handshake;
   core::Status open_and_configure();
   core::Status reconnect(const std::string& why);
+  // A message of this driver without its "cyberglove PORT: " (or "cyberglove ") start, for quoting it in another.
+  std::string without_own_prefix(const std::string& message) const;
   std::optional<GloveSample> take_record(const Record& r, core::Nanos host_ns);
   void update_rate(core::Nanos now_ns);
   void sync_counters();

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <utility>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 namespace graspd::drivers::gypsy {
@@ -49,12 +50,29 @@ void Driver::schedule_reopen(core::Nanos now_ns) {
   next_open_ns_ = now_ns + backoff_ns_;
 }
 
+namespace {
+
+// The open's error names the port, the step and the reason ("PORT: open: REASON"): only "gypsy DEVICE" is added,
+// and the device only when the error does not start with it (graspctl names the device by its port).
+std::string open_error_text(const std::string& device, const std::string& error) {
+  if (error.starts_with(device + ": ")) return "gypsy " + error;
+  return "gypsy " + device + ": " + error;
+}
+
+}  // namespace
+
+std::string Driver::who() const {
+  const std::string port = link_->port();
+  if (port.empty() || port == health_.device) return "gypsy " + health_.device;
+  return "gypsy " + health_.device + " (" + port + ")";
+}
+
 void Driver::try_open() {
   const core::Nanos now = clock_.now_ns();
   const core::Status st = link_->open();
   if (!st) {
     ++health_.open_failures;
-    health_.last_error = "gypsy " + health_.device + ": open: " + st.error().message;
+    health_.last_error = open_error_text(health_.device, st.error().message);
     schedule_reopen(now);
     spdlog::warn("{}; next attempt in {} ms", health_.last_error, backoff_ns_ / core::kNsPerMs);
     return;
@@ -62,21 +80,30 @@ void Driver::try_open() {
   if (lost_since_open_) {
     ++health_.reconnects;
     lost_since_open_ = false;
-    spdlog::info("gypsy {}: reconnected", health_.device);
+    if (silence_log_.silences() > 0) {
+      spdlog::debug("{}: reopened after {} silences, no frame yet", who(), silence_log_.silences());
+    } else {
+      spdlog::info("{}: reconnected", who());
+    }
   } else {
-    spdlog::info("gypsy {}: open", health_.device);
+    spdlog::info("{}: open", who());
   }
   health_.state = LinkState::opened;
   last_activity_ns_ = now;
 }
 
-void Driver::on_loss(const std::string& why) {
+// A silence that lasted reopen_after_silence_ns is logged at debug: the silence log (check_silence) speaks for it.
+void Driver::on_loss(const std::string& why, bool silence) {
   link_->close();
   health_.state = LinkState::closed;
   health_.last_error = "gypsy " + health_.device + ": " + why;
   lost_since_open_ = true;
   schedule_reopen(clock_.now_ns());
-  spdlog::warn("{}; reopening in {} ms", health_.last_error, backoff_ns_ / core::kNsPerMs);
+  if (silence) {
+    spdlog::debug("{}; reopening in {} ms", health_.last_error, backoff_ns_ / core::kNsPerMs);
+  } else {
+    spdlog::warn("{}; reopening in {} ms", health_.last_error, backoff_ns_ / core::kNsPerMs);
+  }
 }
 
 void Driver::close() {
@@ -110,11 +137,10 @@ void Driver::deliver(const Frame& f, std::uint32_t /*lost_before*/, core::Nanos 
   std::copy_n(f.channels.begin(), f.channel_count, s.raw.begin());
   ++health_.frames;
   health_.last_frame_ns = host_ns;
-  if (health_.state != LinkState::streaming) {
-    if (health_.state == LinkState::silent) spdlog::info("gypsy {}: frames again", health_.device);
-    health_.state = LinkState::streaming;
-  }
+  health_.state = LinkState::streaming;
   last_activity_ns_ = clock_.now_ns();
+  if (auto line = silence_log_.frame(last_activity_ns_)) spdlog::info("{}: {}", who(), *line);
+  health_.silences_since_frame = 0;
   backoff_ns_ = 0;
   update_rate(host_ns);
   if (sink) sink(s);
@@ -127,10 +153,17 @@ void Driver::check_silence(core::Nanos now_ns) {
     ++health_.silences;
     health_.rate_hz = 0.0;
     rate_window_start_ns_ = -1;
-    spdlog::warn("gypsy {}: no frame for {} ms (suit off or unplugged?)", health_.device, quiet / core::kNsPerMs);
+    if (auto line = silence_log_.silent(last_activity_ns_, now_ns)) {
+      if (silence_log_.silences() == 1) {
+        *line += fmt::format("; the port is reopened after each {:.1f} s of silence",
+                             static_cast<double>(config_.reopen_after_silence_ns) / 1e9);
+      }
+      spdlog::warn("{}: {}", who(), *line);
+    }
+    health_.silences_since_frame = silence_log_.silences();
   }
   if (health_.state == LinkState::silent && quiet >= config_.reopen_after_silence_ns) {
-    on_loss("silent for " + std::to_string(quiet / core::kNsPerMs) + " ms");
+    on_loss("silent for " + std::to_string(quiet / core::kNsPerMs) + " ms", /*silence=*/true);
   }
 }
 

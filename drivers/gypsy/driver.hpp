@@ -12,6 +12,7 @@
 #include "core/samples.hpp"
 #include "core/time.hpp"
 #include "drivers/gypsy/codec.hpp"
+#include "drivers/gypsy/silence_log.hpp"
 #include "drivers/transport/replay_timing.hpp"
 #include "drivers/transport/transport.hpp"
 
@@ -58,6 +59,7 @@ struct Health {
   std::uint64_t lost_frames = 0;      // frames missing according to the counter
   std::uint64_t reconnects = 0;       // successful re-opens after a loss (gone, error or long silence)
   std::uint64_t silences = 0;         // times the link went silent
+  std::uint64_t silences_since_frame = 0;  // of which since the last frame (0 while frames arrive)
   std::uint64_t open_failures = 0;
   core::Nanos last_frame_ns = 0;      // host time of the last frame (0 = none yet)
   std::string last_error;             // the last failure, naming the device and the step
@@ -78,12 +80,17 @@ class Link {
   // Closes the connection; bytes or groups still buffered are counted as discarded.
   virtual void close() = 0;
   virtual bool is_open() const = 0;
+  // The transport's name (port path or CAN interface) while open, else the last one opened; "" before that.
+  virtual std::string port() const = 0;
   virtual void fill(Health& h) const = 0;  // codec counters into h
 };
 
 std::unique_ptr<Link> make_serial_link(ByteOpener opener, bool flush_on_open = true);
 std::unique_ptr<Link> make_can_link(CanOpener opener, CanConfig config);
 
+// What it logs: a failed open and a loss (gone, read error) at warn; a port that is open but gets no frames once at
+// warn with how long, then only after 2, 4, 8 ... silences in a row (at least every 5 min, SilenceLog), the reopens
+// between them at debug, and the first frame after them once at info. The health counters count every one.
 class Driver {
  public:
   // `device` names the port or interface in messages and health. The sleeper waits while no link is open (tests
@@ -110,8 +117,9 @@ class Driver {
   const Health& health() const;
 
  private:
+  std::string who() const;  // "gypsy DEVICE (PORT)" for messages, the port only when it is not the device's name
   void try_open();
-  void on_loss(const std::string& why);
+  void on_loss(const std::string& why, bool silence = false);
   void schedule_reopen(core::Nanos now_ns);
   void check_silence(core::Nanos now_ns);
   void deliver(const Frame& f, std::uint32_t lost_before, core::Nanos host_ns, const SampleSink& sink);
@@ -123,6 +131,7 @@ class Driver {
   transport::Sleeper sleeper_;
   mutable Health health_;
   core::CounterUnwrapper<16> unwrap_;
+  SilenceLog silence_log_;            // what is logged while the port is open but no frames come
   core::Nanos next_open_ns_ = 0;
   core::Nanos backoff_ns_ = 0;
   core::Nanos last_activity_ns_ = 0;  // last frame, or the open

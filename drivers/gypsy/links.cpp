@@ -20,6 +20,7 @@ class SerialLink final : public Link {
     auto r = opener_();
     if (!r) return r.error();
     port_ = std::move(r.value());
+    name_ = port_->name();
     if (flush_on_open_) port_->discard_input();
     dec_.reset_stream();
     return core::ok_status();
@@ -41,6 +42,7 @@ class SerialLink final : public Link {
     port_.reset();
   }
   bool is_open() const override { return port_ != nullptr; }
+  std::string port() const override { return name_; }
 
   void fill(Health& h) const override {
     const SerialStats& s = dec_.stats();
@@ -55,6 +57,7 @@ class SerialLink final : public Link {
   ByteOpener opener_;
   bool flush_on_open_ = true;
   std::unique_ptr<transport::ByteTransport> port_;
+  std::string name_;  // port_'s name, kept after the close
   SerialDecoder dec_;
   std::array<std::uint8_t, 512> buf_{};
 };
@@ -67,6 +70,7 @@ class CanLink final : public Link {
     auto r = opener_();
     if (!r) return r.error();
     bus_ = std::move(r.value());
+    name_ = bus_->name();
     asm_.reset_stream();
     return core::ok_status();
   }
@@ -95,6 +99,7 @@ class CanLink final : public Link {
     bus_.reset();
   }
   bool is_open() const override { return bus_ != nullptr; }
+  std::string port() const override { return name_; }
 
   void fill(Health& h) const override {
     const CanStats& s = asm_.stats();
@@ -108,6 +113,7 @@ class CanLink final : public Link {
  private:
   CanOpener opener_;
   std::unique_ptr<transport::CanTransport> bus_;
+  std::string name_;  // bus_'s name, kept after the close
   CanReassembler asm_;
 };
 

@@ -34,6 +34,7 @@ TEST(CliLiveErrors, GypsyDecodeOnAPortThatNeverOpensExitsOneNamingThePort) {
   EXPECT_EQ(r.rc, 1) << r.err;
   EXPECT_NE(r.err.find("graspctl decode: gypsy: " + kNoPort + ": open: No such file or directory (never opened, "),
             std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("open: " + kNoPort), std::string::npos) << "the driver's retries say port and step once: " << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
@@ -53,6 +54,7 @@ TEST(CliLiveErrors, CybergloveLiveCommandsOnAPortThatNeverOpensExitOneNamingTheP
     const Result r = graspctl(cmd);
     EXPECT_EQ(r.rc, 1) << cmd << ": " << r.err;
     EXPECT_NE(r.err.find(kNoPort + ": open: No such file or directory"), std::string::npos) << cmd << ": " << r.err;
+    EXPECT_EQ(r.err.find(kNoPort), r.err.rfind(kNoPort)) << cmd << " names the port once: " << r.err;
   }
   // decode says it once: the command, the device, then the transport's port, step and reason.
   const Result d = graspctl("decode --device cyberglove --port " + kNoPort + " --seconds 0.3");

@@ -213,7 +213,8 @@ TEST_F(GraspdBinary, AbsentDevicesAreLoggedAndGraspctlShowsNoStaleRate) {
   const auto log = read_text(dir_ + "/log");
   for (const char* name : {"glove", "exo"}) {
     const std::string dev = name;
-    const std::string first = "warning: device " + dev + " (" + dir_ + "/no-" + dev + "): open " + dir_ + "/no-" + dev;
+    const std::string first =
+        "warning: device " + dev + " (" + dir_ + "/no-" + dev + "): open: No such file or directory; retrying every";
     EXPECT_NE(log.find(first), std::string::npos) << log;
     std::size_t warns = 0;
     for (auto at = log.find("warning: device " + dev + " ("); at != std::string::npos; at = log.find("warning: device " + dev + " (", at + 1)) ++warns;

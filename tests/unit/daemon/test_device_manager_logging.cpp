@@ -1,6 +1,8 @@
 // What graspd logs about a device it cannot open: the first failure at warn with the device, its path and the
-// reason, repeats of the same failure rarely (after 2, 4, 8 ... attempts), the recovery once, and every failed
-// attempt counted in health.errors; the same for the glove and the exoskeleton (OpenFailureLog and DeviceManager).
+// reason (each said once), repeats of the same failure rarely (after 2, 4, 8 ... attempts), the recovery once, and
+// every failed attempt counted in health.errors; the same for the glove and the exoskeleton (OpenFailureLog and
+// DeviceManager). And an exoskeleton whose port stays open while its frames stop: the driver's silence log speaks,
+// the device manager's state changes go to clients only.
 #include <gtest/gtest.h>
 #include <pty.h>
 #include <unistd.h>
@@ -15,11 +17,16 @@
 #include <thread>
 #include <vector>
 
+#include <atomic>
+#include <functional>
+#include <mutex>
+
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
 #include "daemon/device_manager.hpp"
 #include "daemon/device_manager_log.hpp"
+#include "drivers/gypsy/codec.hpp"
 
 namespace graspd::daemon {
 namespace {
@@ -81,6 +88,24 @@ TEST(OpenFailureLog, TheRecoveryIsLoggedOnceWithTheFailedAttempts) {
   EXPECT_FALSE(log.recovered(1100 * kMs));
   EXPECT_EQ(log.failing_attempts(), 0u);
   EXPECT_TRUE(log.failed("absent", 2000 * kMs));  // a new outage starts with a line again
+}
+
+TEST(DeviceTexts, AStatusReasonIsTheTransportsOrTheLookupsOwnWords) {
+  EXPECT_EQ(status_reason("cyberglove /dev/x: open: No such file or directory", "cyberglove", "glove"),
+            "/dev/x: open: No such file or directory");
+  EXPECT_EQ(status_reason("gypsy exo: gone: /dev/x: read: end of file", "gypsy", "exo"),
+            "gone: /dev/x: read: end of file");
+  EXPECT_EQ(status_reason("cyberglove device glove: udev symlink /dev/g is absent", "cyberglove", "glove"),
+            "udev symlink /dev/g is absent");
+  EXPECT_EQ(status_reason("/dev/x: open: Permission denied", "cyberglove", "glove"), "/dev/x: open: Permission denied");
+}
+
+TEST(DeviceTexts, ALogLineThatNamesThePathDropsItFromTheMessageOnly) {
+  EXPECT_EQ(without_path("/dev/x: open: No such file or directory", "/dev/x"), "open: No such file or directory");
+  EXPECT_EQ(without_path("/dev/ttyUSB0: open: Permission denied", "usb 0403:6001 serial A1"),
+            "/dev/ttyUSB0: open: Permission denied") << "a resolved path that is not the one shown stays";
+  EXPECT_EQ(without_path("/dev/x1: open: No such file", "/dev/x"), "/dev/x1: open: No such file");
+  EXPECT_EQ(without_path("handshake ok on /dev/x", "/dev/x"), "handshake ok on /dev/x");
 }
 
 // Captures graspd's log (the default spdlog logger) for one test.
@@ -155,9 +180,11 @@ TEST_F(DeviceLogging, AMissingGloveAndExoAreLoggedAtWarnRarelyAndCounted) {
     const auto warns = lines_with("warning: device " + s.device() + " (" + path + ")");
     ASSERT_GE(warns.size(), 1u) << log_.str();
     EXPECT_LE(warns.size(), most_lines(s.health().errors())) << log_.str();
-    EXPECT_NE(warns[0].find("No such file or directory"), std::string::npos) << warns[0];
+    EXPECT_EQ(warns[0], "warning: device " + s.device() + " (" + path +
+                            "): open: No such file or directory; retrying every 2 ms");
     EXPECT_NE(warns.back().find("still failing"), std::string::npos) << warns.back();
     EXPECT_EQ(s.state(), v1::DEVICE_STATE_OFFLINE);
+    EXPECT_EQ(s.message(), path + ": open: No such file or directory") << "the transport's words, once";
   }
   EXPECT_TRUE(lines_with("next attempt in").empty()) << "the exoskeleton's driver logged each attempt:\n" << log_.str();
 }
@@ -171,7 +198,8 @@ TEST_F(DeviceLogging, AGlovePathThatIsNotATtyIsLoggedWithTheReason) {
   m.stop();
   const auto warns = lines_with("warning: device glove (" + file + "): ");
   ASSERT_GE(warns.size(), 1u) << log_.str();
-  EXPECT_NE(warns[0].find("open " + file + ": "), std::string::npos) << warns[0];
+  EXPECT_NE(warns[0].find("): tcgetattr"), std::string::npos) << "the step, after the path: " << warns[0];
+  EXPECT_EQ(warns[0].find(file), warns[0].rfind(file)) << "the path once: " << warns[0];
   EXPECT_GE(m.statuses()[0].health().errors(), 10u);
 }
 
@@ -195,6 +223,87 @@ TEST_F(DeviceLogging, TheExoskeletonComingBackIsLoggedOnceWithTheFailedAttempts)
   ASSERT_EQ(back.size(), 1u) << log_.str();
   EXPECT_NE(back[0].find("info: device exo (" + link.string() + "): open again after "), std::string::npos) << back[0];
   EXPECT_NE(back[0].find("No such file or directory"), std::string::npos) << back[0];
+}
+
+// The exoskeleton's statuses as clients get them, and a wait on them.
+struct StatusLog {
+  std::mutex mutex;
+  std::vector<v1::DeviceStatus> statuses;
+  void add(const v1::DeviceStatus& s) {
+    std::lock_guard lock(mutex);
+    statuses.push_back(s);
+  }
+  // Polls until some status from index `from` on matches, or 6 s pass; returns the index after it (0 = none).
+  std::size_t wait_for(std::size_t from, const std::function<bool(const v1::DeviceStatus&)>& match) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(6);
+    while (std::chrono::steady_clock::now() < deadline) {
+      {
+        std::lock_guard lock(mutex);
+        for (std::size_t i = from; i < statuses.size(); ++i) {
+          if (match(statuses[i])) return i + 1;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return 0;
+  }
+};
+
+TEST_F(DeviceLogging, AnExoskeletonGoingSilentIsLoggedByItsDriverAloneWhileClientsGetEveryState) {
+  int master = -1, slave = -1;
+  char name[128] = {};
+  ASSERT_EQ(::openpty(&master, &slave, name, nullptr, nullptr), 0);
+  const fs::path link = dir_ / "exo";
+  fs::create_symlink(name, link);
+  std::atomic<bool> streaming{true}, done{false};
+  std::thread suit([&] {  // 120 Hz frames while streaming; the port stays open while it is not (suit off)
+    for (std::uint16_t counter = 0; !done; ++counter) {
+      if (streaming) {
+        drivers::gypsy::Frame f;
+        f.counter = counter;
+        f.channel_count = 7;
+        const auto bytes = drivers::gypsy::encode_serial(f);
+        (void)!::write(master, bytes.data(), bytes.size());
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(8333));
+    }
+  });
+  StatusLog seen;
+  DeviceCallbacks cb;
+  cb.on_status = [&](const v1::DeviceStatus& s) { seen.add(s); };
+  DeviceManager m({device("exo", "gypsy", link.string())}, cb, fast());
+  ASSERT_TRUE(m.start());
+  const auto state_is = [](v1::DeviceState state) {
+    return [state](const v1::DeviceStatus& s) { return s.state() == state; };
+  };
+  const std::size_t connected = seen.wait_for(0, state_is(v1::DEVICE_STATE_CONNECTED));
+  streaming = false;  // silent: 250 ms later the first silence, after 2 s a reopen, 250 ms later the next silence
+  const std::size_t reopened = connected ? seen.wait_for(connected, [](const v1::DeviceStatus& s) {
+    return s.state() == v1::DEVICE_STATE_RECONNECTING && s.message().starts_with("reopened");
+  }) : 0;
+  streaming = true;
+  const std::size_t back = reopened ? seen.wait_for(reopened, state_is(v1::DEVICE_STATE_CONNECTED)) : 0;
+  m.stop();
+  done = true;
+  suit.join();
+  ::close(slave);
+  ::close(master);
+  ASSERT_NE(connected, 0u) << log_.str();
+  ASSERT_NE(reopened, 0u) << "no reopen after 2 s of silence:\n" << log_.str();
+  ASSERT_NE(back, 0u) << "frames did not come back:\n" << log_.str();
+  EXPECT_NE(seen.wait_for(connected, state_is(v1::DEVICE_STATE_LOST)), 0u) << "clients are told it is lost";
+  const auto states = lines_with("DEVICE_STATE_");
+  ASSERT_EQ(states.size(), 1u) << "only the first connect is a state line:\n" << log_.str();
+  EXPECT_NE(states[0].find("info: device exo (" + link.string() + "): DEVICE_STATE_CONNECTED"), std::string::npos);
+  const auto first = lines_with("no frames for");
+  ASSERT_EQ(first.size(), 1u) << log_.str();
+  EXPECT_EQ(first[0].rfind("warning: gypsy exo (" + link.string() + "): no frames for 0.", 0), 0u) << first[0];
+  EXPECT_LE(lines_with("still no frames").size(), 1u) << "the 2nd silence at most:\n" << log_.str();
+  const auto again = lines_with("frames again after");
+  ASSERT_EQ(again.size(), 1u) << log_.str();
+  EXPECT_EQ(again[0].rfind("info: gypsy exo (" + link.string() + "): frames again after ", 0), 0u) << again[0];
+  EXPECT_NE(again[0].find(" s of silence ("), std::string::npos) << again[0];
+  EXPECT_TRUE(lines_with("reconnected").empty()) << log_.str();
 }
 
 }  // namespace
