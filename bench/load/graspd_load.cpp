@@ -50,6 +50,7 @@ struct Args {
   std::string work = "/tmp/graspd-load";
   std::string io_uring = "on";          // graspd's server.io_uring
   std::string reader = "io_uring";      // how this tool's subscriber thread reads the ready sockets
+  unsigned delivery_threads = 0;        // graspd's server.delivery_threads (0: its default, one per core but one)
 };
 
 // graspd as a child: started once, reaped once; alive() reports an exit as it happens.
@@ -145,7 +146,9 @@ double percentile_ms(std::vector<Nanos> v, double q) {
 
 void write_config(const Args& a, const graspd::bench::LoadDevices& d, const std::string& tree, const fs::path& sock) {
   std::ofstream(fs::path(a.work) / "graspd.toml")
-      << "[server]\nlog_level = \"warn\"\nio_uring = " << (a.io_uring == "on" ? "true" : "false") << "\nmax_clients = " << (*std::max_element(a.subscribers.begin(), a.subscribers.end()) + 16)
+      << "[server]\nlog_level = \"warn\"\nio_uring = " << (a.io_uring == "on" ? "true" : "false")
+      << "\ndelivery_threads = " << a.delivery_threads
+      << "\nmax_clients = " << (*std::max_element(a.subscribers.begin(), a.subscribers.end()) + 16)
       << "\n[listen.unix]\npath = \"" << sock.string() << "\"\ngroup = \"\"\n[listen.tcp]\nenabled = false\n"
       << "[files]\nsubject = \"" << a.subject << "\"\ntree = \"" << tree << "\"\n[recorder]\nclips_dir = \""
       << a.work << "/clips\"\n[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\nrate_hz = 120\npath = \"" << d.glove_path()
@@ -294,8 +297,9 @@ int run(const Args& a) {
   (void)::signal(SIGPIPE, SIG_IGN);            // a graspd that died: a write fails, it does not kill the tool
   fs::remove_all(a.work);
   fs::create_directories(a.work);
-  std::cout << fmt::format("machine: nproc {}, loadavg {}; --tree {}, --io-uring {}, --reader {}\n",
-                           std::thread::hardware_concurrency(), loadavg(), a.tree, a.io_uring, a.reader);
+  std::cout << fmt::format("machine: nproc {}, loadavg {}; --tree {}, --io-uring {}, --reader {}, --delivery-threads {}\n",
+                           std::thread::hardware_concurrency(), loadavg(), a.tree, a.io_uring, a.reader,
+                           a.delivery_threads);
   LoadSetup setup;
   try {
     setup = a.tree == "sim" ? graspd::bench::sim_setup(a.work, a.tags, a.subject)
@@ -346,6 +350,8 @@ int main(int argc, char** argv) {
   app.add_option("--work", a.work, "Scratch directory (recreated)")->capture_default_str();
   app.add_option("--io-uring", a.io_uring, "graspd's server.io_uring: on = an event's writes to all clients in one "
                  "io_uring call, off = one send(2) per client")->capture_default_str()->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--delivery-threads", a.delivery_threads, "graspd's server.delivery_threads (0: graspd's default, "
+                 "one per core but one, at least 1)")->capture_default_str()->check(CLI::Range(0u, 4u));
   app.add_option("--reader", a.reader, "How this tool's one subscriber thread reads the sockets epoll reports "
                  "ready: read = one read(2) each, io_uring = all of them in one io_uring call (at 1000 subscribers "
                  "on two cores the read(2) loop, not graspd, sets the pace)")
