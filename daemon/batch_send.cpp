@@ -12,6 +12,28 @@
 
 namespace graspd::daemon {
 
+core::Status submit_and_reap(io_uring& ring, std::size_t count, std::span<long> results, std::uint64_t& system_calls) {
+  std::size_t reaped = 0;
+  while (reaped < count) {
+    // Non-blocking requests complete during submission, so the first call normally submits and reaps them all.
+    const int r = io_uring_submit_and_wait(&ring, 1);
+    ++system_calls;
+    if (r < 0 && r != -EINTR && r != -EAGAIN && r != -EBUSY) {
+      return core::make_error(fmt::format("io_uring_enter: {}", std::strerror(-r)), -r);
+    }
+    unsigned head = 0;
+    unsigned seen = 0;
+    io_uring_cqe* cqe = nullptr;
+    io_uring_for_each_cqe(&ring, head, cqe) {
+      results[io_uring_cqe_get_data64(cqe)] = cqe->res;
+      ++seen;
+    }
+    io_uring_cq_advance(&ring, seen);
+    reaped += seen;
+  }
+  return core::Ok{};
+}
+
 core::Result<std::unique_ptr<BatchSend>> BatchSend::open(unsigned entries) {
   entries = std::clamp(entries, 8u, 4096u);
   auto ring = std::make_unique<io_uring>();
@@ -53,25 +75,7 @@ std::span<const long> BatchSend::flush() {
       io_uring_prep_sendmsg(sqe, sends_[start + k].fd, &headers_[start + k], MSG_DONTWAIT | MSG_NOSIGNAL);
       io_uring_sqe_set_data64(sqe, start + k);
     }
-    std::size_t reaped = 0;
-    while (reaped < count) {
-      // Non-blocking sends complete during submission, so the first call normally submits and reaps them all.
-      const int r = io_uring_submit_and_wait(ring_.get(), 1);
-      ++system_calls_;
-      if (r < 0 && r != -EINTR && r != -EAGAIN && r != -EBUSY) {
-        failure_ = core::make_error(fmt::format("io_uring_enter: {}", std::strerror(-r)), -r);
-        break;
-      }
-      unsigned head = 0;
-      unsigned seen = 0;
-      io_uring_cqe* cqe = nullptr;
-      io_uring_for_each_cqe(ring_.get(), head, cqe) {
-        results_[io_uring_cqe_get_data64(cqe)] = cqe->res;
-        ++seen;
-      }
-      io_uring_cq_advance(ring_.get(), seen);
-      reaped += seen;
-    }
+    if (auto st = submit_and_reap(*ring_, count, results_, system_calls_); !st) failure_ = st.error();
   }
   sends_.clear();
   iovs_.clear();

@@ -23,6 +23,11 @@ struct io_uring;
 
 namespace graspd::daemon {
 
+// Submits every request queued on `ring` and reaps `count` completions, each stored at results[its user data]
+// (which must be < results.size()); counts the io_uring_enter calls in `system_calls`. Fails, naming
+// io_uring_enter, when the ring itself fails; the completions not reaped by then keep their old results.
+core::Status submit_and_reap(io_uring& ring, std::size_t count, std::span<long> results, std::uint64_t& system_calls);
+
 class BatchSend {
  public:
   // Fails (with the kernel's reason) where io_uring is missing or refused: an old kernel, a seccomp filter

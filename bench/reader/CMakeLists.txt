@@ -3,4 +3,4 @@
 add_library(graspd_bench_reader STATIC recv_batch.cpp)
 target_compile_options(graspd_bench_reader PRIVATE ${GRASPD_WARNINGS})
 target_include_directories(graspd_bench_reader PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(graspd_bench_reader PRIVATE PkgConfig::LIBURING)
+target_link_libraries(graspd_bench_reader PRIVATE graspd::daemon PkgConfig::LIBURING)

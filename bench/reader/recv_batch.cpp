@@ -1,4 +1,5 @@
-// RecvBatch: recv requests for many sockets submitted to an io_uring ring at once, in chunks of its size.
+// RecvBatch: recv requests for many sockets submitted to an io_uring ring at once, in chunks of its size, and reaped
+// as graspd's BatchSend reaps its sends.
 #include "recv_batch.hpp"
 
 #include <liburing.h>
@@ -8,6 +9,8 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+
+#include "daemon/batch_send.hpp"
 
 namespace graspd::bench {
 
@@ -31,22 +34,9 @@ std::span<const long> RecvBatch::flush() {
       io_uring_prep_recv(sqe, r.fd, r.buf, r.size, MSG_DONTWAIT);
       io_uring_sqe_set_data64(sqe, start + k);
     }
-    std::size_t reaped = 0;
-    while (reaped < count) {
-      const int r = io_uring_submit_and_wait(ring_.get(), 1);
-      ++system_calls_;
-      if (r < 0 && r != -EINTR && r != -EAGAIN && r != -EBUSY) {
-        recvs_.clear();
-        throw std::runtime_error(std::string("io_uring_enter (reader): ") + std::strerror(-r));
-      }
-      unsigned head = 0, seen = 0;
-      io_uring_cqe* cqe = nullptr;
-      io_uring_for_each_cqe(ring_.get(), head, cqe) {
-        results_[io_uring_cqe_get_data64(cqe)] = cqe->res;
-        ++seen;
-      }
-      io_uring_cq_advance(ring_.get(), seen);
-      reaped += seen;
+    if (auto st = daemon::submit_and_reap(*ring_, count, results_, system_calls_); !st) {
+      recvs_.clear();
+      throw std::runtime_error("reader: " + st.error().message);
     }
   }
   recvs_.clear();
