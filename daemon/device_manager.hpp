@@ -79,7 +79,10 @@ class DeviceManager {
   // Starts one thread per configured device (cyberglove | gypsy; others fail naming the key). Never blocks on
   // a device: an absent device is retried on its thread every retry_ns. Each failed attempt counts in the
   // device's health.errors; the first is logged at warn naming the device, its path and the reason, repeats of
-  // the same reason after 2, 4, 8 ... attempts (at least every 5 minutes), and the recovery once at info.
+  // the same reason after 2, 4, 8 ... attempts (at least every 5 minutes), and the recovery once at info; each
+  // line says the device, its path, the step and the reason once. An exoskeleton whose port stays open while its
+  // frames stop is logged by its driver alone (gypsy/silence_log.hpp); its state changes until the first frame
+  // after that go to on_status only.
   core::Status start();
   void stop();  // joins the threads; devices are closed (the glove is told to stop streaming)
 
