@@ -158,7 +158,11 @@ void Pipeline::predict(const fusion::FusedFrame& f, const v1::FusedFrame& publis
 }
 
 core::Status Pipeline::load_tree(const std::string& path) {
-  auto tree = matcher::MoveTree::load(path, matcher::Verify::structure);
+  // Every section's checksum, the bulk ones too: a tree with a flipped bit would otherwise serve wrong handshapes
+  // under the good tree's version. The bulk sections are hashed with pread (no resident pages); about 10 ms for
+  // a 60 MB tree (bench/RESULTS.md, seventh session).
+  const auto t0 = core::monotonic_now_ns();
+  auto tree = matcher::MoveTree::load(path, matcher::Verify::full);
   if (!tree) return core::make_error("load tree " + path + ": " + tree.error().message);
   if (tree->empty()) return core::make_error("load tree " + path + ": the tree has no tags");
   auto shared = std::make_shared<const matcher::MoveTree>(std::move(*tree));
@@ -167,7 +171,8 @@ core::Status Pipeline::load_tree(const std::string& path) {
   tree_ = std::move(shared);
   live_ = std::move(live);
   tree_path_ = path;
-  spdlog::info("tree {} loaded: {} tags, version {}", path, tree_->size(), tree_->version_hex());
+  spdlog::info("tree {} loaded and verified in {:.1f} ms: {} tags, version {}", path,
+               static_cast<double>(core::monotonic_now_ns() - t0) / 1e6, tree_->size(), tree_->version_hex());
   return core::Ok{};
 }
 

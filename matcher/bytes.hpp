@@ -88,4 +88,20 @@ class Hash64 {
 
 std::uint64_t hash64(const void* p, std::size_t n);
 
+// hash64 of a byte run given in pieces of any size (a section read with pread in chunks): value() equals hash64
+// over the concatenation. (Hash64::update is not chunk-invariant: each call folds its lanes.)
+class Hash64Stream {
+ public:
+  Hash64Stream();
+  void update(const void* p, std::size_t n);
+  std::uint64_t value() const;
+
+ private:
+  void block(const unsigned char* b);
+  std::uint64_t lane_[4];
+  unsigned char carry_[32];
+  std::size_t carried_ = 0;
+  std::uint64_t length_ = 0;
+};
+
 }  // namespace graspd::matcher::detail

@@ -80,7 +80,8 @@ class MoveTree {
   // Errors name the tag (clip and frame) that is wrong: duplicate (clip, frame), non-finite values, hand sizes
   // that differ between tags.
   static core::Result<MoveTree> build(std::vector<Tag> tags, const TreeParams& params = {}, const ProgressFn& progress = {});
-  // The tree file (tree_file.cpp); errors name the file and the byte offset.
+  // The tree file (tree_file.cpp); errors name the file and the byte offset. Verify::full also hashes the bulk
+  // sections, reading them with pread so that their pages are not mapped (graspd loads with it).
   static core::Result<MoveTree> load(const std::string& path, Verify verify = Verify::structure);
   static core::Result<MoveTree> from_bytes(std::vector<std::byte> bytes, const std::string& name = "<memory>",
                                            Verify verify = Verify::full);

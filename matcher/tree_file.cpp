@@ -184,6 +184,29 @@ bool bulk(SectionId id) {
   return id == SectionId::features || id == SectionId::arm || id == SectionId::hand || id == SectionId::keypoints;
 }
 
+// A section's checksum. A tree loaded from a file has its bulk sections read with pread, 1 MiB at a time, rather
+// than through the mapping: hashing them there would map every page of them (the page cache's large folios) and
+// lift graspd's resident size by the file's size, which is what reading tags with pread avoids.
+core::Result<std::uint64_t> section_hash(const MoveTree::Impl& m, const SectionEntry& s) {
+  if (!m.file || m.file->fd < 0 || !bulk(static_cast<SectionId>(s.id))) {
+    return detail::hash64(m.bytes.data() + s.offset, s.bytes);
+  }
+  detail::Hash64Stream h;
+  std::vector<std::byte> buf(std::min<std::size_t>(s.bytes, std::size_t{1} << 20));
+  for (std::size_t done = 0; done < s.bytes;) {
+    const std::size_t want = std::min(buf.size(), static_cast<std::size_t>(s.bytes) - done);
+    const ssize_t got = ::pread(m.file->fd, buf.data(), want, static_cast<off_t>(s.offset + done));
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) {
+      return file_error(m, s.offset + done, std::string("section '") + section_name(s.id) + "': read: " +
+                                                (got < 0 ? std::strerror(errno) : "the file ended"));
+    }
+    h.update(buf.data(), static_cast<std::size_t>(got));
+    done += static_cast<std::size_t>(got);
+  }
+  return h.value();
+}
+
 core::Status check_sections(MoveTree::Impl& m, const FileHeader& h, std::span<const SectionEntry> table,
                             Verify verify) {
   const std::size_t table_at = sizeof(FileHeader);
@@ -201,7 +224,9 @@ core::Status check_sections(MoveTree::Impl& m, const FileHeader& h, std::span<co
                                          std::to_string(s.bytes) + " bytes, expected " + std::to_string(want));
     }
     if (verify == Verify::full || !bulk(static_cast<SectionId>(s.id))) {
-      if (detail::hash64(m.bytes.data() + s.offset, s.bytes) != s.checksum) {
+      auto sum = section_hash(m, s);
+      if (!sum) return sum.error();
+      if (*sum != s.checksum) {
         return file_error(m, s.offset, std::string("section '") + section_name(s.id) + "' checksum mismatch");
       }
     }

@@ -12,3 +12,8 @@ if(TARGET graspd_matcher AND TARGET graspd_fusion)
 endif()
 # What the device manager logs and counts about a device it cannot open (a missing path, a non-tty, a comeback).
 graspd_test(test_daemon_device_logging SOURCES test_device_manager_logging.cpp DEPS graspd::daemon TIMEOUT 60)
+# The daemon's tree load verifies every section's checksum (a corrupt tree is refused; the loaded one stays).
+if(TARGET graspd_matcher)
+  graspd_test(test_daemon_tree_verify SOURCES test_pipeline_tree_verify.cpp
+    DEPS graspd::daemon graspd::matcher graspd::core TIMEOUT 30)
+endif()

@@ -141,6 +141,34 @@ TEST(TreeFile, SavesAndLoadsTheSameTreeAndVersion) {
   std::filesystem::remove(path);
 }
 
+// A tree of several MiB, so that its bulk sections are hashed in several pread chunks: it loads with the full
+// check, and a flipped byte that the structural check lets through (a bulk section) is caught by the full one,
+// which names the section and an offset inside it, wherever in the file the byte is.
+TEST(TreeFile, TheFullCheckReadsEveryBulkByteOfALargeTree) {
+  auto tree = MoveTree::build(synthetic_tags(12000, 5));
+  ASSERT_TRUE(tree.ok());
+  const std::string path = temp_path("large.tree");
+  ASSERT_TRUE(tree->save(path).ok());
+  const std::vector<std::byte> good = read_all(path);
+  ASSERT_GT(good.size(), std::size_t{3} << 20);
+  auto loaded = MoveTree::load(path, Verify::full);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  std::size_t bulk_flips = 0;
+  for (std::size_t at = 4096; at < good.size(); at += good.size() / 23) {
+    std::vector<std::byte> bad = good;
+    bad[at] ^= std::byte{0x10};
+    write_all(path, bad);
+    if (!MoveTree::load(path, Verify::structure).ok()) continue;  // not a bulk byte: the quick check caught it
+    ++bulk_flips;
+    auto r = MoveTree::load(path, Verify::full);
+    ASSERT_FALSE(r.ok()) << "a flip at " << at << " passed the full check";
+    EXPECT_NE(r.error().message.find("checksum mismatch"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("section '"), std::string::npos) << r.error().message;
+  }
+  EXPECT_GE(bulk_flips, std::size_t{10});  // most of the file is bulk sections
+  std::filesystem::remove(path);
+}
+
 TEST(TreeFile, TruncatedOrCorruptFilesAreRejectedWithFileAndOffset) {
   auto tree = MoveTree::build(synthetic_tags(500, 4));
   ASSERT_TRUE(tree.ok());
