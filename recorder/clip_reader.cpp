@@ -1,16 +1,84 @@
-// scan_clip: the container walk plus record-level checks, rebuilding the index the footer should hold.
+// scan_clip: the container walk plus record-level checks, rebuilding the index the footer should hold; past a bad
+// chunk it resynchronises at the next chunk whose length, type and CRC32C check.
 #include "recorder/clip_reader.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 #include <fmt/format.h>
+
+#include "recorder/crc32c.hpp"
 
 namespace graspd::recorder {
 namespace {
 
+// The chunk at `pos` when its length, type and CRC32C check; otherwise nullopt and, with `why`, the reason.
+std::optional<ChunkView> chunk_at(std::span<const std::uint8_t> file, std::uint64_t pos, std::string* why) {
+  const auto fail = [&](std::string reason) -> std::optional<ChunkView> {
+    if (why) *why = std::move(reason);
+    return std::nullopt;
+  };
+  const std::uint64_t left = file.size() - pos;
+  if (left < kChunkOverhead) return fail(fmt::format("truncated chunk: {} bytes left, a chunk needs at least {}", left, kChunkOverhead));
+  const std::uint8_t* p = file.data() + pos;
+  const std::uint32_t length = load_u32_le(p);
+  if (length > kMaxChunkPayload) return fail(fmt::format("chunk length {} exceeds the {}-byte cap", length, kMaxChunkPayload));
+  if (std::uint64_t{length} + kChunkOverhead > left) {
+    return fail(fmt::format("truncated chunk: needs {} bytes, {} left in the file", std::uint64_t{length} + kChunkOverhead, left));
+  }
+  if (!is_known_chunk_type(p[4])) return fail(fmt::format("unknown chunk type {}", p[4]));
+  const std::span<const std::uint8_t> payload(p + 5, length);
+  const std::uint32_t stored = load_u32_le(p + 5 + length);
+  const std::uint32_t computed = crc32c_update(crc32c(file.subspan(pos + 4, 1)), payload);
+  if (stored != computed) {
+    return fail(fmt::format("CRC32C mismatch in {} chunk: stored 0x{:08x}, computed 0x{:08x}",
+                            chunk_type_name(static_cast<ChunkType>(p[4])), stored, computed));
+  }
+  return ChunkView{pos, static_cast<ChunkType>(p[4]), payload};
+}
+
+// Whether a chunk could start at `pos` by its length and type alone (no CRC).
+bool plausible_at(std::span<const std::uint8_t> file, std::uint64_t pos) {
+  if (pos > file.size() || file.size() - pos < kChunkOverhead) return false;
+  const std::uint32_t length = load_u32_le(file.data() + pos);
+  return length <= kMaxChunkPayload && std::uint64_t{length} + kChunkOverhead <= file.size() - pos &&
+         is_known_chunk_type(file[pos + 4]);
+}
+
+// The first offset after `from` where a whole chunk checks (the file's size when none does). A candidate's CRC is
+// computed only when what follows it is the end of the file, a trailer's room, or another plausible chunk: in
+// garbage a length and type that pass by chance are common enough that a CRC over each (up to 16 MiB) would make
+// the search quadratic.
+std::uint64_t next_chunk_after(std::span<const std::uint8_t> file, std::uint64_t from) {
+  for (std::uint64_t p = from + 1; p + kChunkOverhead <= file.size(); ++p) {
+    if (!plausible_at(file, p)) continue;
+    const std::uint64_t next = p + kChunkOverhead + load_u32_le(file.data() + p);
+    const bool followed = next == file.size() || file.size() - next == kTrailerSize || plausible_at(file, next);
+    if (followed && chunk_at(file, p, nullptr)) return p;
+  }
+  return file.size();
+}
+
+// Why the 16 bytes after the footer chunk ending at `end` are not its trailer; "" when they are.
+std::string trailer_problem(std::span<const std::uint8_t> file, std::uint64_t end, std::uint64_t footer_offset) {
+  const std::uint64_t left = file.size() - end;
+  if (left != kTrailerSize) {
+    return fmt::format("after the footer: {} bytes where the {}-byte trailer should end the file", left, kTrailerSize);
+  }
+  const std::uint8_t* p = file.data() + end;
+  if (std::memcmp(p + 8, kTrailerMagic.data(), kTrailerMagic.size()) != 0) {
+    return "trailer magic \"GCLPTAIL\" missing after the footer";
+  }
+  if (load_u64_le(p) != footer_offset) {
+    return fmt::format("trailer points at offset {}, the footer is at {}", load_u64_le(p), footer_offset);
+  }
+  return {};
+}
+
 class Scanner {
  public:
-  Scanner(std::span<const std::uint8_t> file, const ScanVisitors& visitors) : reader_(file), visitors_(visitors) {
+  Scanner(std::span<const std::uint8_t> file, const ScanVisitors& visitors)
+      : file_(file), reader_(file), visitors_(visitors) {
     scan_.file_size = file.size();
     scan_.good_end = reader_.good_end();
     scan_.index.mutable_raw_count_by_device()->Resize(3, 0);
@@ -18,16 +86,68 @@ class Scanner {
 
   ClipScan run() {
     while (auto chunk = reader_.next()) {
-      if (!accept(*chunk)) return finish();
+      if (!accept(*chunk)) break;
     }
-    if (reader_.bad()) scan_.first_bad = reader_.bad();
+    if (scan_.footer) return finish();
+    std::optional<BadChunk> bad = pending_ ? pending_ : reader_.bad();
+    if (bad && !scan_.header) scan_.first_bad = std::move(bad);
+    else if (bad) resync(std::move(*bad));
     return finish();
   }
 
  private:
   bool reject(std::uint64_t offset, std::string reason) {
-    scan_.first_bad = BadChunk{offset, std::move(reason)};
+    pending_ = BadChunk{offset, std::move(reason)};
     return false;
+  }
+
+  void skip(std::uint64_t from, std::uint64_t to, std::string reason) {
+    scan_.skipped.push_back(SkippedRange{from, to - from, std::move(reason), scan_.index.frame_count()});
+  }
+
+  // From a bad chunk on: skip to the next chunk that checks, read good chunks from there, and again at the next
+  // bad one, until a footer with its trailer or the end of the file.
+  void resync(BadChunk bad) {
+    std::uint64_t pos = bad.offset;
+    std::string reason = std::move(bad.reason);
+    for (;;) {
+      const std::uint64_t next = next_chunk_after(file_, pos);
+      skip(pos, next, std::move(reason));
+      pos = next;
+      for (;;) {
+        if (pos >= file_.size()) return;  // the file ends cleanly after a good chunk
+        const std::optional<ChunkView> c = chunk_at(file_, pos, &reason);
+        if (!c) break;
+        if (c->type == ChunkType::footer) {
+          if (footer_after_damage(*c, reason)) return;
+          // A footer that does not end the file with its trailer (a bad trailer, or more bytes after it, as in two
+          // clips joined by `cat`) is skipped with what follows up to the next good chunk: kept, it would end up
+          // in the middle of a recovered clip.
+          if (reason.empty()) reason = "footer not closing the file: " + trailer_problem(file_, c->end(), c->offset);
+          break;
+        }
+        if (!accept(*c)) {
+          reason = std::move(pending_->reason);
+          pending_.reset();
+          break;
+        }
+        pos = c->end();
+      }
+    }
+  }
+
+  // A footer after skipped ranges: kept as found (its counts cannot agree), when it parses and its trailer ends
+  // the file. Otherwise false, with `reason` set when the footer itself is bad ("" when only its trailer is).
+  bool footer_after_damage(const ChunkView& c, std::string& reason) {
+    v1::ClipFooter f;
+    if (!f.ParseFromArray(c.payload.data(), static_cast<int>(c.payload.size()))) {
+      reason = fmt::format("footer chunk payload ({} bytes) does not parse as graspd.v1.ClipFooter", c.payload.size());
+      return false;
+    }
+    reason.clear();
+    if (!trailer_problem(file_, c.end(), c.offset).empty()) return false;
+    scan_.footer = std::move(f);
+    return true;
   }
 
   template <class Message>
@@ -147,7 +267,10 @@ class Scanner {
     // Only now is the footer accepted: the trailer after it must still check out.
     auto rest = reader_.next();
     if (rest || reader_.end() != ScanEnd::footer) {
-      if (reader_.bad()) scan_.first_bad = reader_.bad();
+      // Bad from the footer on (its bytes are skipped with the rest, never kept in the middle of a clip).
+      pending_ = BadChunk{c.offset, "footer not closing the file: " +
+                                        (rest ? std::string("a chunk follows it")
+                                              : reader_.bad() ? reader_.bad()->reason : std::string("no trailer"))};
       return false;
     }
     scan_.footer = std::move(f);
@@ -156,6 +279,9 @@ class Scanner {
 
   ClipScan finish() {
     scan_.container_version = reader_.version();
+    if (!scan_.first_bad && !scan_.skipped.empty()) {
+      scan_.first_bad = BadChunk{scan_.skipped.front().offset, scan_.skipped.front().reason};
+    }
     if (!scan_.header && !scan_.first_bad) {
       scan_.first_bad = BadChunk{scan_.good_end, "no header chunk: the clip ends after its preamble"};
     }
@@ -164,9 +290,11 @@ class Scanner {
     return std::move(scan_);
   }
 
+  std::span<const std::uint8_t> file_;
   ChunkReader reader_;
   const ScanVisitors& visitors_;
   ClipScan scan_;
+  std::optional<BadChunk> pending_;  // the chunk accept() just refused
   bool have_time_ = false;
 };
 
@@ -174,6 +302,32 @@ class Scanner {
 
 ClipScan scan_clip(std::span<const std::uint8_t> file, const ScanVisitors& visitors) {
   return Scanner(file, visitors).run();
+}
+
+std::uint64_t ClipScan::skipped_bytes() const {
+  std::uint64_t n = 0;
+  for (const SkippedRange& r : skipped) n += r.length;
+  return n;
+}
+
+std::uint64_t ClipScan::frames_after_damage() const {
+  return skipped.empty() ? 0 : index.frame_count() - skipped.front().frames_before;
+}
+
+std::string damage_text(const ClipScan& scan) {
+  if (!scan.header) {
+    return scan.first_bad ? fmt::format("no clip header: offset {}: {}", scan.first_bad->offset, scan.first_bad->reason)
+                          : std::string("no clip header");
+  }
+  if (scan.skipped.empty()) return {};
+  std::string out;
+  for (const SkippedRange& r : scan.skipped) {
+    if (!out.empty()) out += "; ";
+    out += fmt::format("bad chunk at offset {} ({}), {} bytes skipped", r.offset, r.reason, r.length);
+  }
+  const std::uint64_t before = scan.skipped.front().frames_before;
+  return out + fmt::format("; {} frames read: {} before the first bad chunk, {} after", scan.index.frame_count(),
+                           before, scan.frames_after_damage());
 }
 
 std::string_view status_name(v1::ClipStatus status) {

@@ -1,4 +1,4 @@
-// Recovery of unfinished or damaged clips up to their last good chunk.
+// Recovery of unfinished or damaged clips: every good chunk kept (skipped ranges left out), then a new footer.
 #include "recorder/clip_recover.hpp"
 
 #include <sys/stat.h>
@@ -16,6 +16,37 @@ bool ends_with(const std::string& s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+// The input without its skipped ranges, up to its last good chunk before the footer: the preamble and every good
+// chunk, byte for byte.
+std::vector<std::uint8_t> good_chunks(std::span<const std::uint8_t> file, const ClipScan& scan) {
+  std::vector<std::uint8_t> out;
+  std::uint64_t pos = 0;
+  for (const SkippedRange& r : scan.skipped) {
+    if (r.offset >= scan.good_end) break;
+    out.insert(out.end(), file.begin() + static_cast<std::ptrdiff_t>(pos), file.begin() + static_cast<std::ptrdiff_t>(r.offset));
+    pos = r.offset + r.length;
+  }
+  if (pos < scan.good_end) {
+    out.insert(out.end(), file.begin() + static_cast<std::ptrdiff_t>(pos),
+               file.begin() + static_cast<std::ptrdiff_t>(scan.good_end));
+  }
+  return out;
+}
+
+std::string recovery_text(const Recovery& r, const ClipScan& scan) {
+  std::string why;
+  if (scan.skipped.empty()) {
+    why = scan.first_bad ? fmt::format("cut at offset {} ({})", scan.first_bad->offset, scan.first_bad->reason)
+                         : std::string("the recording stopped without a footer");
+  } else {
+    for (const SkippedRange& s : scan.skipped) {
+      why += fmt::format("{}skipped {} bytes at offset {} ({})", why.empty() ? "" : "; ", s.length, s.offset, s.reason);
+    }
+  }
+  return fmt::format("recovered: kept {} bytes ({} frames), dropped {} bytes; {}", r.kept_bytes, r.frames,
+                     r.dropped_bytes, why);
+}
+
 }  // namespace
 
 core::Result<Recovery> recover_clip_bytes(std::span<const std::uint8_t> file) {
@@ -28,25 +59,24 @@ core::Result<Recovery> recover_clip_bytes(std::span<const std::uint8_t> file) {
   if (scan.complete()) return core::make_error("nothing to recover: the clip is complete and every chunk is good");
 
   Recovery r;
-  r.kept_bytes = scan.good_end;
-  r.dropped_bytes = file.size() - scan.good_end;
+  r.bytes = good_chunks(file, scan);
+  r.kept_bytes = r.bytes.size();
+  r.dropped_bytes = file.size() - r.kept_bytes;
   r.frames = scan.index.frame_count();
   r.cut_at = scan.first_bad;
-  r.bytes.assign(file.begin(), file.begin() + static_cast<std::ptrdiff_t>(scan.good_end));
+  r.skipped = scan.skipped;
+  // The offsets of the kept chunks moved up by what was skipped before them: the index is the kept bytes' own.
+  const ClipScan kept = scan_clip(r.bytes);
+  const std::string text = recovery_text(r, scan);
 
-  const std::string why = scan.first_bad
-                              ? fmt::format("cut at offset {} ({})", scan.first_bad->offset, scan.first_bad->reason)
-                              : std::string("the recording stopped without a footer");
-  const std::string text = fmt::format("recovered: kept {} bytes ({} frames), dropped {} bytes; {}", r.kept_bytes,
-                                       r.frames, r.dropped_bytes, why);
   v1::TrialEvent event;
   event.set_kind(v1::TRIAL_EVENT_RECOVERED);
-  event.set_host_ns(scan.index.last_ns());
+  event.set_host_ns(kept.index.last_ns());
   event.set_text(text);
   std::string payload;
   event.SerializeToString(&payload);
 
-  v1::ClipFooter footer = scan.index;
+  v1::ClipFooter footer = kept.index;
   footer.add_event_offsets(r.bytes.size());
   append_chunk(r.bytes, ChunkType::event, as_bytes(payload));
   footer.set_chunk_count(footer.chunk_count() + 1);

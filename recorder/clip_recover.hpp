@@ -1,5 +1,6 @@
-// Recovery: turns a clip without a footer (a crash, a kill -9, a pulled disk) or with a bad chunk into a final
-// clip holding every chunk up to its last good one, closed by a RECOVERED event and an INCOMPLETE footer.
+// Recovery: turns a clip without a footer (a crash, a kill -9, a pulled disk) or with bad chunks into a final
+// clip holding every good chunk (the reader's skipped ranges left out, every intact chunk after them kept, byte for
+// byte), closed by a RECOVERED event and an INCOMPLETE footer.
 #pragma once
 
 #include <cstdint>
@@ -16,10 +17,11 @@ namespace graspd::recorder {
 
 struct Recovery {
   std::vector<std::uint8_t> bytes;     // the final clip
-  std::uint64_t kept_bytes = 0;        // of the input (the good prefix)
-  std::uint64_t dropped_bytes = 0;
+  std::uint64_t kept_bytes = 0;        // of the input: the preamble and every good chunk before its footer
+  std::uint64_t dropped_bytes = 0;     // skipped ranges, the old footer and trailer
   std::uint64_t frames = 0;
-  std::optional<BadChunk> cut_at;      // the first bad chunk, when the prefix ended at one
+  std::optional<BadChunk> cut_at;      // the first bad chunk, when there was one
+  std::vector<SkippedRange> skipped;   // every range the reader skipped (ClipScan::skipped)
 };
 
 // Pure. Fails when the input has no good header (nothing to keep) or is already a complete, valid clip.

@@ -58,8 +58,9 @@ void run_build(BuildArgs& a) {
                                   : tags_from_clips(a.clips_dir, a.interval, *takes, &selection);
   if (!tags) fail("tree build", tags.error().message);
   if (const std::string skipped = selection.summary(); !skipped.empty()) {
-    std::fprintf(stderr, "tree build: %s: %zu %s read, %s\n", a.clips_dir.c_str(), selection.files.size(),
-                 selection.files.size() == 1 ? "clip" : "clips", skipped.c_str());
+    const std::size_t read = selection.files.size() - selection.damaged.size();
+    std::fprintf(stderr, "tree build: %s: %zu %s read, %s\n", a.clips_dir.c_str(), read, read == 1 ? "clip" : "clips",
+                 skipped.c_str());
   }
   const std::size_t n = tags->size();
   const auto t0 = std::chrono::steady_clock::now();

@@ -25,7 +25,9 @@ void add_list(CLI::App& clip) {
 
 void add_info(CLI::App& clip) {
   auto args = std::make_shared<InfoArgs>();
-  auto* cmd = clip.add_subcommand("info", "Print a clip's header, chunk counts, duration, status and events");
+  auto* cmd = clip.add_subcommand("info", "Print a clip's header, chunk counts, duration, status and events. Past a bad chunk the "
+                                          "reader picks up at the next good one and names each range it skipped. "
+                                          "Exit 0 no bad chunk, 1 a bad chunk (or not a clip)");
   cmd->add_option("file", args->file, "Clip file")->required();
   cmd->add_flag("--json", args->json, "One JSON object");
   cmd->callback([args] { run(clip_info(*args)); });
@@ -33,8 +35,9 @@ void add_info(CLI::App& clip) {
 
 void add_verify(CLI::App& clip) {
   auto args = std::make_shared<VerifyArgs>();
-  auto* cmd = clip.add_subcommand("verify", "Check every chunk (CRC32C, record, footer counts); name the first bad "
-                                            "one by offset. Exit 0 all good, 1 a bad chunk, 2 no footer");
+  auto* cmd = clip.add_subcommand("verify", "Check every chunk (CRC32C, record, footer counts); name each bad range "
+                                            "by offset and what it cost in frames. Exit 0 all good, 1 a bad chunk, "
+                                            "2 no footer");
   cmd->add_option("files", args->files, "Clip files")->required();
   cmd->add_flag("-q,--quiet", args->quiet, "Print only problems");
   cmd->callback([args] { run(clip_verify(*args)); });
@@ -42,8 +45,9 @@ void add_verify(CLI::App& clip) {
 
 void add_recover(CLI::App& clip) {
   auto args = std::make_shared<RecoverArgs>();
-  auto* cmd = clip.add_subcommand("recover", "Turn a clip without footer (or with a bad chunk) into a final clip "
-                                             "holding every chunk up to its last good one (status incomplete)");
+  auto* cmd = clip.add_subcommand("recover", "Turn a clip without footer (or with bad chunks) into a final clip "
+                                             "holding every good chunk, those after the damage too (status "
+                                             "incomplete, a RECOVERED event naming each skipped range)");
   cmd->add_option("file", args->file, "Unfinished clip (usually NAME.clip.partial)")->required();
   cmd->add_option("-o,--output", args->output, "Output clip (default: NAME.clip for NAME.clip.partial, "
                                                "else NAME.recovered.clip); never overwritten");
@@ -54,7 +58,8 @@ void add_recover(CLI::App& clip) {
 void add_export(CLI::App& clip) {
   auto args = std::make_shared<ExportArgs>();
   auto* cmd = clip.add_subcommand("export", "Export a clip's fused frames: --csv (one row a frame) or --bvh "
-                                            "(an arm-and-hand skeleton for Blender / MotionBuilder)");
+                                            "(an arm-and-hand skeleton for Blender / MotionBuilder). A damaged clip is "
+                                            "exported without the frames of its bad chunks, said on stderr, exit 1");
   cmd->add_option("file", args->file, "Clip file")->required();
   cmd->add_option("-o,--output", args->output, "Output file, - for stdout")->capture_default_str();
   auto* csv = cmd->add_flag("--csv", args->csv, "CSV of the fused frames");

@@ -18,8 +18,9 @@ bool vec3_at(const google::protobuf::RepeatedField<double>& v, int i, core::Vec3
 }
 
 // One clip's frames; a stale frame (no arm state) ends a run: tags need this frame and the next one whole.
+// A clip with a bad chunk is left out (its text in *damaged): its frames would join across the damage.
 core::Result<std::vector<matcher::Tag>> tags_of_clip(const TakeFile& file, std::uint32_t interval,
-                                                     TakeIdentities& identities) {
+                                                     TakeIdentities& identities, std::vector<std::string>& damaged) {
   const std::filesystem::path& path = file.path;
   std::ifstream in(path, std::ios::binary);
   if (!in) return core::make_error(path.string() + ": cannot open for reading");
@@ -40,7 +41,11 @@ core::Result<std::vector<matcher::Tag>> tags_of_clip(const TakeFile& file, std::
     frames.push_back(ok ? std::optional<matcher::ClipFrame>(std::move(c)) : std::nullopt);
   };
   const recorder::ClipScan scan = recorder::scan_clip(bytes, visit);
-  if (!scan.header) return core::make_error(path.string() + ": not a clip (no valid header)");
+  if (!scan.header) return core::make_error(path.string() + ": not a clip: " + recorder::damage_text(scan));
+  if (scan.first_bad) {
+    damaged.push_back(path.string() + ": " + recorder::damage_text(scan));
+    return std::vector<matcher::Tag>{};
+  }
   if (auto st = identities.add(*scan.header, path); !st) return st.error();
   return matcher::tag_frames(file.name, frames, interval);
 }
@@ -54,7 +59,7 @@ core::Result<std::vector<matcher::Tag>> tags_from_clips(const std::string& dir, 
   TakeIdentities identities;
   std::vector<matcher::Tag> all;
   for (const TakeFile& f : chosen->files) {
-    auto t = tags_of_clip(f, interval, identities);
+    auto t = tags_of_clip(f, interval, identities, chosen->damaged);
     if (!t) return t.error();
     all.insert(all.end(), std::make_move_iterator(t->begin()), std::make_move_iterator(t->end()));
   }

@@ -140,6 +140,7 @@ void run_eval(const EvalArgs& a) {
   run.trials = std::set<std::string>(data->trials.begin(), data->trials.end()).size();
   run.superseded = data->superseded;
   run.not_final = data->not_final;
+  run.damaged = data->damaged;
   run.skipped = data->skipped;
   auto report = o.holdout == matcher::Holdout::trial
                     ? evaluate_by_trial(*data, o, progress_line("folds"))

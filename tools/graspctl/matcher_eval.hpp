@@ -24,6 +24,7 @@ struct EvalData {
   matcher::EvalSubjects subjects;        // from each clip header's subject file text
   std::size_t stale_frames = 0;
   std::size_t superseded = 0, not_final = 0;  // takes select_takes skipped
+  std::size_t damaged = 0;                    // chosen clips left out for a bad chunk
   std::string skipped;                        // TakeSelection::summary()
 };
 
@@ -49,7 +50,7 @@ struct EvalRun {
   double elapsed_s = 0.0;
   std::string takes = "final";   // --takes
   std::size_t trials = 0;        // distinct trials (trial_key) among the clips
-  std::size_t superseded = 0, not_final = 0;
+  std::size_t superseded = 0, not_final = 0, damaged = 0;
   std::string skipped;           // "" or "skipped N superseded takes ..."
 };
 

@@ -46,7 +46,9 @@ core::Status add_subject(const fs::path& path, const v1::ClipHeader& h, EvalData
   return core::Ok{};
 }
 
-core::Status read_clip(const TakeFile& file, TakeIdentities& identities, EvalData& data) {
+// A clip with a bad chunk is left out (its text in *damaged): its frames would join across the damage.
+core::Status read_clip(const TakeFile& file, TakeIdentities& identities, EvalData& data,
+                       std::vector<std::string>& damaged) {
   const fs::path& path = file.path;
   std::ifstream in(path, std::ios::binary);
   if (!in) return core::make_error(path.string() + ": cannot open for reading");
@@ -55,7 +57,11 @@ core::Status read_clip(const TakeFile& file, TakeIdentities& identities, EvalDat
   recorder::ScanVisitors visit;
   visit.on_frame = [&clip](const v1::ClipFrame& f, std::uint64_t) { clip.frames.push_back(eval_frame(f)); };
   const recorder::ClipScan scan = recorder::scan_clip(bytes, visit);
-  if (!scan.header) return core::make_error(path.string() + ": not a clip (no valid header)");
+  if (!scan.header) return core::make_error(path.string() + ": not a clip: " + recorder::damage_text(scan));
+  if (scan.first_bad) {
+    damaged.push_back(path.string() + ": " + recorder::damage_text(scan));
+    return core::Ok{};
+  }
   const v1::ClipHeader& h = *scan.header;
   if (h.object_center_m_size() != 3 || h.object_size_m_size() != 3) {
     return core::make_error(path.string() + ": header: object_center_m and object_size_m need 3 values each");
@@ -87,11 +93,13 @@ core::Result<EvalData> load_eval_data(const std::string& dir, Takes takes, const
   TakeIdentities identities;
   const std::vector<TakeFile>& files = chosen->files;
   for (std::size_t i = 0; i < files.size(); ++i) {
-    if (auto st = read_clip(files[i], identities, data); !st) return st.error();
+    if (auto st = read_clip(files[i], identities, data, chosen->damaged); !st) return st.error();
     if (progress) progress(i + 1, files.size());
   }
   data.superseded = chosen->superseded;
   data.not_final = chosen->not_final;
+  data.damaged = chosen->damaged.size();
+  if (data.clips.empty()) return core::make_error(dir + ": no clip to evaluate (" + chosen->summary() + ")");
   data.skipped = chosen->summary();
   return data;
 }

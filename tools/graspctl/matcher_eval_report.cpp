@@ -161,7 +161,7 @@ nlohmann::json eval_json(const EvalReport& r, const EvalRun& run) {
       {"subjects", r.subjects},
       {"folds", r.folds},
       {"takes", {{"mode", run.takes}, {"trials", run.trials}, {"superseded_skipped", run.superseded},
-                 {"not_final_skipped", run.not_final}}},
+                 {"not_final_skipped", run.not_final}, {"damaged_skipped", run.damaged}}},
       {"frames", r.frames},
       {"stale_frames", r.unscored_frames},
       {"training_tags_mean", r.training_tags_mean},

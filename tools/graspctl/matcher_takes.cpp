@@ -104,6 +104,12 @@ std::string TakeSelection::summary() const {
   if (not_final > 0) {
     s += (s.empty() ? "" : ", ") + plural(not_final, "take", "takes") + " of trials whose final take is not complete";
   }
+  if (!damaged.empty()) {
+    std::string which;
+    for (const std::string& d : damaged) which += (which.empty() ? "" : " | ") + d;
+    s += (s.empty() ? "" : ", ") + plural(damaged.size(), "damaged clip", "damaged clips") + " (" + which +
+         "; `graspctl clip verify FILE` names the damage)";
+  }
   return s.empty() ? s : "skipped " + s;
 }
 

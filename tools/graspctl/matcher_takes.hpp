@@ -31,6 +31,9 @@ struct TakeSelection {
   std::vector<TakeFile> files;  // in path order
   std::size_t superseded = 0;   // earlier takes of a trial whose final take is read (a redo supersedes them)
   std::size_t not_final = 0;    // takes of a trial the manifest does not call complete (incomplete, failed, ...)
+  // Chosen clips left out when read because a chunk in them is bad: "PATH: bad chunk at offset O (REASON), ..."
+  // (recorder::damage_text). Their frames would join across the damage; `graspctl clip verify` names it.
+  std::vector<std::string> damaged;
   std::string summary() const;  // "" when nothing was skipped, else "skipped N superseded takes, ..."
 };
 

@@ -29,10 +29,6 @@ std::int64_t duration_ns(const rec::ClipScan& s) {
   return ix.last_ns() - ix.first_ns();
 }
 
-std::string bad_text(const rec::ClipScan& s) {
-  return s.first_bad ? fmt::format("offset {}: {}", s.first_bad->offset, s.first_bad->reason) : std::string();
-}
-
 json clip_json(const std::string& file, const rec::ClipScan& s) {
   json j = {{"file", file}, {"state", rec::clip_state(s)}, {"frames", s.index.frame_count()},
             {"duration_s", seconds(duration_ns(s))}};
@@ -43,6 +39,14 @@ json clip_json(const std::string& file, const rec::ClipScan& s) {
   }
   if (s.footer) j["status_text"] = s.footer->status_text();
   if (s.first_bad) j["first_bad"] = {{"offset", s.first_bad->offset}, {"reason", s.first_bad->reason}};
+  if (!s.skipped.empty()) {
+    json ranges = json::array();
+    for (const rec::SkippedRange& r : s.skipped) {
+      ranges.push_back({{"offset", r.offset}, {"bytes", r.length}, {"reason", r.reason}, {"frames_before", r.frames_before}});
+    }
+    j["skipped"] = ranges;
+    j["frames_after_damage"] = s.frames_after_damage();
+  }
   return j;
 }
 
@@ -145,7 +149,7 @@ namespace {
 void print_info_text(const std::string& file, const rec::ClipScan& s) {
   std::cout << fmt::format("file: {} ({} bytes, container version {})\nstate: {}\n", file, s.file_size,
                            s.container_version, rec::clip_state(s));
-  if (s.first_bad) std::cout << "first bad chunk: " << bad_text(s) << "\n";
+  if (s.first_bad) std::cout << "damaged: " << rec::damage_text(s) << "\n";
   if (const auto& h = s.header) {
     std::cout << fmt::format("trial: {}  session: {}  subject: {}\n", h->trial_id(), h->session_id(), h->subject_id());
     std::cout << fmt::format("object: {} center_m [{}] size_m [{}] margin_m {}\n", h->object_name(),
@@ -175,8 +179,7 @@ void print_info_text(const std::string& file, const rec::ClipScan& s) {
     std::cout << fmt::format("status: {}{}\n", rec::status_name(s.footer->status()),
                              s.footer->status_text().empty() ? "" : " (" + s.footer->status_text() + ")");
   } else {
-    std::cout << (s.first_bad ? "status: no footer (damaged; `graspctl clip recover` keeps the good chunks before "
-                                "the bad one)\n"
+    std::cout << (s.first_bad ? "status: no footer (damaged; `graspctl clip recover` keeps every good chunk)\n"
                               : "status: no footer (unfinished; `graspctl clip recover` makes it final)\n");
   }
   for (const auto& e : s.events) {
@@ -218,9 +221,10 @@ int clip_info(const InfoArgs& args) {
   const auto scan = load(args.file);
   if (!scan) return 1;
   if (!scan->header) return no_header_error(args.file, *scan);
+  const int rc = scan->first_bad ? 1 : 0;  // a bad chunk: described all the same, and said by the exit status
   if (!args.json) {
     print_info_text(args.file, *scan);
-    return 0;
+    return rc;
   }
   json j = clip_json(args.file, *scan);
   j["bytes"] = scan->file_size;
@@ -245,7 +249,7 @@ int clip_info(const InfoArgs& args) {
   }
   j["event_list"] = events;
   std::cout << j.dump() << "\n";
-  return 0;
+  return rc;
 }
 
 int clip_verify(const VerifyArgs& args) {
@@ -258,8 +262,7 @@ int clip_verify(const VerifyArgs& args) {
     }
     const auto n = scan->index.chunk_count();
     if (scan->first_bad) {
-      std::cout << fmt::format("{}: bad chunk at offset {}: {} ({} good chunks before it)\n", file,
-                               scan->first_bad->offset, scan->first_bad->reason, n);
+      std::cout << fmt::format("{}: {} ({} good chunks in all)\n", file, rec::damage_text(*scan), n);
       any_bad = true;
     } else if (!scan->footer) {
       std::cout << fmt::format("{}: no footer: all {} chunks good up to offset {}; run `graspctl clip recover {}`\n",
@@ -282,10 +285,13 @@ int clip_recover(const RecoverArgs& args) {
     return 1;
   }
   const auto& rc = r->recovery;
+  std::string why;
+  for (const rec::SkippedRange& s : rc.skipped) {
+    why += fmt::format("{}skipped {} bytes at offset {} ({})", why.empty() ? "" : "; ", s.length, s.offset, s.reason);
+  }
+  if (why.empty() && rc.cut_at) why = fmt::format("from offset {} ({})", rc.cut_at->offset, rc.cut_at->reason);
   std::cout << fmt::format("{} -> {}: kept {} bytes ({} frames), dropped {} bytes{}\n", args.file, r->output_path,
-                           rc.kept_bytes, rc.frames, rc.dropped_bytes,
-                           rc.cut_at ? fmt::format(" from offset {} ({})", rc.cut_at->offset, rc.cut_at->reason)
-                                     : std::string());
+                           rc.kept_bytes, rc.frames, rc.dropped_bytes, why.empty() ? "" : ": " + why);
   return 0;
 }
 

@@ -35,7 +35,7 @@ int clip_export(const ExportArgs& args) {
     std::cerr << "graspctl clip export: writing " << args.output << " failed\n";
     return 1;
   }
-  return 0;
+  return loaded->scan.first_bad ? 1 : 0;  // written, but without the frames of the bad chunks (said on stderr)
 }
 
 }  // namespace graspd::tools::recorder_cli

@@ -20,14 +20,12 @@ std::optional<ClipFrames> load_clip_frames(const std::string& file, const char* 
   visit.on_frame = [&](const v1::ClipFrame& f, std::uint64_t) { out.frames.push_back(f); };
   out.scan = rec::scan_clip(*data, visit);
   if (!out.scan.header) {
-    std::cerr << fmt::format("graspctl {}: {}: not a readable clip ({})\n", command, file,
-                             out.scan.first_bad ? out.scan.first_bad->reason : "no header");
+    std::cerr << fmt::format("graspctl {}: {}: not a readable clip: {}\n", command, file, rec::damage_text(out.scan));
     return std::nullopt;
   }
   if (out.scan.first_bad) {
-    std::cerr << fmt::format("graspctl {}: {}: warning: stopped at the bad chunk at offset {} ({}); using the {} "
-                             "frames before it\n",
-                             command, file, out.scan.first_bad->offset, out.scan.first_bad->reason, out.frames.size());
+    std::cerr << fmt::format("graspctl {}: {}: damaged: {}; the frames of the bad chunks are missing\n", command, file,
+                             rec::damage_text(out.scan));
   }
   return out;
 }

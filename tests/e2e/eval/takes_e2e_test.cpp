@@ -241,6 +241,48 @@ TEST_F(Takes, TreeBuildAndEvalReadADirectoryTheSameWay) {
   EXPECT_NE(eval.out.find("no .clip files in it or in its subfolders"), std::string::npos) << eval.out;
 }
 
+// A flipped byte in a frame chunk of one take: both commands leave that clip out and say which file, at which
+// offset and why; a file whose header is bad is an error naming the offset and the reason.
+TEST_F(Takes, ADamagedClipIsLeftOutAndNamedWithItsOffset) {
+  Session s = kRedo;
+  s.takes.push_back({"P01-a90-t02", "P01-a90-t02", "P01-a90-t02"});
+  write_session("damaged", s);
+  const fs::path victim = fs::path(dir_) / "damaged" / "P01-a90-t01.clip";
+  auto bytes = read_bytes(victim);
+  std::uint64_t frame_at = 0;
+  graspd::recorder::ScanVisitors visit;
+  visit.on_frame = [&frame_at](const graspd::v1::ClipFrame&, std::uint64_t offset) {
+    if (frame_at == 0) frame_at = offset;
+  };
+  graspd::recorder::scan_clip(bytes, visit);
+  ASSERT_GT(frame_at, 0u);
+  bytes[frame_at + 8] ^= 0x20;
+  { std::ofstream(victim, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(bytes.data()),
+                                                                     static_cast<std::streamsize>(bytes.size())); }
+  const std::string where = victim.string() + ": bad chunk at offset " + std::to_string(frame_at);
+  const Outcome build = graspctl("tree build " + dir_ + "/damaged -o " + dir_ + "/damaged.gmt");
+  ASSERT_EQ(build.rc, 0) << build.out;
+  EXPECT_NE(build.out.find("1 damaged clip"), std::string::npos) << build.out;
+  EXPECT_NE(build.out.find(where), std::string::npos) << build.out;
+  EXPECT_NE(line_starting(graspctl("tree info " + dir_ + "/damaged.gmt").out, "tags ").find("clips 2,"),
+            std::string::npos) << "only the two undamaged final takes";
+  const std::string json = dir_ + "/damaged.json";
+  const Outcome eval = graspctl("eval --clips " + dir_ + "/damaged --holdout trial --json " + json);
+  ASSERT_EQ(eval.rc, 0) << eval.out;
+  EXPECT_NE(eval.out.find(where), std::string::npos) << eval.out;
+  EXPECT_EQ(read_json(json)["takes"]["damaged_skipped"], 1);
+
+  // The header chunk itself bad: not a clip, with where and why.
+  auto head = read_bytes(fs::path(dir_) / "damaged" / "P01-a00-t01-r2.clip");
+  head[24] ^= 0x01;  // inside the header chunk's payload (the 16-byte preamble, then length and type)
+  { std::ofstream(fs::path(dir_) / "damaged" / "P01-a00-t01-r2.clip", std::ios::binary | std::ios::trunc)
+        .write(reinterpret_cast<const char*>(head.data()), static_cast<std::streamsize>(head.size())); }
+  const Outcome bad = graspctl("tree build " + dir_ + "/damaged -o " + dir_ + "/damaged2.gmt");
+  EXPECT_EQ(bad.rc, 1) << bad.out;
+  EXPECT_NE(bad.out.find("P01-a00-t01-r2.clip: not a clip: no clip header: offset "), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("CRC32C"), std::string::npos) << bad.out;
+}
+
 TEST_F(Takes, EvalRefusesAnObjectMarginForAnObjectNoClipHasBeforeRunning) {
   write_session("margins/P01-box", {"P01-box-2", "box", {{"P01-a00-t01", "P01-a00-t01", "P01-a00-t01"},
                                                          {"P01-a90-t01", "P01-a90-t01", "P01-a90-t01"}}});

@@ -45,9 +45,27 @@ TEST(ClipCli, VerifyNamesTheOffsetOfTheFirstBadChunk) {
                                                                 static_cast<std::streamsize>(data->size()));
   const e2e::Run bad = e2e::verify(path);
   EXPECT_EQ(bad.exit_code, 1);
-  EXPECT_NE(bad.output.find("bad chunk at offset " + std::to_string(target) + ": CRC32C mismatch"),
+  EXPECT_NE(bad.output.find("bad chunk at offset " + std::to_string(target) + " (CRC32C mismatch"),
             std::string::npos)
       << bad.output;
+  // The frames after the damage are read on: 19 before it, 30 after.
+  EXPECT_NE(bad.output.find("49 frames read: 19 before the first bad chunk, 30 after"), std::string::npos) << bad.output;
+
+  // info describes the clip and exits 1; export writes the 49 good frames and exits 1; recover keeps them all.
+  const e2e::Run info = e2e::info(path);
+  EXPECT_EQ(info.exit_code, 1) << info.output;
+  EXPECT_NE(info.output.find("damaged: bad chunk at offset " + std::to_string(target)), std::string::npos)
+      << info.output;
+  const e2e::Run csv = e2e::export_clip(path, dir.file("t01.csv"), true, false);
+  EXPECT_EQ(csv.exit_code, 1) << csv.output;
+  EXPECT_NE(csv.output.find("damaged: bad chunk at offset"), std::string::npos) << csv.output;
+  auto rows = read_whole_file(dir.file("t01.csv"));
+  ASSERT_TRUE(rows);
+  EXPECT_EQ(std::count(rows->begin(), rows->end(), '\n'), 50) << "a header line and the 49 good frames";
+  const e2e::Run rec = e2e::recover(path);
+  EXPECT_EQ(rec.exit_code, 0) << rec.output;
+  EXPECT_NE(rec.output.find("(49 frames)"), std::string::npos) << rec.output;
+  EXPECT_EQ(e2e::verify(dir.file("t01.recovered.clip")).exit_code, 0) << "the recovered clip is whole";
 }
 
 // A file that is not a clip (here: the clip magic then two bytes, shorter than the preamble) is an error for

@@ -1,6 +1,7 @@
-// Recovery: an unfinished or damaged clip becomes a final clip holding every chunk up to its last good one.
+// Recovery: an unfinished or damaged clip becomes a final clip holding every good chunk (those after the damage too).
 #include "recorder/clip_recover.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "recorder/clip_writer.hpp"
@@ -45,7 +46,7 @@ TEST(ClipRecover, CompleteClipHasNothingToRecover) {
   EXPECT_NE(r.error().message.find("complete"), std::string::npos);
 }
 
-TEST(ClipRecover, BitFlipInTheMiddleCutsThereAndNamesIt) {
+TEST(ClipRecover, BitFlipInTheMiddleSkipsThatChunkKeepsTheRestAndNamesIt) {
   auto data = small_clip_bytes();
   std::vector<std::uint64_t> frames;
   ChunkReader reader(data);
@@ -58,7 +59,19 @@ TEST(ClipRecover, BitFlipInTheMiddleCutsThereAndNamesIt) {
   ASSERT_TRUE(r) << r.error().message;
   ASSERT_TRUE(r->cut_at);
   EXPECT_EQ(r->cut_at->offset, frames[2]);
-  EXPECT_EQ(r->frames, 2u);
+  EXPECT_EQ(r->frames, frames.size() - 1);  // the frames after the bad chunk are kept too
+  ASSERT_EQ(r->skipped.size(), 1u);
+  EXPECT_EQ(r->skipped[0].offset, frames[2]);
+  // The recovered clip is whole and final: every chunk checks, the footer's counts are its own.
+  const ClipScan back = scan_clip(r->bytes);
+  EXPECT_TRUE(back.complete()) << (back.first_bad ? back.first_bad->reason : "");
+  ASSERT_TRUE(back.footer);
+  EXPECT_EQ(back.footer->status(), v1::CLIP_STATUS_INCOMPLETE);
+  EXPECT_EQ(back.index.frame_count(), frames.size() - 1);
+  ASSERT_FALSE(back.events.empty());
+  const std::string text = back.events.back().text();
+  EXPECT_NE(text.find(fmt::format("at offset {}", frames[2])), std::string::npos) << text;
+  EXPECT_NE(text.find("skipped"), std::string::npos) << text;
 }
 
 TEST(ClipRecover, PartialFileBecomesTheFinalClip) {
