@@ -3,17 +3,21 @@
 // Why the default tolerance is what it is (ReplayTolerance): the glove's joint angles and cf are pure functions of
 // the raw bytes and the calibration, so they must agree to rounding (1e-9). Frame times and arm positions are not:
 // the recorder fused a whole session in one Fuser, so its device→host clock fits were warm when the clip began,
-// while a replay of one clip starts them cold. A cold fit maps its first observations at (about) their arrival,
-// which is up to the arrival jitter J from the warm fit's line; the warm line itself is within ~J of the truth.
-// Measured on 36 `sim dataset` clips (J = ±2 ms): the largest t_ns difference is 2.0 ms, always in the first
-// frames. 4 ms = 2 J covers that with room. (The pairing does not depend on it: frames pair in order, and a first
-// frame that a loaded host's jitter puts further off is paired all the same and reported as t_ns.) Positions:
-// both clocks start cold together, so their errors largely cancel; the measured maximum is 0.85 mm, and 5 mm is a
+// and the clip does not store their state. A replay warms its fits from the take's own arrivals
+// (clip_replay_clock.hpp), which gives the warm line to within the jitter's average over the take. Measured on 60
+// `sim dataset` clips (J = ±2 ms): the largest t_ns difference is 0.03-0.50 ms (it was 0.66-1.96 ms when the
+// replay's fits started cold, always in the first frames); on live-recorded session clips 0.13-2.8 ms. 4 ms = 2 J
+// leaves room for a host whose load changed as the take began; what lies beyond is reported as frames that differ
+// in t_ns alone. (The pairing does not depend on it: frames pair in order, and a
+// first frame that a loaded host's jitter puts further off is paired all the same and reported as t_ns.)
+// Positions: both clocks are started alike, so their errors largely cancel; the measured maximum is 0.85 mm, and 5 mm is a
 // bound well under what a wrong byte, a dropped record or another calibration produces (centimetres on the
 // fingertips, and hand_rad / cf off at once).
 #include "recorder/clip_replay.hpp"
 
 #include <algorithm>
+
+#include "recorder/clip_replay_fuse.hpp"
 
 namespace graspd::recorder {
 namespace {
@@ -45,22 +49,6 @@ core::Result<core::Subject> subject_from_calibration(const v1::ClipHeader& heade
   s.glove.fist_raw.assign(c.glove_fist_raw().begin(), c.glove_fist_raw().end());
   if (auto st = core::validate_subject(s); !st) return core::make_error("header calibration: " + st.error().message);
   return s;
-}
-
-// Both streams in arrival order through one Fuser, as the recorder fused them (exoskeleton first on a tie).
-std::vector<fusion::FusedFrame> fuse(fusion::Fuser& fuser, const DecodedDevices& d) {
-  std::vector<fusion::FusedFrame> frames;
-  std::size_t gi = 0, ei = 0;
-  while (gi < d.glove_samples.size() || ei < d.exo_samples.size()) {
-    const bool glove_next = ei >= d.exo_samples.size() ||
-                            (gi < d.glove_samples.size() && d.glove_samples[gi].host_ns < d.exo_samples[ei].host_ns);
-    const core::Nanos now = glove_next ? d.glove_samples[gi].host_ns : d.exo_samples[ei].host_ns;
-    if (glove_next) fuser.add_glove(d.glove_samples[gi++]);
-    else fuser.add_exo(d.exo_samples[ei++]);
-    fuser.poll(now, frames);
-  }
-  fuser.flush(frames);
-  return frames;
 }
 
 void note_devices(ClipReplay& out) {
@@ -103,16 +91,17 @@ core::Result<ClipReplay> replay_clip(std::span<const std::uint8_t> file, const R
     fusion::FuserOptions fo;
     fo.max_delay_ns = options.max_delay_ns;
     fo.exo_history.max_extrapolation_ns = options.max_extrapolation_ns;
-    auto fuser = fusion::Fuser::create(*subject, fo);
-    if (!fuser) return core::make_error("header calibration: " + fuser.error().message);
-    out.frames = fuse(*fuser, decoded);
-    out.fuser_stats = fuser->stats();
-    out.refused = true;
+    auto fused = fuse_take(out.contents, decoded, *subject, fo, options.warm_clocks);
+    if (!fused) return fused.error();
+    out.frames = std::move(fused->frames);
+    out.fuser_stats = fused->stats;
+    out.clocks = fused->clocks;
+    out.re_fused = true;
   } else {
     out.notes.push_back("fusion needs samples from both devices: the stored frames are not compared");
   }
   out.comparison = compare_frames(out.contents.frames, out.frames, options.tolerance);
-  if (!out.refused) out.comparison.match = false;
+  if (!out.re_fused) out.comparison.match = false;
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include "core/result.hpp"
 #include "core/subject.hpp"
 #include "fusion/fuser.hpp"
+#include "recorder/clip_replay_clock.hpp"
 #include "recorder/clip_replay_devices.hpp"
 #include "recorder/clip_replay_walk.hpp"
 
@@ -20,7 +21,7 @@ namespace graspd::recorder {
 
 // How far a re-fused frame may be from the stored one and still match (why these values: clip_replay.cpp).
 struct ReplayTolerance {
-  core::Nanos t_ns = 4 * core::kNsPerMs;  // frame time (the device→host clock fit restarts cold in a replay)
+  core::Nanos t_ns = 4 * core::kNsPerMs;  // frame time (a replay's clock fit is warmed from the clip, not the recorder's)
   double position_m = 0.005;               // shoulder, elbow, wrist, fingertips, palm
   double hand_rad = 1e-9;                  // the glove's joint angles: a pure function of the raw bytes
   double cf = 1e-9;                        // convergence factor: likewise
@@ -33,6 +34,9 @@ struct ReplayOptions {
   core::Nanos max_delay_ns = 40 * core::kNsPerMs;        // the Fuser's wait for the arm (the recorder's value)
   core::Nanos max_extrapolation_ns = 20 * core::kNsPerMs;  // the Fuser's default
   ReplayTolerance tolerance;
+  // Start each device's clock fit as warm as the recorder's was, from the take's own arrivals
+  // (clip_replay_clock.hpp); false: cold at the take's first samples, as replays did before.
+  bool warm_clocks = true;
 };
 
 struct FieldDelta {
@@ -54,6 +58,12 @@ struct FrameComparison {
   std::size_t unpaired_inside = 0;                   // ... of those, away from the clip's ends (a real loss)
   std::size_t stale_mismatches = 0;                  // paired frames whose stale flags differ
   std::vector<FieldDelta> fields;                    // max |Δ| per field over paired frames
+  // Paired frames out of tolerance in t_ns alone (stale flag, positions, hand_rad and cf all within it): their time
+  // is the recorder's device-clock fit at that sample, whose state the clip does not store (clip_replay_clock.hpp).
+  std::size_t t_ns_only = 0;
+  std::size_t t_ns_only_first = 0, t_ns_only_last = 0;  // stored frame indices of the first and the last of them
+  double t_ns_only_max = 0.0;                           // their largest |Δt|, ns
+  bool only_t_ns = false;                               // a mismatch, and every out-of-tolerance frame is t_ns only
   std::optional<FrameMismatch> first_mismatch;
   bool match = false;                                // everything within the tolerance
 };
@@ -62,10 +72,11 @@ struct ClipReplay {
   ClipContents contents;                  // what the walk read (header, raw chunks, stored frames, bad stretches)
   DeviceReplay glove, exo;
   std::vector<fusion::FusedFrame> frames;  // re-fused
-  fusion::FuserStats fuser_stats;
+  fusion::FuserStats fuser_stats;          // the take's samples and frames (the clocks' prior observations not counted)
+  ReplayClocks clocks;
   FrameComparison comparison;
   std::vector<std::string> notes;         // e.g. "no raw chunks for gypsy: nothing to re-fuse"
-  bool refused = false;                    // both devices had samples and fusion ran
+  bool re_fused = false;                   // both devices had samples and fusion ran
 };
 
 // The subject (calibration, segment lengths, channel map) the clip header carries. Errors name the header field.

@@ -69,6 +69,7 @@ struct Comparer {
   const ReplayTolerance& tol;
   FrameComparison out;
   std::array<FieldDelta, kFieldCount> fields{};
+  std::size_t mixed = 0;  // paired frames out of tolerance in a field other than t_ns
 
   void mismatch(std::size_t frame, const std::string& field, double delta) {
     if (!out.first_mismatch) out.first_mismatch = FrameMismatch{frame, stored[frame].t_ns(), field, delta};
@@ -80,7 +81,8 @@ struct Comparer {
     ++out.paired;
     const v1::ClipFrame& s = stored[i];
     const fusion::FusedFrame& r = replayed[j];
-    if (s.stale() != r.stale) {
+    bool other_out = s.stale() != r.stale;
+    if (other_out) {
       ++out.stale_mismatches;
       mismatch(i, "stale", 1.0);
     }
@@ -89,7 +91,15 @@ struct Comparer {
     for (std::size_t f = 0; f < kFieldCount; ++f) {
       if (d[f] > fields[f].max_abs) fields[f] = {kFieldNames[f], d[f], i};
       if (d[f] > lim[f]) mismatch(i, kFieldNames[f], d[f]);
+      if (f != kT && d[f] > lim[f]) other_out = true;
     }
+    if (other_out) ++mixed;
+    else if (d[kT] > lim[kT]) note_t_only(i, d[kT]);
+  }
+  void note_t_only(std::size_t i, double dt) {
+    if (out.t_ns_only++ == 0) out.t_ns_only_first = i;
+    out.t_ns_only_last = i;
+    out.t_ns_only_max = std::max(out.t_ns_only_max, dt);
   }
   void stored_only(std::size_t i) {
     ++out.stored_only;
@@ -122,13 +132,14 @@ struct Comparer {
 
 FrameComparison compare_frames(const std::vector<v1::ClipFrame>& stored, const std::vector<fusion::FusedFrame>& replayed,
                                const ReplayTolerance& tolerance) {
-  Comparer c{stored, replayed, tolerance, {}, {}};
+  Comparer c{stored, replayed, tolerance, {}, {}, 0};
   for (std::size_t f = 0; f < kFieldCount; ++f) c.fields[f].field = kFieldNames[f];
   c.out.stored = stored.size();
   c.out.replayed = replayed.size();
   if (!stored.empty()) c.run();
   c.out.fields.assign(c.fields.begin(), c.fields.end());
   c.out.match = !stored.empty() && !c.out.first_mismatch;
+  c.out.only_t_ns = !c.out.match && c.out.t_ns_only > 0 && c.mixed == 0 && c.out.unpaired_inside == 0;
   return c.out;
 }
 

@@ -30,6 +30,7 @@ struct ReplayArgs {
   double max_extrapolation_ms = 20.0;
   double tolerance_t_ms = 4.0;
   double tolerance_mm = 5.0;
+  bool cold_clocks = false;
   bool serve = false;
   clip_replay::ServeArgs serve_args;
 };
@@ -88,6 +89,7 @@ int run_replay(const ReplayArgs& a) {
   o.max_extrapolation_ns = static_cast<core::Nanos>(a.max_extrapolation_ms * 1e6);
   o.tolerance.t_ns = static_cast<core::Nanos>(a.tolerance_t_ms * 1e6);
   o.tolerance.position_m = a.tolerance_mm / 1000.0;
+  o.warm_clocks = !a.cold_clocks;
   const auto t0 = std::chrono::steady_clock::now();
   auto r = rec::replay_clip(*data, o);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -100,7 +102,8 @@ int run_replay(const ReplayArgs& a) {
   }
   std::cout << (a.json ? clip_replay::report_json(*r, o.tolerance, seconds) + "\n"
                        : clip_replay::report_text(*r, o.tolerance, seconds));
-  return r->comparison.match ? 0 : 1;
+  // A bad chunk's frames and raw bytes cannot be compared: a damaged clip does not pass, whatever matched.
+  return r->comparison.match && r->contents.skipped.empty() ? 0 : 1;
 }
 
 }  // namespace
@@ -112,10 +115,13 @@ void add_clip_replay(CLI::App& clip) {
       "Feed a clip's raw device bytes back through the real codecs (the CyberGlove record format and the Gypsy "
       "framing from the clip header) and a Fuser built from the header's calibration, and compare the re-fused "
       "frames with the stored ones. Exit 0 when they match within the tolerance, 1 when not (or when a device's "
-      "raw chunks are missing), 2 when the file is not a readable clip. With --serve, play the recorded devices "
+      "raw chunks are missing, or a chunk is bad: each is named and the walk reads on after it), 2 when the file is not a readable clip. With --serve, play the recorded devices "
       "on ptys for the real drivers instead.");
   cmd->add_option("FILE", a->file, "The clip (.clip or .clip.partial)")->required()->check(CLI::ExistingFile);
-  cmd->add_flag("--json", a->json, "One JSON object instead of text (with --serve: the pty paths as one JSON line)");
+  cmd->add_flag("--json", a->json,
+                "One JSON object instead of text (with --serve: the pty paths as one JSON line). Its \"re_fused\" is "
+                "true when both devices had samples and the frames were fused again (the count is "
+                "compare.replayed); \"refused\" is the same value under its old name, deprecated, to be removed");
   cmd->add_option("--capture-out", a->capture_out,
                   "Also write each device's raw stream to DIR/<clip>.<device>.cap (graspd capture, options header) "
                   "or .candump (CAN frames); the start-up exchange a take carries opens each capture")
@@ -124,8 +130,14 @@ void add_clip_replay(CLI::App& clip) {
       ->capture_default_str();
   cmd->add_option("--max-extrapolation-ms", a->max_extrapolation_ms, "Fuser: farthest arm extrapolation")
       ->capture_default_str();
-  cmd->add_option("--tolerance-t-ms", a->tolerance_t_ms, "Largest frame-time difference that still matches (a replay starts the device clock fits cold: the first frames move by up to the arrival jitter)")
+  cmd->add_option("--tolerance-t-ms", a->tolerance_t_ms,
+                  "Largest frame-time difference that still matches (a frame's time is the recorder's device-clock "
+                  "fit, which the replay rebuilds from the take's own arrivals; frames out in time alone are "
+                  "reported as such)")
       ->capture_default_str();
+  cmd->add_flag("--cold-clocks", a->cold_clocks,
+                "Start the device-clock fits at the take's first samples instead of as warm as the recorder's were "
+                "(prior observations on the line of the take's own arrivals)");
   cmd->add_option("--tolerance-mm", a->tolerance_mm, "Largest keypoint position difference that still matches (hand_rad and cf must agree to 1e-9: they depend on the bytes alone)")
       ->capture_default_str();
   cmd->add_flag("--serve", a->serve,

@@ -4,6 +4,8 @@
 // within the clip's duration plus a bound.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <signal.h>
 #include <unistd.h>
 
@@ -90,6 +92,27 @@ TEST_F(ClipReplayE2e, ASimulatedClipReplaysToItsStoredFrames) {
     EXPECT_EQ(d["bad_records"].get<int>() + d["discarded_bytes"].get<int>(), 0) << d.dump();
   }
   EXPECT_GE(j["compare"]["paired"].get<int>(), j["compare"]["stored"].get<int>() - 6);
+  // "re_fused", and its old name "refused" with the same value for the scripts that read it.
+  EXPECT_TRUE(j["re_fused"].get<bool>()) << j.dump();
+  EXPECT_EQ(j["refused"], j["re_fused"]);
+  // The clock fits were warmed from the take (a sim session fuses a warm-up trial first).
+  EXPECT_GT(j["clocks"]["cyberglove"]["prior_observations"].get<int>(), 0) << j["clocks"].dump();
+  const nlohmann::json cold = replay_json("--cold-clocks");
+  EXPECT_EQ(cold["clocks"]["cyberglove"]["prior_observations"], 0) << cold["clocks"].dump();
+}
+
+// A clip with a flipped bit in a frame chunk: replay names the bad chunk, reads on after it and exits 1.
+TEST_F(ClipReplayE2e, ADamagedClipIsNamedAndDoesNotPass) {
+  std::ifstream in(*clip_, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = bytes.size() / 2;
+  bytes[at] = static_cast<char>(bytes[at] ^ 0x08);
+  const fs::path bad = *dir_ / "damaged.clip";
+  std::ofstream(bad, std::ios::binary) << bytes;
+  int rc = -1;
+  const std::string text = run(std::string(GRASPCTL_PATH) + " clip replay " + bad.string(), &rc);
+  EXPECT_EQ(rc, 1) << text;
+  EXPECT_NE(text.find("damaged: bad chunk at offset "), std::string::npos) << text;
 }
 
 TEST_F(ClipReplayE2e, CapturesOfTheClipFuseToTheSameFrameCount) {
@@ -159,7 +182,11 @@ TEST_F(ClipReplayE2e, ServedPtysGiveTheDriversEveryRecordOfTheClip) {
   glove.join();  // ends when the served glove hangs up after the last record
   const double seconds = static_cast<double>(graspd::core::monotonic_now_ns() - t0) / 1e9;
   const bool ended = serve.wait(3 * kNsPerSec);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last exoskeleton frames in flight
+  // The last exoskeleton frames in flight: up to 2 s on a loaded machine (a fixed 100 ms lost one at ctest -j2).
+  for (const Nanos t1 = graspd::core::monotonic_now_ns();
+       s.exo.load() < static_cast<std::uint64_t>(exo_frames) && graspd::core::monotonic_now_ns() - t1 < 2 * kNsPerSec;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   s.done.store(true);
   exo.join();
   if (!ended) serve.stop(SIGTERM, 10 * kNsPerSec);

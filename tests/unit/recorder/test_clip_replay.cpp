@@ -40,7 +40,20 @@ TEST_F(ClipReplayTest, ReplayDecodesEveryRecordAndReproducesTheStoredFrames) {
   EXPECT_EQ(c.stored, frames.size());
   EXPECT_EQ(c.replayed, frames.size());
   EXPECT_EQ(c.paired, frames.size());
-  for (const FieldDelta& f : c.fields) EXPECT_EQ(f.max_abs, 0.0) << f.field;  // same samples, same Fuser: exact
+  for (const FieldDelta& f : c.fields) {  // the glove's angles and cf come from the bytes alone: exact
+    if (f.field == "hand_rad" || f.field == "cf") {
+      EXPECT_EQ(f.max_abs, 0.0) << f.field;
+    }
+  }
+  // The fixture's frames were fused by a Fuser that started with the take (cold clocks); replayed that way too,
+  // the same samples through the same Fuser give every field exactly.
+  ReplayOptions cold;
+  cold.warm_clocks = false;
+  auto exact = replay_clip(write_clip(dir(), subject_, frames), cold);
+  ASSERT_TRUE(exact) << exact.error().message;
+  EXPECT_TRUE(exact->comparison.match);
+  for (const FieldDelta& f : exact->comparison.fields) EXPECT_EQ(f.max_abs, 0.0) << f.field;
+  EXPECT_EQ(exact->clocks.glove.prior_observations, 0u);
 }
 
 TEST_F(ClipReplayTest, FramesFusedWithAnotherCalibrationAreAMismatchAtTheFirstFrame) {
@@ -106,7 +119,7 @@ TEST_F(ClipReplayTest, AClipWithoutRawChunksForADeviceSaysSo) {
   ASSERT_TRUE(r) << r.error().message;
   EXPECT_EQ(r->exo.chunks_from, 0u);
   EXPECT_TRUE(r->exo.in_header);
-  EXPECT_FALSE(r->refused);
+  EXPECT_FALSE(r->re_fused);
   EXPECT_FALSE(r->comparison.match);
   const bool said = std::any_of(r->notes.begin(), r->notes.end(), [](const std::string& n) {
     return n.find("no raw chunks for gypsy") != std::string::npos;

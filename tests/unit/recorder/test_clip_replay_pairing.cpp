@@ -313,17 +313,30 @@ TEST_F(ClipReplayTest, ATakeWhoseFirstGloveRecordArrivedLateReplaysFrameForFrame
   opt.tolerance = loose_time();
   auto r = replay_clip(write_take(dir(), subject_, rec, as_stored(rec)), opt);
   ASSERT_TRUE(r) << r.error().message;
-  ASSERT_TRUE(r->refused);
+  ASSERT_TRUE(r->re_fused);
   const FrameComparison& c = r->comparison;
-  // The replay's cold clock puts its first frame over half a period after the recorder's warm one.
+  // Warmed from the take's own arrivals, the replay's clock puts the late first record where the recorder's did.
   ASSERT_FALSE(r->frames.empty());
-  EXPECT_GT(r->frames.front().t_ns - r->contents.frames.front().t_ns(), kPeriod / 2);
+  EXPECT_LT(std::llabs(r->frames.front().t_ns - r->contents.frames.front().t_ns()), kMs);
   EXPECT_EQ(c.unpaired_inside, 0u);
   EXPECT_LE(c.stored_only, 1u);
   EXPECT_EQ(field(c, "hand_rad").max_abs, 0.0) << "frame " << field(c, "hand_rad").at_frame;
   EXPECT_EQ(field(c, "cf").max_abs, 0.0) << "frame " << field(c, "cf").at_frame;
   EXPECT_TRUE(c.match) << (c.first_mismatch ? c.first_mismatch->field : "") << " at frame "
                        << (c.first_mismatch ? c.first_mismatch->frame : 0);
+
+  // Started cold (--cold-clocks), the replay's first frame is over half a period after the recorder's, and the
+  // frames still pair in order, each with its own.
+  opt.warm_clocks = false;
+  std::filesystem::remove_all(dir());
+  std::filesystem::create_directories(dir());
+  auto cold = replay_clip(write_take(dir(), subject_, rec, as_stored(rec)), opt);
+  ASSERT_TRUE(cold) << cold.error().message;
+  ASSERT_FALSE(cold->frames.empty());
+  EXPECT_GT(cold->frames.front().t_ns - cold->contents.frames.front().t_ns(), kPeriod / 2);
+  EXPECT_EQ(cold->comparison.unpaired_inside, 0u);
+  EXPECT_EQ(field(cold->comparison, "hand_rad").max_abs, 0.0);
+  EXPECT_TRUE(cold->comparison.match);
 }
 
 TEST_F(ClipReplayTest, AChangedAngleOrADroppedFrameInALateStartingTakeIsReportedAtItsFrame) {
