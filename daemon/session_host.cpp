@@ -1,6 +1,9 @@
 // RecordingHost: the session control requests, the recorder's feeds and its events, on graspd's pipeline.
 #include "daemon/session_host.hpp"
 
+#include <sys/statvfs.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -69,7 +72,47 @@ bool positive_box(const v1::Vec3& c, const v1::Vec3& s) {
   return s.x() > 0 && s.y() > 0 && s.z() > 0;
 }
 
+// "812 KiB free in DIR" (statvfs), or "" when it cannot be asked.
+std::string free_space_text(const std::string& dir) {
+  struct statvfs v {};
+  if (dir.empty() || ::statvfs(dir.c_str(), &v) != 0) return "";
+  const double kib = static_cast<double>(v.f_bavail) * static_cast<double>(v.f_frsize) / 1024.0;
+  return kib < 10240 ? fmt::format("{:.0f} KiB free in {}", kib, dir) : fmt::format("{:.0f} MiB free in {}", kib / 1024, dir);
+}
+
+std::string waiting_summary(const recorder::SessionManifest& m) {
+  std::uint32_t complete = 0;
+  std::vector<std::string> recording;
+  for (const auto& t : m.trials) {
+    complete += t.status == "complete" ? 1 : 0;
+    if (t.status == "recording") recording.push_back(t.clip.empty() ? t.trial_id : t.clip);
+  }
+  std::string text = fmt::format("{}, {}/{} complete", m.state == "active" ? "left active (graspd did not stop it: a crash?)"
+                                                                          : "suspended when graspd stopped",
+                                 complete, m.trials.size());
+  for (const auto& clip : recording) text += ", take " + clip + " interrupted mid-trial";
+  return text;
+}
+
 }  // namespace
+
+std::vector<WaitingSession> find_waiting_sessions(const std::string& clips_dir) {
+  std::vector<std::pair<fs::file_time_type, WaitingSession>> found;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(clips_dir, ec)) {
+    const fs::path manifest = e.path() / std::string(recorder::kManifestFile);
+    if (!fs::exists(manifest, ec)) continue;
+    auto m = recorder::load_manifest(e.path().string());
+    if (!m || (m->state != "active" && m->state != "suspended")) continue;
+    WaitingSession w{e.path().filename().string(), e.path().string(), std::move(*m), ""};
+    w.summary = waiting_summary(w.manifest);
+    found.emplace_back(fs::last_write_time(manifest, ec), std::move(w));
+  }
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<WaitingSession> out;
+  for (auto& f : found) out.push_back(std::move(f.second));
+  return out;  // newest first
+}
 
 v1::ClipDeviceInfo clip_device_info(const DeviceConfig& d) {
   v1::ClipDeviceInfo info;
@@ -101,8 +144,14 @@ RecordingHost::RecordingHost(EventSink& sink, Pipeline& pipeline, RecordingHostO
     : sink_(sink), pipeline_(pipeline), options_(std::move(options)) {
   recorder::SessionRecorderOptions ro;
   for (const DeviceConfig& d : options_.devices) ro.devices.push_back(clip_device_info(d));
+  recorder::FileSystem& files = options_.fs ? *options_.fs : recorder::PosixFileSystem::instance();
   recorder_ = std::make_unique<recorder::SessionRecorder>(
-      recorder::PosixFileSystem::instance(), [this](const v1::SessionEvent& e) { sink_.publish(e); }, ro);
+      files, [this](const v1::SessionEvent& e) { on_session_event(e); }, ro);
+  waiting_ = find_waiting_sessions(options_.clips_dir);
+  for (const WaitingSession& w : waiting_) {
+    spdlog::warn("session {} in {} is waiting: {}; resume it with `graspctl session resume --daemon {}`", w.id, w.dir,
+                 w.summary, w.id);
+  }
   ticker_ = std::thread([this] {
     while (!stopping_.load()) {
       std::this_thread::sleep_for(std::chrono::nanoseconds(options_.tick_ns));
@@ -115,7 +164,9 @@ RecordingHost::~RecordingHost() {
   stopping_.store(true);
   if (ticker_.joinable()) ticker_.join();
   if (recorder_->active()) {
-    if (auto st = recorder_->suspend(core::monotonic_now_ns()); !st) spdlog::warn("session: suspend: {}", st.error().message);
+    if (auto st = recorder_->suspend(core::monotonic_now_ns(), "graspd stopped"); !st) {
+      spdlog::warn("session: suspend: {}", st.error().message);
+    }
   }
 }
 
@@ -125,6 +176,47 @@ void RecordingHost::on_frame(const fusion::FusedFrame& frame) { recorder_->on_fr
 
 void RecordingHost::on_device_status(const v1::DeviceStatus& status) {
   recorder_->on_device_status(status, core::monotonic_now_ns());
+}
+
+void RecordingHost::on_session_event(const v1::SessionEvent& e) {
+  {
+    std::lock_guard lock(log_mutex_);
+    const std::string dir = recorder_->session_dir();
+    if (e.kind() == v1::SessionEvent::TRIAL_FAILED) {
+      if (e.trial_id().empty() || e.message().rfind("session.json", 0) == 0) {
+        spdlog::warn("session {}: {} ({})", e.session_id(), e.message(), dir);
+      } else {
+        ++failed_takes_;
+        spdlog::warn("session {}: trial {} failed, {}: {}; the trial stays pending", e.session_id(), e.trial_id(),
+                     e.clip().empty() ? "no file written" : "file " + (fs::path(dir) / e.clip()).string(), e.message());
+      }
+    } else if (e.kind() == v1::SessionEvent::TRIAL_STARTED && failed_takes_ > 0) {
+      const std::string space = free_space_text(dir);
+      spdlog::info("session {}: recording again after {} failed take{}: trial {} into {}{}", e.session_id(),
+                   failed_takes_, failed_takes_ == 1 ? "" : "s", e.trial_id(), e.clip(),
+                   space.empty() ? "" : " (" + space + ")");
+      failed_takes_ = 0;
+    }
+  }
+  sink_.publish(e);
+}
+
+void RecordingHost::fill_waiting(v1::SessionStatus& st) const {
+  if (has_session_.load() || waiting_.empty() || !st.session_id().empty()) return;
+  const WaitingSession& w = waiting_.front();
+  st.set_session_id(w.manifest.session_id);
+  st.set_subject(w.manifest.subject_id);
+  st.set_object(w.manifest.object_name);
+  st.set_object_margin_m(w.manifest.object_margin_m);
+  st.set_session_dir(w.dir);
+  std::uint32_t complete = 0;
+  for (const auto& t : w.manifest.trials) complete += t.status == "complete" ? 1 : 0;
+  st.set_clips_done(complete);
+  st.set_clips_total(static_cast<std::uint32_t>(w.manifest.trials.size()));
+  std::string text = fmt::format("interrupted session waiting in {}: {}; resume it with `graspctl session resume "
+                                 "--daemon {}`", w.dir, w.summary, w.id);
+  if (waiting_.size() > 1) text += fmt::format(" ({} more waiting in {})", waiting_.size() - 1, options_.clips_dir);
+  st.set_last_message(text);
 }
 
 void RecordingHost::handle(const v1::ClientMessage& request, v1::Reply& reply) {
@@ -137,6 +229,7 @@ void RecordingHost::handle(const v1::ClientMessage& request, v1::Reply& reply) {
       handle_command(request, reply);
   }
   *reply.mutable_session() = recorder_->status();
+  fill_waiting(*reply.mutable_session());
 }
 
 void RecordingHost::handle_command(const v1::ClientMessage& request, v1::Reply& reply) {
@@ -235,21 +328,8 @@ void RecordingHost::handle_start(const v1::SessionStart& s, v1::Reply& reply) {
 }
 
 std::string RecordingHost::newest_resumable() const {
-  std::error_code ec;
-  std::string best;
-  fs::file_time_type best_time{};
-  for (const auto& e : fs::directory_iterator(options_.clips_dir, ec)) {
-    const fs::path manifest = e.path() / "session.json";
-    if (!fs::exists(manifest, ec)) continue;
-    auto m = recorder::load_manifest(e.path().string());
-    if (!m || (m->state != "active" && m->state != "suspended")) continue;
-    const auto t = fs::last_write_time(manifest, ec);
-    if (best.empty() || t > best_time) {
-      best = e.path().string();
-      best_time = t;
-    }
-  }
-  return best;
+  const std::vector<WaitingSession> found = find_waiting_sessions(options_.clips_dir);
+  return found.empty() ? "" : found.front().dir;
 }
 
 void RecordingHost::handle_resume(const v1::SessionResume& r, v1::Reply& reply) {
@@ -274,6 +354,9 @@ void RecordingHost::handle_resume(const v1::SessionResume& r, v1::Reply& reply) 
     return set_error(reply, v1::ERROR_FAILED_PRECONDITION, "session_resume: " + dir + ": " + st.error().message);
   }
   has_session_.store(true);
+  const v1::SessionStatus now = recorder_->status();
+  spdlog::info("session {} resumed in {}{}", now.session_id(), dir,
+               now.last_message().empty() ? "" : ": " + now.last_message());
   if (auto m = recorder_->manifest(); m.plan && m.plan->object_center_m.size() == 3 && m.plan->object_size_m.size() == 3) {
     const auto& c = m.plan->object_center_m;
     const auto& z = m.plan->object_size_m;
@@ -285,6 +368,7 @@ void RecordingHost::handle_resume(const v1::SessionResume& r, v1::Reply& reply) 
 void RecordingHost::fill_status(v1::ServerStatus& status) {
   pipeline_.fill_status(status);
   *status.mutable_session() = recorder_->status();
+  fill_waiting(*status.mutable_session());
 }
 
 }  // namespace graspd::daemon

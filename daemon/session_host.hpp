@@ -5,7 +5,9 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -15,7 +17,9 @@
 #include "daemon/device_manager.hpp"
 #include "daemon/interfaces.hpp"
 #include "daemon/pipeline.hpp"
+#include "recorder/file_sink.hpp"
 #include "recorder/session.hpp"
+#include "recorder/session_manifest.hpp"
 
 namespace graspd::daemon {
 
@@ -25,7 +29,18 @@ struct RecordingHostOptions {
   std::string subject_path;                         // its file, copied into the plan
   std::vector<DeviceConfig> devices;                // described in every clip header
   core::Nanos tick_ns = 20 * core::kNsPerMs;        // SessionRecorder::tick period
+  recorder::FileSystem* fs = nullptr;               // where clips and manifests go (null = the real files)
 };
+
+// A session in clips_dir that graspd did not finish: left "active" by a crash (kill -9, power) or "suspended"
+// by a stop; found by a scan of <clips_dir>/*/session.json when the host is made.
+struct WaitingSession {
+  std::string id;       // the directory's name: what `graspctl session resume --daemon ID` takes
+  std::string dir;
+  recorder::SessionManifest manifest;
+  std::string summary;  // "left active (graspd did not stop it: a crash?), 0/2 complete, take S01-a00-t01.clip interrupted mid-trial"
+};
+std::vector<WaitingSession> find_waiting_sessions(const std::string& clips_dir);
 
 // Contract:
 // - SessionStart: subject "" or the daemon's subject (its id, or a file with that id); object name and
@@ -37,8 +52,14 @@ struct RecordingHostOptions {
 // - StartTrial, StopTrial, SessionNext, RedoTrial, SessionNote, AbortSession: FAILED_PRECONDITION "no session"
 //   before any SessionStart / SessionResume; the recorder's refusals (no trial running, ...) are
 //   FAILED_PRECONDITION with its message; a note with no text is INVALID_ARGUMENT.
-// - GetSessionStatus: always ok, Reply.session = the recorder's status (active false when none).
-// - Destroying the host suspends a running session (a running take closes INCOMPLETE; resumable).
+// - GetSessionStatus: always ok, Reply.session = the recorder's status (active false when none). Before any
+//   session is started or resumed, a session waiting in clips_dir (the newest, found at start) is shown
+//   instead: its id, dir and counts, active false, last_message "interrupted session waiting: ..." with how to
+//   resume it. A resume's reply carries the recovery (last_message: "take ... interrupted, recovered N frames").
+// - Logs: at start (warn) each waiting session and how to resume it; each failed take (warn: trial, file,
+//   reason); the first take that records again after failed ones (info, with the free space).
+// - Destroying the host suspends a running session (a running take closes INCOMPLETE, "interrupted: graspd
+//   stopped"; resumable).
 // - Start-up exchanges: the recorder keeps each device's latest one (recorder/startup_capture.hpp) and copies it
 //   into every take, so the host must be fed from before the devices open (PipelineHost builds it before the
 //   DeviceManager starts) and for the daemon's lifetime, session or not. Per device, on_raw and on_device_status
@@ -67,12 +88,17 @@ class RecordingHost final : public ControlHandler {
   void handle_resume(const graspd::v1::SessionResume& resume, graspd::v1::Reply& reply);
   void handle_command(const graspd::v1::ClientMessage& request, graspd::v1::Reply& reply);
   std::string newest_resumable() const;
+  void on_session_event(const graspd::v1::SessionEvent& event);  // logs, then publishes
+  void fill_waiting(graspd::v1::SessionStatus& status) const;
 
   EventSink& sink_;
   Pipeline& pipeline_;
   RecordingHostOptions options_;
   std::unique_ptr<recorder::SessionRecorder> recorder_;
   std::atomic<bool> has_session_{false};
+  std::vector<WaitingSession> waiting_;  // found at start; shown by status until a session starts or resumes
+  std::mutex log_mutex_;
+  std::uint32_t failed_takes_ = 0;       // since a take last started well (under log_mutex_)
   std::atomic<bool> stopping_{false};
   std::thread ticker_;
 };

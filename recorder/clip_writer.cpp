@@ -186,6 +186,7 @@ core::Status ClipWriter::write_footer(const v1::ClipFooter& footer, core::Nanos 
   if (!st) return st;
   st = sink_->close();
   if (st) st = fs_.rename(partial_path_, final_path_);
+  if (st) sealed_failed_ = finished_renamed_ = true;  // in place under its final name: a failed fsync leaves it
   if (st) st = fs_.sync_dir(dir_);
   if (!st) return fail(st.error());
   return core::ok_status();
@@ -196,8 +197,11 @@ core::Status ClipWriter::fail(const core::Error& cause) {
   buffer_.clear();
   // Cut the file back to its last whole chunk, then try to close it as a failed clip. On a full disk the
   // footer often fits in the space the cut freed; if not, the .partial stays and `clip recover` reads it.
-  bool sealed = sink_->truncate(file_bytes_).ok();
-  if (sealed) {
+  // A footer already renamed into place (only the directory's fsync failed) stays where it is.
+  // Without its header on disk (the first write failed) there is no clip to seal: the .partial stays, empty.
+  const bool header_on_disk = committed_.chunk_count() > 0;
+  bool sealed = sealed_failed_ || (sink_->truncate(file_bytes_).ok() && header_on_disk);
+  if (sealed && !sealed_failed_) {
     v1::ClipFooter footer = committed_;
     footer.set_status(v1::CLIP_STATUS_FAILED);
     footer.set_status_text(cause.message);
@@ -205,14 +209,17 @@ core::Status ClipWriter::fail(const core::Error& cause) {
     footer.AppendToString(&scratch_);
     append_chunk(buffer_, ChunkType::footer, as_bytes(scratch_));
     append_trailer(buffer_, file_bytes_);
-    sealed = sink_->write(buffer_).ok() && sink_->sync().ok() && sink_->close().ok() &&
-             fs_.rename(partial_path_, final_path_).ok() && fs_.sync_dir(dir_).ok();
+    const bool written = sink_->write(buffer_).ok() && sink_->sync().ok() && sink_->close().ok();
+    sealed_failed_ = written && fs_.rename(partial_path_, final_path_).ok();
+    sealed = sealed_failed_ && fs_.sync_dir(dir_).ok();
     buffer_.clear();
-    if (!sealed) (void)sink_->truncate(file_bytes_);
+    if (!sealed_failed_) (void)sink_->truncate(file_bytes_);
   }
   (void)sink_->close();
-  const std::string where = sealed ? fmt::format("closed as failed: {}", final_path_)
-                                   : fmt::format("kept as {} ({} bytes of whole chunks)", partial_path_, file_bytes_);
+  const std::string where =
+      finished_renamed_ ? fmt::format("in place as {} (the directory's fsync failed after the rename)", final_path_)
+      : sealed_failed_  ? fmt::format("closed as failed: {}", final_path_)
+                        : fmt::format("kept as {} ({} bytes of whole chunks)", partial_path_, file_bytes_);
   error_ = core::make_error(fmt::format("clip {}: {}; trial failed, clip {}", name_, cause.message, where),
                             cause.code);
   return *error_;

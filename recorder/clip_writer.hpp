@@ -47,11 +47,14 @@ class ClipWriter {
   core::Status tick(core::Nanos now_ns);
 
   // Writes the footer with this status, syncs, renames to <name>.clip, syncs the directory. Returns the path.
-  // After a write error it returns that error; the .partial stays, cut back to its last whole chunk.
+  // After a write error it returns that error (the file is then kept_path(): sealed as FAILED when the footer
+  // fitted, else the .partial cut back to its last whole chunk).
   core::Result<std::string> finish(v1::ClipStatus status, const std::string& status_text, core::Nanos now_ns);
 
   const std::string& partial_path() const { return partial_path_; }
   const std::string& final_path() const { return final_path_; }
+  // The file on disk: final_path() once finished or sealed as failed, else partial_path().
+  const std::string& kept_path() const { return finished_ || sealed_failed_ ? final_path_ : partial_path_; }
   bool failed() const { return error_.has_value(); }
   const std::optional<core::Error>& error() const { return error_; }
   std::uint64_t bytes_written() const { return file_bytes_ + buffer_.size(); }
@@ -83,6 +86,9 @@ class ClipWriter {
   std::uint64_t syncs_ = 0;
   bool have_time_ = false;
   bool finished_ = false;
+  bool sealed_failed_ = false;         // the file is at final_path_ (a FAILED footer, or a footer whose
+                                       // directory fsync then failed)
+  bool finished_renamed_ = false;      // ... the latter: finish()'s own footer, renamed before the fsync failed
   v1::ClipFooter footer_;
   v1::ClipFooter committed_;           // footer_ as of the bytes handed to the kernel (for a failed seal)
   std::optional<core::Error> error_;

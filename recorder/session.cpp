@@ -14,6 +14,7 @@ namespace graspd::recorder {
 namespace {
 
 using Kind = v1::SessionEvent;
+constexpr std::string_view kNotUpdated = "session.json not updated: ";
 
 }  // namespace
 
@@ -33,6 +34,8 @@ void SessionRecorder::Impl::reset_session() {
   cursor.reset();
   last.reset();
   last_message.clear();
+  last_status.clear();
+  auto_paused = false;
   trigger.reset();
   preroll.clear();
 }
@@ -77,10 +80,17 @@ void SessionRecorder::Impl::save(core::Nanos now_ns) {
     (void)fs.remove(reserve_path());
     st = save_manifest(fs, dir, manifest);
   }
-  if (!st) {
-    last_message = st.error().message;
-    push_event(Kind::TRIAL_FAILED, now_ns, cursor, "", "session.json not updated: " + st.error().message);
+  if (st) {
+    // Saved again: an earlier save's problem no longer holds.
+    if (const auto at = last_message.find(kNotUpdated); at != std::string::npos) {
+      last_message.erase(at >= 2 && last_message.compare(at - 2, 2, ". ") == 0 ? at - 2 : at);
+    }
+    return;
   }
+  // A second sentence after what the command itself reports (a take's own failure stays first).
+  const std::string problem = std::string(kNotUpdated) + st.error().message;
+  if (last_message.find(problem) == std::string::npos) last_message += (last_message.empty() ? "" : ". ") + problem;
+  push_event(Kind::TRIAL_FAILED, now_ns, cursor, "", problem);
 }
 
 std::optional<std::size_t> SessionRecorder::Impl::next_pending(std::size_t after) const {
@@ -221,6 +231,7 @@ core::Status SessionRecorder::resume(const std::string& dir, core::Nanos now_ns)
     s.state = "active";
     s.cursor = s.first_pending();
     s.hold_reserve();
+    s.last_message = recovered;  // the reply to the resume says what became of the interrupted take
     s.push_event(Kind::SESSION_RESUMED, now_ns, s.cursor, "", recovered);
     if (!s.cursor) {
       s.state = "finished";
@@ -236,6 +247,7 @@ core::Status SessionRecorder::start_trial(core::Nanos now_ns) {
     if (auto a = s.require_active("start"); !a) return a;
     if (s.take) return core::make_error("session start: trial " + s.trials[s.take->trial].trial_id + " is running");
     if (!s.cursor) return core::make_error("session start: no trial pending");
+    s.auto_paused = false;  // the operator's start: the motion trigger records again after it
     return s.begin_take(now_ns, std::nullopt);
   });
 }
@@ -253,6 +265,7 @@ core::Status SessionRecorder::stop_trial(core::Nanos now_ns) {
 core::Status SessionRecorder::next(core::Nanos now_ns) {
   return run([&](Impl& s) -> core::Status {
     if (auto a = s.require_active("next"); !a) return a;
+    s.auto_paused = false;
     if (s.take) {
       const std::size_t i = s.close_take(now_ns, "", false);
       s.advance_after(i, now_ns);
@@ -284,6 +297,7 @@ core::Status SessionRecorder::redo(core::Nanos now_ns) {
     s.manifest.trials[i].status = "pending";
     s.cursor = i;
     s.state = "active";
+    s.auto_paused = false;
     s.push_event(Kind::TRIAL_REDONE, now_ns, i, s.manifest.trials[i].clip, s.manifest.trials[i].message);
     s.save(now_ns);
     return core::ok_status();
@@ -323,10 +337,10 @@ core::Status SessionRecorder::abort(core::Nanos now_ns) {
   });
 }
 
-core::Status SessionRecorder::suspend(core::Nanos now_ns) {
+core::Status SessionRecorder::suspend(core::Nanos now_ns, const std::string& why) {
   return run([&](Impl& s) -> core::Status {
     if (s.state != "active" && s.state != "finished") return s.require_active("quit");
-    if (s.take) s.cursor = s.close_take(now_ns, "interrupted: the operator quit", true);
+    if (s.take) s.cursor = s.close_take(now_ns, "interrupted: " + why, true);
     if (s.state == "active") s.state = "suspended";
     s.save(now_ns);
     return core::ok_status();

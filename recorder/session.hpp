@@ -10,13 +10,18 @@
 //   (skipped trials come round again once the end is reached).
 // - start_trial opens a clip for the current trial; stop_trial closes it COMPLETE, or INCOMPLETE when a device
 //   was lost during it (DEVICE_LOST, DEVICE_BACK and GAP events are in the clip; the manifest says why), and
-//   moves the cursor on. A write error (ENOSPC, EIO) ends the take FAILED at once, earlier clips untouched.
+//   moves the cursor on. A write error (ENOSPC, EIO) ends the take FAILED at once, earlier clips untouched;
+//   its file is kept (sealed as a FAILED .clip, else the .partial) and named in the manifest, and the trial goes
+//   back to pending and stays current, so the next start_trial retries it as a new take (<trial>-rN).
 // - redo makes the last recorded trial current again (a running take is closed INCOMPLETE first); its next take
 //   is a new clip, <trial>-r2, -r3, ...: earlier takes are never overwritten.
 // - next skips the current trial (a running take is stopped as by stop_trial).
 // - suspend (the operator's quit) and a crash both leave the session resumable. resume(dir) recovers a take left
 //   as .clip.partial into an INCOMPLETE clip (kept), puts that trial back to pending, and continues at the first
-//   pending trial; finished trials (complete, incomplete, failed) are not redone unless the operator says redo.
+//   pending trial; finished trials (complete, incomplete) are not redone unless the operator says redo.
+// - Each take's manifest entry names the trial's earlier kept takes ("earlier: take ... failed ...").
+// - session.json.reserve (64 KiB) is held on disk at start, resume and before each take (when space allows) and
+//   given back when a save hits ENOSPC, so a full disk still lets the manifest say which take failed.
 // - The session is finished when no trial is pending; redo still works after that.
 #pragma once
 
@@ -109,8 +114,9 @@ class SessionRecorder {
   core::Status redo(core::Nanos now_ns);
   core::Status note(const std::string& text, core::Nanos now_ns);  // running take, else the last recorded one
   core::Status abort(core::Nanos now_ns);    // a running take closes INCOMPLETE; the session ends, aborted
-  core::Status suspend(core::Nanos now_ns);  // the operator quits: a running take closes INCOMPLETE and its
-                                             // trial goes back to pending; the session stays resumable
+  // The operator quits (or graspd stops): a running take closes INCOMPLETE, "interrupted: <why>", and its
+  // trial goes back to pending; the session stays resumable.
+  core::Status suspend(core::Nanos now_ns, const std::string& why = "the operator quit");
 
   // Feeds, in arrival order; cheap when no take is running (the pre-roll ring only). Errors of the clip file are
   // not returned here: they fail the take (TRIAL_FAILED event).

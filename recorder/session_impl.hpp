@@ -21,6 +21,7 @@ struct SessionRecorder::Impl {
     core::Nanos start_ns = 0;
     std::vector<std::string> faults;  // device losses: why the take is incomplete
     std::vector<std::string> notes;
+    std::string earlier;              // the trial's earlier kept takes, as the manifest said ("" = none)
   };
 
   Impl(FileSystem& fs, SessionRecorderOptions options);
@@ -40,6 +41,10 @@ struct SessionRecorder::Impl {
   PreRollBuffer preroll;
   StartupCapture startup;  // fed every raw chunk and device change, session or not; copied into every take
   std::string last_message;
+  std::string last_status;  // how the last take ended (complete | incomplete | failed), even once it is pending
+  // A take failed with the motion trigger on: it starts no take until the operator's start, next or redo (a disk
+  // that stays full would otherwise make a failed take at every reach).
+  bool auto_paused = false;
   std::vector<v1::SessionEvent> events;  // emitted once the lock is released
 
   // Session-level helpers.
@@ -68,6 +73,13 @@ struct SessionRecorder::Impl {
   // back_to_pending: the trial is to be recorded again (redo, suspend). Returns the trial's index.
   std::size_t close_take(core::Nanos now_ns, const std::string& forced_reason, bool back_to_pending);
   void fail_take(core::Nanos now_ns, const core::Error& error);
+  // A take that failed: its trial back to pending and current, the kept file (or none) and why in the manifest.
+  void take_failed(std::size_t trial, const std::string& kept_clip, const std::string& reason,
+                   const std::string& earlier, core::Nanos now_ns);
+  std::string existing_clip(const std::string& name) const;  // <name>.clip, else .clip.partial, else ""
+  // What a pending trial's manifest entry says about its earlier kept take(s) ("" = none): carried into the
+  // next take's message.
+  static std::string earlier_takes(const ManifestTrial& m);
   void append_event(v1::TrialEventKind kind, core::Nanos now_ns, const std::string& text,
                     v1::ClipDevice device = v1::CLIP_DEVICE_UNSPECIFIED, core::Nanos gap_ns = 0);
   void after_append(const core::Status& st, core::Nanos now_ns);  // a write error fails the take

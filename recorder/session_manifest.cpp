@@ -114,8 +114,18 @@ std::string format_manifest(const SessionManifest& m) {
 }
 
 core::Result<SessionManifest> parse_manifest(std::string_view text) {
-  const json doc = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded() || !doc.is_object()) return core::make_error("session manifest: not a JSON object");
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // e.byte is the 1-based position of the character that did not parse (text.size() + 1 at a truncation).
+    const std::size_t at = e.byte == 0 ? 0 : e.byte - 1;
+    return core::make_error(fmt::format("session manifest: not valid JSON at byte offset {} of {}{}", at, text.size(),
+                                        at >= text.size() ? " (the file ends early: truncated?)" : ""));
+  } catch (const json::exception& e) {  // e.g. out_of_range 406: a number too large for a double
+    return core::make_error(fmt::format("session manifest: not valid JSON: {}", e.what()));
+  }
+  if (!doc.is_object()) return core::make_error("session manifest: not a JSON object");
   SessionManifest m;
   std::string err, format;
   if (!get_key(doc, "format", format, err, "session manifest")) return core::make_error(err);

@@ -26,7 +26,7 @@ v1::SessionStatus SessionRecorder::status() const {
   st.set_auto_trigger(s.plan.auto_trigger);
   if (s.last) {
     st.set_last_trial_id(s.trials[*s.last].trial_id);
-    st.set_last_trial_status(s.manifest.trials[*s.last].status);
+    st.set_last_trial_status(s.last_status.empty() ? s.manifest.trials[*s.last].status : s.last_status);
   }
   st.set_last_message(s.last_message);
   return st;

@@ -75,6 +75,7 @@ void SessionRecorder::Impl::write_startup(const std::vector<const StartupExchang
 core::Status SessionRecorder::Impl::begin_take(core::Nanos now_ns, std::optional<core::Nanos> pre_roll_since_ns) {
   const std::size_t i = *cursor;
   const PlannedTrial& trial = trials[i];
+  hold_reserve();  // given back when a save hit a full disk: held again once there is room
   const std::string name = choose_clip_name(trial.trial_id);
   v1::ClipHeader header = session_detail::make_clip_header(plan, manifest.session_id, trial, name, options,
                                                            pre_roll_since_ns.value_or(now_ns));
@@ -82,18 +83,13 @@ core::Status SessionRecorder::Impl::begin_take(core::Nanos now_ns, std::optional
   for (const StartupExchange* ex : exchanges) *header.add_startup() = startup_summary(*ex);
   auto writer = ClipWriter::open(fs, dir, name, header, now_ns, options.clip);
   ManifestTrial& m = manifest.trials[i];
-  m.clip = name + ".clip";
+  const std::string earlier = earlier_takes(m);
   if (!writer) {
-    m.status = "failed";
-    m.message = "could not open the clip: " + writer.error().message;
-    last = i;
-    last_message = trial.trial_id + ": " + m.message;
-    push_event(Kind::TRIAL_FAILED, now_ns, i, m.clip, m.message);
-    advance_after(i, now_ns);
-    save(now_ns);
-    return writer.error();
+    take_failed(i, existing_clip(name), "could not open the clip: " + writer.error().message, earlier, now_ns);
+    return core::make_error(last_message, writer.error().code);
   }
-  take = Take{std::move(*writer), i, name, now_ns, {}, {}};
+  m.clip = name + ".clip";
+  take = Take{std::move(*writer), i, name, now_ns, {}, {}, earlier};
   m.status = "recording";
   m.frames = 0;
   m.duration_ns = 0;
@@ -114,7 +110,7 @@ core::Status SessionRecorder::Impl::begin_take(core::Nanos now_ns, std::optional
     append_event(v1::TRIAL_EVENT_DEVICE_LOST, now_ns, "lost before the trial started", dev);
     take->faults.push_back(session_detail::device_name(dev) + " lost before the trial started");
   }
-  if (!take) return core::make_error(trial.trial_id + ": " + manifest.trials[i].message);
+  if (!take) return core::make_error(last_message);  // the start-up copy or the start event failed it
   push_event(Kind::TRIAL_STARTED, now_ns, i, m.clip, pre_roll_since_ns ? "motion onset" : "");
   save(now_ns);
   return core::ok_status();
@@ -146,16 +142,20 @@ std::size_t SessionRecorder::Impl::close_take(core::Nanos now_ns, const std::str
   m.duration_ns = now_ns - t.start_ns;
   std::vector<std::string> msg = t.faults;
   for (const auto& n : t.notes) msg.push_back("note: " + n);
+  const std::string earlier = t.earlier.empty() ? "" : "earlier: " + t.earlier;
   m.message = join(msg);
   m.status = incomplete ? "incomplete" : "complete";
   const std::string clip = m.clip;
   take.reset();
   last = i;
+  last_status = m.status;
   last_message = trials[i].trial_id + ": " + m.status + (m.message.empty() ? "" : " (" + m.message + ")");
   push_event(incomplete ? Kind::TRIAL_INCOMPLETE : Kind::TRIAL_STOPPED, now_ns, i, clip, m.message);
+  if (!earlier.empty()) m.message += (m.message.empty() ? "" : "; ") + earlier;
   if (back_to_pending) {
     m.status = "pending";
-    m.message = fmt::format("take {} kept, {}; to be recorded again", clip, reason);
+    m.message = fmt::format("take {} kept, {}; to be recorded again", clip, reason) +
+                (earlier.empty() ? "" : "; " + earlier);
   }
   return i;
 }
@@ -164,19 +164,55 @@ void SessionRecorder::Impl::fail_take(core::Nanos now_ns, const core::Error& err
   Take t = std::move(*take);
   take.reset();
   const std::size_t i = t.trial;
-  // The writer is sticky-failed: finish() seals what it can (a FAILED footer) or leaves the .partial.
+  // A sticky-failed writer has already sealed what it could (a FAILED footer under the final name) or kept the
+  // .partial; a writer that refused one record (too big to encode) is sealed FAILED here.
   auto sealed = t.writer->finish(v1::CLIP_STATUS_FAILED, error.message, now_ns);
+  const std::string kept = sealed ? t.clip_name + ".clip"
+                                  : std::filesystem::path(t.writer->kept_path()).filename().string();
   ManifestTrial& m = manifest.trials[i];
-  m.status = "failed";
   m.frames = t.writer->frames();
   m.duration_ns = now_ns - t.start_ns;
-  m.message = error.message;
-  if (!sealed) m.clip = t.clip_name + ".clip.partial";
+  take_failed(i, kept, error.message, t.earlier, now_ns);
+}
+
+void SessionRecorder::Impl::take_failed(std::size_t i, const std::string& kept_clip, const std::string& reason,
+                                        const std::string& earlier, core::Nanos now_ns) {
+  ManifestTrial& m = manifest.trials[i];
+  if (!kept_clip.empty()) m.clip = kept_clip;  // else the entry still names the trial's earlier take, if any
+  m.status = "pending";
+  m.message = (kept_clip.empty() ? "take failed before a file was written: " + reason
+                                 : fmt::format("take {} failed (file kept): {}", kept_clip, reason)) +
+              "; to be recorded again" + (earlier.empty() ? "" : "; earlier: " + earlier);
   last = i;
-  last_message = trials[i].trial_id + ": failed: " + error.message;
-  push_event(Kind::TRIAL_FAILED, now_ns, i, m.clip, error.message);
-  advance_after(i, now_ns);
+  last_status = "failed";
+  last_message = trials[i].trial_id + ": failed: " + reason;
+  if (plan.auto_trigger) {
+    auto_paused = true;
+    last_message += "; the motion trigger is paused: start the trial to retry it";
+  }
+  push_event(Kind::TRIAL_FAILED, now_ns, i, kept_clip, reason);
+  cursor = i;  // stays current: the next start_trial retries it as a new take
   save(now_ns);
+}
+
+std::string SessionRecorder::Impl::existing_clip(const std::string& name) const {
+  std::error_code ec;
+  for (const std::string& file : {name + ".clip", name + ".clip.partial"}) {
+    // An empty file (the header never reached the disk) holds nothing to keep.
+    if (std::filesystem::exists(dir + "/" + file, ec) && std::filesystem::file_size(dir + "/" + file, ec) > 0) {
+      return file;
+    }
+  }
+  return "";
+}
+
+std::string SessionRecorder::Impl::earlier_takes(const ManifestTrial& m) {
+  if (m.status != "pending" || m.clip.empty()) return "";
+  if (m.message.empty()) return "take " + m.clip + " kept";
+  std::string text = m.message;
+  const std::string again = "; to be recorded again";
+  if (const auto at = text.find(again); at != std::string::npos) text.erase(at, again.size());
+  return text;
 }
 
 void SessionRecorder::Impl::device_change(v1::ClipDevice device, bool live, const std::string& message,
@@ -205,7 +241,7 @@ void SessionRecorder::Impl::feed_frame(const fusion::FusedFrame& frame, core::Na
   else if (plan.auto_trigger) preroll.push_frame(c, now_ns);
   if (!plan.auto_trigger || frame.stale) return;
   const MotionEdge edge = trigger.update(frame.t_ns, frame.wrist);
-  if (edge == MotionEdge::onset && !take && cursor) {
+  if (edge == MotionEdge::onset && !take && cursor && !auto_paused) {
     (void)begin_take(now_ns, trigger.edge_ns() - plan.trigger.pre_roll_ns);
   } else if (edge == MotionEdge::offset && take) {
     const std::size_t i = close_take(now_ns, "", false);

@@ -68,7 +68,10 @@ void print_status(const v1::SessionStatus& s, bool json) {
   }
   std::cout << fmt::format("session {}  subject {}  object {}{}  {}  {}/{} complete\n", s.session_id(), s.subject(),
                            s.object(), s.object_margin_m() > 0 ? fmt::format(" (margin {} m)", s.object_margin_m()) : "",
-                           s.active() ? "active" : "not active", s.clips_done(), s.clips_total());
+                           s.active()                                                  ? "active"
+                           : s.last_message().rfind("interrupted session waiting", 0) == 0 ? "interrupted"
+                                                                                           : "not active",
+                           s.clips_done(), s.clips_total());
   if (!s.trial_id().empty()) {
     std::cout << fmt::format("{} {}: angle {}°, attempt {}\n", s.trial_running() ? "recording" : "next",
                              s.trial_id(), s.angle_deg(), s.attempt());

@@ -1,6 +1,7 @@
 // The session manifest: JSON round trip, errors that name the key, and an atomic rewrite.
 #include "recorder/session_manifest.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -49,6 +50,20 @@ TEST(SessionManifest, ErrorsNameTheKey) {
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.error().message.find("\"session_id\""), std::string::npos);
   EXPECT_FALSE(parse_manifest("{not json"));
+}
+
+TEST(SessionManifest, JsonThatDoesNotParseIsNamedByItsByteOffset) {
+  const std::string text = format_manifest(sample());
+  const std::string cut = text.substr(0, text.size() / 2);  // a truncated file
+  auto r = parse_manifest(cut);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find(fmt::format("at byte offset {} of {}", cut.size(), cut.size())), std::string::npos)
+      << r.error().message;
+  EXPECT_NE(r.error().message.find("truncated?"), std::string::npos) << r.error().message;
+  auto bad = parse_manifest("{\"format\": x}");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("at byte offset 11 of 13"), std::string::npos) << bad.error().message;
+  EXPECT_EQ(bad.error().message.find("truncated"), std::string::npos) << bad.error().message;
 }
 
 TEST(SessionManifest, SaveThenLoad) {

@@ -143,8 +143,9 @@ TEST(SessionFaults, DiskFullFailsTheTrialTellsTheOperatorAndKeepsEarlierClips) {
   auto m = load_manifest(tmp.path());
   ASSERT_TRUE(m) << m.error().message;
   EXPECT_EQ(m->trials[0].status, "complete");
-  EXPECT_EQ(m->trials[1].status, "failed");
-  EXPECT_EQ(rec.status().trial_id(), "S01-a00-t03");
+  EXPECT_EQ(m->trials[1].status, "pending");  // a failed take's trial is recorded again (the next start)
+  EXPECT_EQ(rec.status().last_trial_status(), "failed");
+  EXPECT_EQ(rec.status().trial_id(), "S01-a00-t02");
 }
 
 // The twin of the injected-ENOSPC test on a real full disk: a 1 MiB tmpfs (skips when mount(2) is refused).
@@ -175,7 +176,7 @@ TEST(SessionFaults, OnARealFullDiskTheTrialFailsAndTheEarlierClipSurvives) {
   auto m = load_manifest(tmp.path());
   ASSERT_TRUE(m) << m.error().message;
   EXPECT_EQ(m->trials[0].status, "complete");
-  EXPECT_EQ(m->trials[1].status, "failed");  // the manifest's reserve was given back so it could say so
+  EXPECT_EQ(m->trials[1].status, "pending");  // the manifest's reserve was given back so it could say so
   EXPECT_NE(m->trials[1].message.find("ENOSPC"), std::string::npos) << m->trials[1].message;
 }
 
