@@ -272,6 +272,10 @@ void DeviceManager::run_glove(Runner& r) {
     report(r, graspd::v1::DEVICE_STATE_RECONNECTING, "reopening and handshaking again");
     (void)sleep_for(ns);
   };
+  // A driver lives from an open to a loss its own reconnects could not mend; the device's counts span them all:
+  // what the earlier drivers counted, and each new driver after a loss is one reconnect more.
+  std::uint64_t earlier_records = 0, earlier_reconnects = 0;
+  bool had_driver = false;
   while (!stopping_.load()) {
     cg::Driver driver(serial_opener(r.config, options_, &path, raw_tap(r.config, callbacks_)), dc);
     if (auto st = driver.start(); !st) {
@@ -279,6 +283,8 @@ void DeviceManager::run_glove(Runner& r) {
       if (!sleep_for(options_.retry_ns)) break;
       continue;
     }
+    if (had_driver) ++earlier_reconnects;
+    had_driver = true;
     {
       std::lock_guard lock(mutex_);
       r.status.set_path(path);
@@ -299,11 +305,11 @@ void DeviceManager::run_glove(Runner& r) {
         std::lock_guard lock(mutex_);
         auto* dh = r.status.mutable_health();
         dh->set_rate_hz(h.rate_hz);
-        dh->set_samples(h.records);
+        dh->set_samples(earlier_records + h.records);
         dh->set_resyncs(h.resyncs);
         dh->set_discarded_bytes(h.discarded_bytes);
         dh->set_errors(r.open_failures + r.driver_errors + h.errors + h.bad_records);
-        dh->set_reconnects(h.reconnects);
+        dh->set_reconnects(earlier_reconnects + h.reconnects);
       }
       if (h.reconnects != reconnects) {
         reconnects = h.reconnects;
@@ -329,6 +335,8 @@ void DeviceManager::run_glove(Runner& r) {
       }
     }
     r.driver_errors += driver.health().errors + driver.health().bad_records;
+    earlier_records += driver.health().records;
+    earlier_reconnects += driver.health().reconnects;
     driver.stop();
     if (!stopping_.load() && !sleep_for(options_.retry_ns)) break;
   }

@@ -11,6 +11,7 @@
 
 #include "core/version.hpp"
 #include "daemon/config.hpp"
+#include "daemon/config_files.hpp"
 #include "daemon/control.hpp"
 #include "daemon/pipeline_host.hpp"
 #include "daemon/server.hpp"
@@ -105,7 +106,9 @@ int main(int argc, char** argv) {
   app.add_option("-c,--config", config_path,
                  "configuration file (see graspd.toml.example); when the default is absent, the defaults apply")->capture_default_str();
   app.add_option("--log-level", log_level, "overrides server.log_level: trace|debug|info|warn|error|critical|off");
-  app.add_flag("--check-config", check, "load and validate the configuration, print it, and exit");
+  app.add_flag("--check-config", check, "load and validate the configuration, print it, read the files it names (files.subject parsed, "
+               "files.tree loaded with every section verified, recorder.clips_dir writable) and exit: 0 good, 2 a "
+               "configuration or file error (named with its key)");
   PipelineFlags flags;
   app.add_option("--switch-margin", flags.switch_margin,
                  "live matcher hysteresis: a new tag must be nearer by this arm distance (negative = off)")
@@ -143,7 +146,11 @@ int main(int argc, char** argv) {
   for (const auto& w : graspd::daemon::config_warnings(config)) spdlog::warn("{}", w);
   if (check) {
     print_config(config);
-    return 0;
+    const auto files = graspd::daemon::check_config_files(config);
+    for (const auto& line : files.checked) std::cout << "ok: " << line << "\n";
+    for (const auto& w : files.warnings) spdlog::warn("{}", w);
+    for (const auto& e : files.errors) std::cerr << "graspd: " << e << "\n";
+    return files.errors.empty() ? 0 : 2;
   }
   return serve(config, flags);
 }

@@ -169,6 +169,42 @@ TEST_F(GraspdBinary, CheckConfigWarnsThatTheExamplesDevicesWillNotBeOpenedWithou
   EXPECT_NE(out.find("'glove' (/dev/graspd/cyberglove), 'exo' (/dev/graspd/exo) will not be opened"), std::string::npos) << out;
 }
 
+// --check-config reads the files the configuration names as a start would: a good subject and tree are listed as
+// checked, a damaged tree and a missing subject are errors naming the key (exit 2), and a clips_dir graspd cannot
+// write in is a warning naming the key.
+TEST_F(GraspdBinary, CheckConfigReadsTheSubjectTheTreeAndTheClipsDir) {
+  const std::string subject = GRASPD_SOURCE_DIR "/tests/fixtures/subjects/S01.toml";
+  const std::string tree = dir_ + "/t.gmt";
+  {
+    auto b = spawn({GRASPCTL_EXE, "tree", "build", "--tags", GRASPD_SOURCE_DIR "/tests/fixtures/matcher/tags_small.jsonl",
+                    "-o", tree}, {}, dir_ + "/build");
+    ASSERT_EQ(b.wait(), 0) << read_text(dir_ + "/build");
+  }
+  const auto good = write("good.toml", "[files]\nsubject = \"" + subject + "\"\ntree = \"" + tree +
+                                           "\"\n[recorder]\nclips_dir = \"" + dir_ + "/clips\"\n");
+  auto c = spawn({GRASPD_EXE, "--config", good, "--check-config"}, {}, dir_ + "/out");
+  EXPECT_EQ(c.wait(), 0) << read_text(dir_ + "/out");
+  std::string out = read_text(dir_ + "/out");
+  EXPECT_NE(out.find("ok: files.subject " + subject + ": subject S01"), std::string::npos) << out;
+  EXPECT_NE(out.find("ok: files.tree " + tree + ": "), std::string::npos) << out;
+  EXPECT_EQ(out.find("recorder.clips_dir"), out.rfind("recorder.clips_dir")) << "printed once, no warning: " << out;
+
+  // One flipped byte in the tree's bulk: the full check finds it.
+  std::string bytes = read_text(tree);
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x01);
+  const std::string bad_tree = write("bad.gmt", bytes);
+  write("notadir", "x");
+  const auto bad = write("bad.toml", "[files]\nsubject = \"" + dir_ + "/no-subject.toml\"\ntree = \"" + bad_tree +
+                                         "\"\n[recorder]\nclips_dir = \"" + dir_ + "/notadir/clips\"\n");
+  auto d = spawn({GRASPD_EXE, "--config", bad, "--check-config"}, {}, dir_ + "/out");
+  EXPECT_EQ(d.wait(), 2) << read_text(dir_ + "/out");
+  out = read_text(dir_ + "/out");
+  EXPECT_NE(out.find("graspd: files.subject: " + dir_ + "/no-subject.toml"), std::string::npos) << out;
+  EXPECT_NE(out.find("graspd: files.tree " + bad_tree + ": "), std::string::npos) << out;
+  EXPECT_NE(out.find("recorder.clips_dir " + dir_ + "/notadir/clips: does not exist, and " + dir_ +
+                     "/notadir is not a directory"), std::string::npos) << out;
+}
+
 TEST_F(GraspdBinary, AListenGroupThatDoesNotExistIsAWarningNamingTheKeyAndTheGroup) {
   const auto cfg = write("graspd.toml", "[listen.unix]\npath = \"" + dir_ + "/g.sock\"\ngroup = \"nosuchgroup\"\n");
   auto c = spawn({GRASPD_EXE, "--config", cfg, "--check-config"}, {}, dir_ + "/out");

@@ -3,6 +3,9 @@
 // rebuilt from the fused frames the daemon published; an unplugged device is reported and reconnected in 2 s.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -236,6 +239,9 @@ TEST(PipelineE2E, UnpluggedDevicesAreReportedAndReconnectWithinTwoSeconds) {
     })) << dev << " was not reported lost";
   }
 
+  // Replugged after the glove driver's own reconnects (3, 0.7 s of back-off) gave up, so the device manager makes
+  // a new driver: the counts must still span the replug.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   rig = std::make_unique<RunningRig>(subject, 4);  // replug (new ptys, the symlinks follow as udev's would)
   d.plug(*rig);
   const Nanos replugged = core::monotonic_now_ns();
@@ -248,6 +254,22 @@ TEST(PipelineE2E, UnpluggedDevicesAreReportedAndReconnectWithinTwoSeconds) {
   Collected resumed;
   collect(sub, resumed, 5 * core::kNsPerSec, [](const Collected& c) { return c.predictions.size() >= 20; });
   EXPECT_GE(resumed.predictions.size(), 20u) << "predictions did not resume";
+  // The counts span the replug: at least one reconnect, and the samples go on from where they were.
+  const auto last_health = [](const Collected& c, const std::string& dev) {
+    for (auto it = c.statuses.rbegin(); it != c.statuses.rend(); ++it) {
+      if (it->device() == dev && it->has_health()) return it->health();
+    }
+    return v1::DeviceHealth{};
+  };
+  for (const char* dev : {"glove", "exo"}) {
+    const v1::DeviceHealth was = last_health(unplugged, dev);  // as it was lost
+    ASSERT_GT(was.samples(), 0u) << dev;
+    Collected now;
+    collect(sub, now, 3 * core::kNsPerSec, [&](const Collected& c) { return last_health(c, dev).samples() > 0; });
+    const v1::DeviceHealth is = last_health(now, dev);
+    EXPECT_GE(is.reconnects(), was.reconnects() + 1) << dev;
+    EXPECT_GT(is.samples(), was.samples()) << dev << ": the sample count started again after the replug";
+  }
 }
 
 }  // namespace
