@@ -274,7 +274,7 @@ void DeviceManager::run_glove(Runner& r) {
   };
   // A driver lives from an open to a loss its own reconnects could not mend; the device's counts span them all:
   // what the earlier drivers counted, and each new driver after a loss is one reconnect more.
-  std::uint64_t earlier_records = 0, earlier_reconnects = 0;
+  std::uint64_t earlier_records = 0, earlier_reconnects = 0, earlier_resyncs = 0, earlier_discarded = 0;
   bool had_driver = false;
   while (!stopping_.load()) {
     cg::Driver driver(serial_opener(r.config, options_, &path, raw_tap(r.config, callbacks_)), dc);
@@ -306,8 +306,8 @@ void DeviceManager::run_glove(Runner& r) {
         auto* dh = r.status.mutable_health();
         dh->set_rate_hz(h.rate_hz);
         dh->set_samples(earlier_records + h.records);
-        dh->set_resyncs(h.resyncs);
-        dh->set_discarded_bytes(h.discarded_bytes);
+        dh->set_resyncs(earlier_resyncs + h.resyncs);
+        dh->set_discarded_bytes(earlier_discarded + h.discarded_bytes);
         dh->set_errors(r.open_failures + r.driver_errors + h.errors + h.bad_records);
         dh->set_reconnects(earlier_reconnects + h.reconnects);
       }
@@ -337,6 +337,8 @@ void DeviceManager::run_glove(Runner& r) {
     r.driver_errors += driver.health().errors + driver.health().bad_records;
     earlier_records += driver.health().records;
     earlier_reconnects += driver.health().reconnects;
+    earlier_resyncs += driver.health().resyncs;
+    earlier_discarded += driver.health().discarded_bytes;
     driver.stop();
     if (!stopping_.load() && !sleep_for(options_.retry_ns)) break;
   }

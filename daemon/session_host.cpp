@@ -229,7 +229,8 @@ void RecordingHost::handle(const v1::ClientMessage& request, v1::Reply& reply) {
       handle_command(request, reply);
   }
   *reply.mutable_session() = recorder_->status();
-  fill_waiting(*reply.mutable_session());
+  // A waiting session is what a status request shows before any session; a refused command's reply says only why.
+  if (request.body_case() == v1::ClientMessage::kSessionStatus) fill_waiting(*reply.mutable_session());
 }
 
 void RecordingHost::handle_command(const v1::ClientMessage& request, v1::Reply& reply) {

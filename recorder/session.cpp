@@ -212,6 +212,29 @@ core::Status SessionRecorder::resume(const std::string& dir, core::Nanos now_ns)
         static_cast<int>(s.manifest.trials[i].angle_deg), s.manifest.trials[i].attempt};
     std::string recovered;
     for (auto& t : s.manifest.trials) {
+      // A failed take (a full disk) kept as .clip.partial: made a final INCOMPLETE clip, so that its frames can be
+      // read; the trial stays pending. A "failed" status (manifests before failed takes were retried) is pending.
+      const std::string partial_suffix = ".partial";
+      if (t.status != "recording" && t.clip.size() > partial_suffix.size() &&
+          t.clip.compare(t.clip.size() - partial_suffix.size(), partial_suffix.size(), partial_suffix) == 0) {
+        const std::string clip = t.clip.substr(0, t.clip.size() - partial_suffix.size());
+        if (std::filesystem::exists(dir + "/" + t.clip) && !std::filesystem::exists(dir + "/" + clip)) {
+          auto r = recover_clip_file(s.fs, dir + "/" + t.clip, dir + "/" + clip, /*remove_input=*/true);
+          if (r) {
+            const std::string what = fmt::format("failed take {} recovered as {} ({} frames)", t.clip, clip,
+                                                 r->recovery.frames);
+            t.message += (t.message.empty() ? "" : "; ") + what;
+            recovered += (recovered.empty() ? "" : "; ") + what;
+            t.clip = clip;
+          }
+        }
+      }
+      if (t.status == "failed") {
+        t.status = "pending";
+        t.message = fmt::format("take {} failed{}; to be recorded again", t.clip,
+                                t.message.empty() ? "" : " (" + t.message + ")");
+        continue;
+      }
       if (t.status != "recording") continue;
       const std::string final_path = dir + "/" + t.clip;
       const std::string partial = final_path + ".partial";

@@ -176,8 +176,9 @@ void print_info_text(const std::string& file, const rec::ClipScan& s) {
                            seconds(duration_ns(s)), dur,
                            dur > 0 ? static_cast<double>(ix.frame_count() - 1) / dur : 0.0);
   if (s.footer) {
-    std::cout << fmt::format("status: {}{}\n", rec::status_name(s.footer->status()),
-                             s.footer->status_text().empty() ? "" : " (" + s.footer->status_text() + ")");
+    std::cout << fmt::format("status: {}{}{}\n", rec::status_name(s.footer->status()),
+                             s.footer->status_text().empty() ? "" : " (" + s.footer->status_text() + ")",
+                             s.first_bad ? " as its footer says; the file has been damaged since" : "");
   } else {
     std::cout << (s.first_bad ? "status: no footer (damaged; `graspctl clip recover` keeps every good chunk)\n"
                               : "status: no footer (unfinished; `graspctl clip recover` makes it final)\n");

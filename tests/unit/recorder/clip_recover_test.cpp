@@ -1,6 +1,8 @@
 // Recovery: an unfinished or damaged clip becomes a final clip holding every good chunk (those after the damage too).
 #include "recorder/clip_recover.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -68,6 +70,24 @@ TEST(ClipRecover, BitFlipInTheMiddleSkipsThatChunkKeepsTheRestAndNamesIt) {
   ASSERT_TRUE(back.footer);
   EXPECT_EQ(back.footer->status(), v1::CLIP_STATUS_INCOMPLETE);
   EXPECT_EQ(back.index.frame_count(), frames.size() - 1);
+  // The footer's index is the recovered file's own: its offsets moved up by the bytes skipped before them.
+  std::vector<std::uint64_t> kept_frames;
+  ChunkReader kept(r->bytes);
+  while (auto c = kept.next()) {
+    if (c->type == ChunkType::frame) kept_frames.push_back(c->offset);
+  }
+  ASSERT_GT(back.footer->frame_index_size(), 0);
+  for (const auto& e : back.footer->frame_index()) {
+    EXPECT_NE(std::find(kept_frames.begin(), kept_frames.end(), e.offset()), kept_frames.end()) << e.offset();
+  }
+  std::vector<std::uint64_t> kept_events;
+  ChunkReader again(r->bytes);
+  while (auto c = again.next()) {
+    if (c->type == ChunkType::event) kept_events.push_back(c->offset);
+  }
+  for (std::uint64_t off : back.footer->event_offsets()) {
+    EXPECT_NE(std::find(kept_events.begin(), kept_events.end(), off), kept_events.end()) << off;
+  }
   ASSERT_FALSE(back.events.empty());
   const std::string text = back.events.back().text();
   EXPECT_NE(text.find(fmt::format("at offset {}", frames[2])), std::string::npos) << text;

@@ -263,5 +263,47 @@ TEST(SessionFailedTakes, ResumeSaysWhatItRecoveredInTheStatus) {
   EXPECT_TRUE(contains(msg, "frames (incomplete)")) << msg;
 }
 
+// A manifest from before failed takes were retried: a trial "failed", its take kept as .clip.partial. Resume makes
+// the partial a final clip (its frames readable), puts the trial back to pending and goes on there, instead of
+// calling the session finished.
+TEST(SessionFailedTakes, ResumeRetriesATrialAnOlderManifestCallsFailedAndRecoversItsPartial) {
+  TempDir tmp;
+  {
+    SessionRecorder rec(PosixFileSystem::instance(), nullptr);
+    ASSERT_TRUE(rec.start(plan_of(2), tmp.path(), 0));
+    ASSERT_TRUE(rec.start_trial(0));
+    feed(rec, 0, 200 * kMs);
+    ASSERT_TRUE(rec.stop_trial(200 * kMs));
+    ASSERT_TRUE(rec.start_trial(300 * kMs));
+    feed(rec, 300 * kMs, 800 * kMs);
+  }  // the second take left as .clip.partial
+  ASSERT_TRUE(file_exists(tmp.file("S01-a00-t02.clip.partial")));
+  auto old = load_manifest(tmp.path());
+  ASSERT_TRUE(old) << old.error().message;
+  old->state = "suspended";
+  old->trials[1].status = "failed";
+  old->trials[1].clip = "S01-a00-t02.clip.partial";
+  old->trials[1].message = "disk full";
+  ASSERT_TRUE(save_manifest(PosixFileSystem::instance(), tmp.path(), *old));
+
+  SessionRecorder rec(PosixFileSystem::instance(), nullptr);
+  ASSERT_TRUE(rec.resume(tmp.path(), 5000 * kMs));
+  EXPECT_TRUE(rec.active());
+  EXPECT_EQ(rec.status().trial_id(), "S01-a00-t02");
+  const std::string msg = rec.status().last_message();
+  EXPECT_TRUE(contains(msg, "failed take S01-a00-t02.clip.partial recovered as S01-a00-t02.clip (")) << msg;
+  EXPECT_TRUE(file_exists(tmp.file("S01-a00-t02.clip")));
+  EXPECT_FALSE(file_exists(tmp.file("S01-a00-t02.clip.partial")));
+  const SessionManifest m = rec.manifest();
+  EXPECT_EQ(m.trials[1].status, "pending");
+  EXPECT_EQ(m.trials[1].clip, "S01-a00-t02.clip");
+  EXPECT_TRUE(contains(m.trials[1].message, "take S01-a00-t02.clip failed (disk full")) << m.trials[1].message;
+  ASSERT_TRUE(rec.start_trial(6000 * kMs));
+  feed(rec, 6000 * kMs, 6200 * kMs);
+  ASSERT_TRUE(rec.stop_trial(6200 * kMs));
+  EXPECT_EQ(rec.manifest().trials[1].status, "complete");
+  EXPECT_NE(rec.manifest().trials[1].clip, "S01-a00-t02.clip") << "a new take";
+}
+
 }  // namespace
 }  // namespace graspd::recorder
