@@ -62,30 +62,37 @@ core::ExoSample exo_frame(int i, Nanos arrival, std::vector<std::uint8_t>& bytes
   return e;
 }
 
+core::GloveSample glove_record_of(const std::vector<std::uint16_t>& raw, std::uint32_t ticks, Nanos arrival,
+                                  std::vector<std::uint8_t>& bytes) {
+  cg::RecordSpec spec;
+  spec.raw = raw;
+  spec.ticks = ticks;
+  spec.status = cg::GloveStatus{true, false, false};
+  cg::encode_record(bytes, cg::RecordFormat{22, true, true, false}, spec);
+  core::GloveSample g;
+  g.host_ns = arrival;
+  g.ticks = spec.ticks;
+  g.device_ns = cg::TickClock::ticks_to_ns(*spec.ticks);
+  g.status = cg::encode_status(*spec.status);
+  g.sensors = 22;
+  std::copy(spec.raw.begin(), spec.raw.end(), g.raw.begin());
+  return g;
+}
+
 // A hand closing and opening and an arm swinging; arrivals 1–3 ms after sampling (deterministic jitter).
 Streams make_streams() {
   Streams s;
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> jitter_us(1000, 3000);
-  const cg::RecordFormat format{22, true, true, false};
   for (int i = 0; i < kGloveRecords; ++i) {
     const Nanos device = (i + 1) * 10 * core::kNsPerMs;
-    cg::RecordSpec spec;
-    for (int k = 0; k < 22; ++k) spec.raw.push_back(static_cast<std::uint16_t>(100 + 50 * std::sin(0.05 * i + k)));
-    spec.ticks = static_cast<std::uint32_t>(device * core::kGloveTickHz / core::kNsPerSec);
-    spec.status = cg::GloveStatus{true, false, false};
+    std::vector<std::uint16_t> raw;
+    for (int k = 0; k < 22; ++k) raw.push_back(static_cast<std::uint16_t>(100 + 50 * std::sin(0.05 * i + k)));
     const Nanos arrival = kT0 + device + jitter_us(rng) * core::kNsPerUs;
     std::vector<std::uint8_t> bytes;
-    cg::encode_record(bytes, format, spec);
+    s.glove.push_back(glove_record_of(
+        raw, static_cast<std::uint32_t>(device * core::kGloveTickHz / core::kNsPerSec), arrival, bytes));
     s.glove_bytes.push_back({arrival, bytes});
-    core::GloveSample g;
-    g.host_ns = arrival;
-    g.ticks = spec.ticks;
-    g.device_ns = cg::TickClock::ticks_to_ns(*spec.ticks);
-    g.status = cg::encode_status(*spec.status);
-    g.sensors = 22;
-    std::copy(spec.raw.begin(), spec.raw.end(), g.raw.begin());
-    s.glove.push_back(g);
   }
   for (int i = 0; i < kExoFrames; ++i) {
     const Nanos arrival = kT0 + i * core::kNsPerSec / 120 + jitter_us(rng) * core::kNsPerUs;

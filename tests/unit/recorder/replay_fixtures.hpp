@@ -33,6 +33,11 @@ struct Streams {
   std::vector<core::ExoSample> exo;
 };
 
+// A 22-sensor glove record with ticks and status (all fixtures' format) of these raw values at device tick
+// `ticks`, arriving at `arrival`: its bytes in `bytes`, and the sample the driver makes of it.
+core::GloveSample glove_record_of(const std::vector<std::uint16_t>& raw, std::uint32_t ticks, Nanos arrival,
+                                  std::vector<std::uint8_t>& bytes);
+
 // The fixtures' i-th exoskeleton frame (7 channels on a slow sine, device clock at 120 Hz) arriving at `arrival`:
 // its serial bytes in `bytes`, and the sample the driver makes of it.
 core::ExoSample exo_frame(int i, Nanos arrival, std::vector<std::uint8_t>& bytes);

@@ -60,19 +60,10 @@ Nanos arrival_of(Nanos sampled, const TakeOptions& o, std::mt19937& rng) {
 
 core::GloveSample glove_record(int i, Nanos arrival, std::vector<std::uint8_t>& bytes) {
   const Nanos device = core::kNsPerSec + i * kGlovePeriod;
-  cg::RecordSpec spec;
-  for (int k = 0; k < 22; ++k) spec.raw.push_back(static_cast<std::uint16_t>(110 + 60 * std::sin(0.05 * i + k)));
-  spec.ticks = static_cast<std::uint32_t>(device * core::kGloveTickHz / core::kNsPerSec);
-  spec.status = cg::GloveStatus{true, false, false};
-  cg::encode_record(bytes, cg::RecordFormat{22, true, true, false}, spec);
-  core::GloveSample g;
-  g.host_ns = arrival;
-  g.ticks = spec.ticks;
-  g.device_ns = cg::TickClock::ticks_to_ns(*spec.ticks);
-  g.status = cg::encode_status(*spec.status);
-  g.sensors = 22;
-  std::copy(spec.raw.begin(), spec.raw.end(), g.raw.begin());
-  return g;
+  std::vector<std::uint16_t> raw;
+  for (int k = 0; k < 22; ++k) raw.push_back(static_cast<std::uint16_t>(110 + 60 * std::sin(0.05 * i + k)));
+  return replay_testing::glove_record_of(raw, static_cast<std::uint32_t>(device * core::kGloveTickHz / core::kNsPerSec), arrival,
+                         bytes);
 }
 
 // Every record and frame both devices sent, in arrival order, from when each started streaming.

@@ -10,8 +10,8 @@
 #include <cstring>
 
 #include "recorder/session.hpp"
-#include "tests/support/fixture_subject.hpp"
 #include "tests/unit/recorder/clip_fixtures.hpp"
+#include "tests/unit/recorder/session_fixtures.hpp"
 
 namespace graspd::recorder {
 namespace {
@@ -19,32 +19,8 @@ namespace {
 using namespace testing;
 constexpr core::Nanos kMs = core::kNsPerMs;
 
-SessionPlan plan_of(std::uint32_t attempts) {
-  SessionPlan plan;
-  plan.subject = graspd::testing::load_fixture_subject("S01.toml");
-  plan.object = {"cup", {0.45, 0.0, 0.95}, {0.08, 0.08, 0.12}};
-  plan.angles_deg = {0};
-  plan.attempts = attempts;
-  return plan;
-}
-
-// Glove and exoskeleton chunks and a fused frame every 10 ms: about 20 KiB of clip a second.
-void feed(SessionRecorder& rec, core::Nanos from_ns, core::Nanos to_ns) {
-  for (core::Nanos t = from_ns; t < to_ns; t += 10 * kMs) {
-    v1::RawChunk r;
-    r.set_direction(v1::RAW_DIRECTION_FROM_DEVICE);
-    r.set_host_ns(t);
-    r.set_data(std::string(64, 'x'));
-    for (const auto d : {v1::CLIP_DEVICE_GYPSY, v1::CLIP_DEVICE_CYBERGLOVE}) {
-      r.set_device(d);
-      rec.on_raw(r, t);
-    }
-    fusion::FusedFrame f;
-    f.t_ns = t;
-    f.wrist = {0.3, 0.0, 1.0};
-    rec.on_frame(f, t);
-  }
-}
+SessionPlan plan_of(std::uint32_t attempts) { return session_plan_of(attempts); }
+void feed(SessionRecorder& rec, core::Nanos from_ns, core::Nanos to_ns) { feed_session(rec, from_ns, to_ns); }
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
@@ -152,24 +128,12 @@ TEST(SessionFailedTakes, AFailedTakePausesTheMotionTriggerUntilTheOperatorStarts
   SessionPlan plan = plan_of(2);
   plan.auto_trigger = true;
   ASSERT_TRUE(rec.start(plan, tmp.path(), 0));
-  double x_m = 0.3;
+  SessionFeed motion;
   core::Nanos t = 0;
   const auto run = [&](core::Nanos ms, double speed_mps) {
-    for (const core::Nanos end = t + ms * kMs; t < end; t += 10 * kMs) {
-      x_m += speed_mps * 0.010;
-      v1::RawChunk r;
-      r.set_direction(v1::RAW_DIRECTION_FROM_DEVICE);
-      r.set_host_ns(t);
-      r.set_data(std::string(64, 'x'));
-      for (const auto d : {v1::CLIP_DEVICE_GYPSY, v1::CLIP_DEVICE_CYBERGLOVE}) {
-        r.set_device(d);
-        rec.on_raw(r, t);
-      }
-      fusion::FusedFrame f;
-      f.t_ns = t;
-      f.wrist = {x_m, 0.0, 1.0};
-      rec.on_frame(f, t);
-    }
+    motion.speed_mps = speed_mps;
+    feed_session(rec, t, t + ms * kMs, motion);
+    t += ms * kMs;
   };
   for (int reach = 0; reach < 4; ++reach) {
     run(1000, 0.0);

@@ -12,8 +12,8 @@
 
 #include "recorder/clip_reader.hpp"
 #include "recorder/session.hpp"
-#include "tests/support/fixture_subject.hpp"
 #include "tests/unit/recorder/clip_fixtures.hpp"
+#include "tests/unit/recorder/session_fixtures.hpp"
 
 namespace graspd::recorder {
 namespace {
@@ -21,31 +21,9 @@ namespace {
 using namespace testing;
 constexpr core::Nanos kMs = core::kNsPerMs;
 
-SessionPlan plan_of(std::uint32_t attempts) {
-  SessionPlan plan;
-  plan.subject = graspd::testing::load_fixture_subject("S01.toml");
-  plan.object = {"cup", {0.45, 0.0, 0.95}, {0.08, 0.08, 0.12}};
-  plan.angles_deg = {0};
-  plan.attempts = attempts;
-  return plan;
-}
-
+SessionPlan plan_of(std::uint32_t attempts) { return session_plan_of(attempts); }
 void feed(SessionRecorder& rec, core::Nanos from_ns, core::Nanos to_ns, bool glove = true) {
-  for (core::Nanos t = from_ns; t < to_ns; t += 10 * kMs) {
-    v1::RawChunk r;
-    r.set_direction(v1::RAW_DIRECTION_FROM_DEVICE);
-    r.set_host_ns(t);
-    r.set_data(std::string(64, 'x'));
-    r.set_device(v1::CLIP_DEVICE_GYPSY);
-    rec.on_raw(r, t);
-    if (!glove) continue;
-    r.set_device(v1::CLIP_DEVICE_CYBERGLOVE);
-    rec.on_raw(r, t);
-    fusion::FusedFrame f;
-    f.t_ns = t;
-    f.wrist = {0.3, 0.0, 1.0};
-    rec.on_frame(f, t);
-  }
+  feed_session(rec, from_ns, to_ns, glove);
 }
 
 ClipScan scan_file(const std::string& path) {
