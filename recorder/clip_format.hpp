@@ -77,6 +77,16 @@ class ChunkReader {
   std::optional<BadChunk> bad_;
 };
 
+// The chunk at `pos` when its length, type and CRC32C check; otherwise nullopt and, with `why`, the reason
+// ("CRC32C mismatch in frame chunk: stored 0x..., computed 0x...", "truncated chunk: ...").
+std::optional<ChunkView> chunk_at(std::span<const std::uint8_t> file, std::uint64_t pos, std::string* why = nullptr);
+
+// Resynchronisation past damage: the first offset after `from` where a whole chunk checks (the file's size when
+// none does). A candidate's CRC is computed only when what follows it is the end of the file, a trailer's room or
+// another plausible chunk (length and type): in garbage a length and type that pass by chance are common enough
+// that a CRC over each (up to 16 MiB) would make the search quadratic.
+std::uint64_t next_good_chunk(std::span<const std::uint8_t> file, std::uint64_t from);
+
 // The footer chunk found through the trailer, without walking the file; nullopt when there is no valid one.
 std::optional<ChunkView> find_footer(std::span<const std::uint8_t> file);
 

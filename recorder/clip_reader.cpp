@@ -7,57 +7,9 @@
 
 #include <fmt/format.h>
 
-#include "recorder/crc32c.hpp"
 
 namespace graspd::recorder {
 namespace {
-
-// The chunk at `pos` when its length, type and CRC32C check; otherwise nullopt and, with `why`, the reason.
-std::optional<ChunkView> chunk_at(std::span<const std::uint8_t> file, std::uint64_t pos, std::string* why) {
-  const auto fail = [&](std::string reason) -> std::optional<ChunkView> {
-    if (why) *why = std::move(reason);
-    return std::nullopt;
-  };
-  const std::uint64_t left = file.size() - pos;
-  if (left < kChunkOverhead) return fail(fmt::format("truncated chunk: {} bytes left, a chunk needs at least {}", left, kChunkOverhead));
-  const std::uint8_t* p = file.data() + pos;
-  const std::uint32_t length = load_u32_le(p);
-  if (length > kMaxChunkPayload) return fail(fmt::format("chunk length {} exceeds the {}-byte cap", length, kMaxChunkPayload));
-  if (std::uint64_t{length} + kChunkOverhead > left) {
-    return fail(fmt::format("truncated chunk: needs {} bytes, {} left in the file", std::uint64_t{length} + kChunkOverhead, left));
-  }
-  if (!is_known_chunk_type(p[4])) return fail(fmt::format("unknown chunk type {}", p[4]));
-  const std::span<const std::uint8_t> payload(p + 5, length);
-  const std::uint32_t stored = load_u32_le(p + 5 + length);
-  const std::uint32_t computed = crc32c_update(crc32c(file.subspan(pos + 4, 1)), payload);
-  if (stored != computed) {
-    return fail(fmt::format("CRC32C mismatch in {} chunk: stored 0x{:08x}, computed 0x{:08x}",
-                            chunk_type_name(static_cast<ChunkType>(p[4])), stored, computed));
-  }
-  return ChunkView{pos, static_cast<ChunkType>(p[4]), payload};
-}
-
-// Whether a chunk could start at `pos` by its length and type alone (no CRC).
-bool plausible_at(std::span<const std::uint8_t> file, std::uint64_t pos) {
-  if (pos > file.size() || file.size() - pos < kChunkOverhead) return false;
-  const std::uint32_t length = load_u32_le(file.data() + pos);
-  return length <= kMaxChunkPayload && std::uint64_t{length} + kChunkOverhead <= file.size() - pos &&
-         is_known_chunk_type(file[pos + 4]);
-}
-
-// The first offset after `from` where a whole chunk checks (the file's size when none does). A candidate's CRC is
-// computed only when what follows it is the end of the file, a trailer's room, or another plausible chunk: in
-// garbage a length and type that pass by chance are common enough that a CRC over each (up to 16 MiB) would make
-// the search quadratic.
-std::uint64_t next_chunk_after(std::span<const std::uint8_t> file, std::uint64_t from) {
-  for (std::uint64_t p = from + 1; p + kChunkOverhead <= file.size(); ++p) {
-    if (!plausible_at(file, p)) continue;
-    const std::uint64_t next = p + kChunkOverhead + load_u32_le(file.data() + p);
-    const bool followed = next == file.size() || file.size() - next == kTrailerSize || plausible_at(file, next);
-    if (followed && chunk_at(file, p, nullptr)) return p;
-  }
-  return file.size();
-}
 
 // Why the 16 bytes after the footer chunk ending at `end` are not its trailer; "" when they are.
 std::string trailer_problem(std::span<const std::uint8_t> file, std::uint64_t end, std::uint64_t footer_offset) {
@@ -111,7 +63,7 @@ class Scanner {
     std::uint64_t pos = bad.offset;
     std::string reason = std::move(bad.reason);
     for (;;) {
-      const std::uint64_t next = next_chunk_after(file_, pos);
+      const std::uint64_t next = next_good_chunk(file_, pos);
       skip(pos, next, std::move(reason));
       pos = next;
       for (;;) {

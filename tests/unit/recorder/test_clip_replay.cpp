@@ -86,7 +86,8 @@ TEST_F(ClipReplayTest, ACorruptRawChunkIsReportedByOffsetAndReplayCarriesOn) {
   ASSERT_TRUE(r) << r.error().message;
   ASSERT_EQ(r->contents.skipped.size(), 1u);
   EXPECT_EQ(r->contents.skipped[0].bad.offset, offset);
-  EXPECT_EQ(r->contents.skipped[0].bad.reason, "CRC32C mismatch");
+  EXPECT_EQ(r->contents.skipped[0].bad.reason.rfind("CRC32C mismatch in raw chunk: stored 0x", 0), 0u)
+      << r->contents.skipped[0].bad.reason;
   EXPECT_EQ(r->contents.skipped[0].resumed_at, next_chunk);  // the hunt found the very next chunk
   EXPECT_EQ(r->glove.records, static_cast<std::uint64_t>(kGloveRecords - 1));  // every other record decoded
   EXPECT_EQ(r->exo.records, static_cast<std::uint64_t>(kExoFrames));
