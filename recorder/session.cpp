@@ -314,7 +314,8 @@ core::Status SessionRecorder::redo(core::Nanos now_ns) {
       if (!s.last) return core::make_error("session redo: no trial recorded yet");
       i = *s.last;
       ManifestTrial& m = s.manifest.trials[i];
-      m.message = fmt::format("take {} kept ({}); to be recorded again", m.clip, m.status);
+      // After a failed take the entry is already pending and says why: it stays as it is.
+      if (m.status != "pending") m.message = fmt::format("take {} kept ({}); to be recorded again", m.clip, m.status);
       m.status = "pending";
     }
     s.manifest.trials[i].status = "pending";

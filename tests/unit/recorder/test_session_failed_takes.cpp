@@ -50,6 +50,10 @@ TEST(SessionFailedTakes, AFailedTakeGoesBackToPendingAndTheNextStartRetriesItNam
   EXPECT_EQ(m->trials[2].status, "pending");
   EXPECT_EQ(rec.status().trial_id(), "S01-a00-t02");  // still current: the next start retries it
   EXPECT_EQ(rec.status().last_trial_status(), "failed");
+  // The operator's redo of the failed trial changes nothing: it is current and its entry says why it failed.
+  ASSERT_TRUE(rec.redo(20'500 * kMs));
+  EXPECT_EQ(rec.status().trial_id(), "S01-a00-t02");
+  EXPECT_TRUE(contains(rec.manifest().trials[1].message, "ENOSPC")) << rec.manifest().trials[1].message;
 
   ASSERT_TRUE(rec.start_trial(21'000 * kMs));
   feed(rec, 21'000 * kMs, 21'200 * kMs);
