@@ -4,14 +4,14 @@
 // the raw bytes and the calibration, so they must agree to rounding (1e-9). Frame times and arm positions are not:
 // the recorder fused a whole session in one Fuser, so its device→host clock fits were warm when the clip began,
 // and the clip does not store their state. A replay warms its fits from the take's own arrivals
-// (clip_replay_clock.hpp), which gives the warm line to within the jitter's average over the take. Measured on 60
-// `sim dataset` clips (J = ±2 ms): the largest t_ns difference is 0.03-0.50 ms (it was 0.66-1.96 ms when the
-// replay's fits started cold, always in the first frames); on live-recorded session clips 0.13-2.8 ms. 4 ms = 2 J
-// leaves room for a host whose load changed as the take began; what lies beyond is reported as frames that differ
-// in t_ns alone. (The pairing does not depend on it: frames pair in order, and a
+// (clip_replay_clock.hpp), which gives the warm line to within the jitter's average over the take. Measured on the
+// 120 clips of `graspctl sim dataset --subjects 3 --seed 5` (J = ±2 ms; 2026-12-23): the largest t_ns difference
+// per clip is 0.01-0.45 ms, median 0.13 ms, against 0.58-2.04 ms, median 1.16 ms, with --cold-clocks (always in
+// the first frames). 4 ms = 2 J leaves room for a host whose load changed as the take began; what lies beyond is
+// reported as frames that differ in t_ns alone. (The pairing does not depend on it: frames pair in order, and a
 // first frame that a loaded host's jitter puts further off is paired all the same and reported as t_ns.)
-// Positions: both clocks are started alike, so their errors largely cancel; the measured maximum is 0.85 mm, and 5 mm is a
-// bound well under what a wrong byte, a dropped record or another calibration produces (centimetres on the
+// Positions: both clocks are started alike, so their errors largely cancel; the largest on the same 120 clips is
+// 0.29 mm (fingertips; hand_rad and cf 0), and 5 mm is a bound well under what a wrong byte, a dropped record or another calibration produces (centimetres on the
 // fingertips, and hand_rad / cf off at once).
 #include "recorder/clip_replay.hpp"
 
