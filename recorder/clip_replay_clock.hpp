@@ -2,7 +2,8 @@
 // in one Fuser, so when a take began each device's clock fit (fusion/clock.hpp) had already seen that device's
 // earlier samples; a replay of the take alone started its fits cold, at the take's first arrivals, and on a loaded
 // host (a reader that stalled as the take began, its first records arriving late in a burst) mapped the first
-// frames 4-27 ms away from the recorded t_ns. The clip does not store the recorder's fit, but it holds what the fit
+// frames further from the recorded t_ns than the 4 ms tolerance (the test ATakeRecordedUnderLoadReplaysWith-
+// TheRecordedFrameTimes makes such a take). The clip does not store the recorder's fit, but it holds what the fit
 // was made of: the device's arrival times. So a replay first fits a line to the take's own samples (the first clock
 // segment: up to a device reset), with the fusion clock's own algorithm run from the segment's end back to its start
 // (weighted toward the start, where the take began), and feeds the Fuser's fits prior observations on that line
