@@ -163,6 +163,7 @@ std::optional<ChunkView> chunk_at(std::span<const std::uint8_t> file, std::uint6
     if (why) *why = std::move(reason);
     return std::nullopt;
   };
+  if (pos > file.size()) return fail(fmt::format("offset {} is past the end of the {}-byte file", pos, file.size()));
   const std::uint64_t left = file.size() - pos;
   if (left < kChunkOverhead) return fail(fmt::format("truncated chunk: {} bytes left, a chunk needs at least {}", left, kChunkOverhead));
   const std::uint8_t* p = file.data() + pos;

@@ -180,6 +180,7 @@ core::Status ClipWriter::write_footer(const v1::ClipFooter& footer, core::Nanos 
   scratch_.clear();
   footer.AppendToString(&scratch_);
   const std::uint64_t footer_offset = file_bytes_ + buffer_.size();
+  footer_at_ = footer_offset;  // a failure from here on cuts the file back to before this footer
   append_chunk(buffer_, ChunkType::footer, as_bytes(scratch_));
   append_trailer(buffer_, footer_offset);
   core::Status st = flush(true, now_ns);
@@ -200,6 +201,8 @@ core::Status ClipWriter::fail(const core::Error& cause) {
   // A footer already renamed into place (only the directory's fsync failed) stays where it is.
   // Without its header on disk (the first write failed) there is no clip to seal: the .partial stays, empty.
   const bool header_on_disk = committed_.chunk_count() > 0;
+  // A footer whose write reached the kernel but whose fsync failed is cut off too: the FAILED one replaces it.
+  if (!sealed_failed_ && footer_at_ && *footer_at_ < file_bytes_) file_bytes_ = *footer_at_;
   bool sealed = sealed_failed_ || (sink_->truncate(file_bytes_).ok() && header_on_disk);
   if (sealed && !sealed_failed_) {
     v1::ClipFooter footer = committed_;

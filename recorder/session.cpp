@@ -218,15 +218,21 @@ core::Status SessionRecorder::resume(const std::string& dir, core::Nanos now_ns)
       if (t.status != "recording" && t.clip.size() > partial_suffix.size() &&
           t.clip.compare(t.clip.size() - partial_suffix.size(), partial_suffix.size(), partial_suffix) == 0) {
         const std::string clip = t.clip.substr(0, t.clip.size() - partial_suffix.size());
+        std::string what;
         if (std::filesystem::exists(dir + "/" + t.clip) && !std::filesystem::exists(dir + "/" + clip)) {
           auto r = recover_clip_file(s.fs, dir + "/" + t.clip, dir + "/" + clip, /*remove_input=*/true);
-          if (r) {
-            const std::string what = fmt::format("failed take {} recovered as {} ({} frames)", t.clip, clip,
-                                                 r->recovery.frames);
-            t.message += (t.message.empty() ? "" : "; ") + what;
-            recovered += (recovered.empty() ? "" : "; ") + what;
-            t.clip = clip;
-          }
+          what = r ? fmt::format("failed take {} recovered as {} ({} frames)", t.clip, clip, r->recovery.frames)
+                   : fmt::format("failed take {}: recovery failed: {}", t.clip, r.error().message);
+        }
+        // The final clip is there (made now, by an earlier resume whose save then failed, or by a writer whose
+        // rename went through): the entry names it.
+        if (std::filesystem::exists(dir + "/" + clip)) {
+          if (what.empty()) what = fmt::format("failed take {} is {}", t.clip, clip);
+          t.clip = clip;
+        }
+        if (!what.empty()) {
+          t.message += (t.message.empty() ? "" : "; ") + what;
+          recovered += (recovered.empty() ? "" : "; ") + what;
         }
       }
       if (t.status == "failed") {
@@ -279,16 +285,17 @@ core::Status SessionRecorder::stop_trial(core::Nanos now_ns) {
   return run([&](Impl& s) -> core::Status {
     if (!s.take) return core::make_error("session stop: no trial is running");
     const std::size_t i = s.close_take(now_ns, "", false);
-    s.advance_after(i, now_ns);
+    // A take that failed as it closed (its footer on a full disk) leaves its trial pending and current.
+    const bool failed = s.manifest.trials[i].status == "pending";
+    if (!failed) s.advance_after(i, now_ns);
     s.save(now_ns);
-    return core::ok_status();
+    return failed ? core::make_error(s.last_message) : core::ok_status();
   });
 }
 
 core::Status SessionRecorder::next(core::Nanos now_ns) {
   return run([&](Impl& s) -> core::Status {
     if (auto a = s.require_active("next"); !a) return a;
-    s.auto_paused = false;
     if (s.take) {
       const std::size_t i = s.close_take(now_ns, "", false);
       s.advance_after(i, now_ns);
@@ -298,6 +305,7 @@ core::Status SessionRecorder::next(core::Nanos now_ns) {
       if (!n || *n == *s.cursor) return core::make_error("session next: no other trial pending");
       s.cursor = n;
     }
+    s.auto_paused = false;  // the operator moved on
     if (s.cursor) s.push_event(Kind::NEXT, now_ns, s.cursor, "", "");
     s.save(now_ns);
     return core::ok_status();

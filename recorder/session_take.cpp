@@ -245,7 +245,7 @@ void SessionRecorder::Impl::feed_frame(const fusion::FusedFrame& frame, core::Na
     (void)begin_take(now_ns, trigger.edge_ns() - plan.trigger.pre_roll_ns);
   } else if (edge == MotionEdge::offset && take) {
     const std::size_t i = close_take(now_ns, "", false);
-    advance_after(i, now_ns);
+    if (manifest.trials[i].status != "pending") advance_after(i, now_ns);  // a take failed at its close stays
     save(now_ns);
   }
 }

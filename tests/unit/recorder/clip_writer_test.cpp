@@ -168,6 +168,27 @@ TEST(ClipWriter, RenameErrorAtFinishIsReported) {
   EXPECT_TRUE(file_exists(dir.file("t06.clip.partial")));
 }
 
+// finish()'s footer reaches the kernel but its fsync fails: the file must not keep that COMPLETE footer (a reader
+// would call the failed take complete); it is cut back to before it, and here, with every fsync failing, stays an
+// unfinished .partial of whole chunks.
+TEST(ClipWriter, AFooterWhoseFsyncFailsIsNotLeftCallingTheClipComplete) {
+  TempDir dir;
+  FaultyFileSystem fs(1ull << 40);
+  auto w = ClipWriter::open(fs, dir.path(), "t08", make_header("t08", 0), 0);
+  ASSERT_TRUE(w);
+  ASSERT_TRUE(write_frames(**w, 10, 0));
+  fs.fail_sync = true;
+  auto r = (*w)->finish(v1::CLIP_STATUS_COMPLETE, "", 10 * kMs);
+  ASSERT_FALSE(r);
+  ASSERT_TRUE(file_exists(dir.file("t08.clip.partial")));
+  auto data = read_whole_file(dir.file("t08.clip.partial"));
+  ASSERT_TRUE(data);
+  const ClipScan scan = scan_clip(*data);
+  EXPECT_FALSE(scan.footer) << "a COMPLETE footer survived the failed fsync";
+  EXPECT_FALSE(scan.first_bad) << scan.first_bad->reason;
+  EXPECT_EQ(scan.index.frame_count(), 10u);
+}
+
 TEST(ClipWriter, DroppedWithoutFinishLeavesARecoverablePartial) {
   TempDir dir;
   {

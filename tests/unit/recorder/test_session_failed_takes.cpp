@@ -117,6 +117,32 @@ TEST(SessionFailedTakes, StartsWhileTheDiskStaysFullRetryTheSameTrialAndKeepTheT
   EXPECT_EQ(rec.status().trial_id(), "S01-a00-t03");
 }
 
+// The disk fills just as the operator stops: the take fails at its footer, the stop says so, and its trial stays
+// current (it did move on to the next trial, so that "start the trial to retry it" recorded another one).
+TEST(SessionFailedTakes, ATakeThatFailsAsItStopsStaysCurrentAndTheStopSaysSo) {
+  TempDir tmp;
+  FaultyFileSystem fs(1 << 20);
+  SessionRecorder rec(fs, nullptr);
+  ASSERT_TRUE(rec.start(plan_of(2), tmp.path(), 0));
+  ASSERT_TRUE(rec.start_trial(0));
+  feed(rec, 0, 200 * kMs);
+  fs.used_ref() = fs.budget_bytes();
+  const core::Status st = rec.stop_trial(200 * kMs);
+  ASSERT_FALSE(st);
+  EXPECT_TRUE(contains(st.error().message, "S01-a00-t01: failed: ")) << st.error().message;
+  EXPECT_EQ(rec.status().trial_id(), "S01-a00-t01");
+  EXPECT_EQ(rec.status().last_trial_status(), "failed");
+  fs.used_ref() = 0;
+  ASSERT_TRUE(rec.start_trial(1000 * kMs));
+  feed(rec, 1000 * kMs, 1200 * kMs);
+  ASSERT_TRUE(rec.stop_trial(1200 * kMs));
+  const SessionManifest m = rec.manifest();
+  EXPECT_EQ(m.trials[0].status, "complete");
+  EXPECT_EQ(m.trials[0].clip, "S01-a00-t01-r2.clip");
+  EXPECT_EQ(m.trials[1].status, "pending");
+  EXPECT_EQ(rec.status().trial_id(), "S01-a00-t02");
+}
+
 // The motion trigger on a disk that stays full: the first reach's take fails, and the reaches after it make no
 // take (each would be another failed file) until the operator starts the trial; then the trigger records again.
 TEST(SessionFailedTakes, AFailedTakePausesTheMotionTriggerUntilTheOperatorStartsTheTrial) {
