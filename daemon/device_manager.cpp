@@ -2,6 +2,7 @@
 // what happened, and the log of devices that cannot be opened (device_manager_log.hpp). Lookup: device_manager_lookup.cpp.
 #include "daemon/device_manager.hpp"
 #include "daemon/device_manager_probe.hpp"
+#include "daemon/thread_name.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -87,6 +88,7 @@ core::Status DeviceManager::start() {
   for (auto& r : runners_) {
     Runner* raw = r.get();
     raw->thread = std::thread([this, raw] {
+      name_this_thread("dev " + raw->config.name);
       if (options_.realtime_priority > 0) {
         sched_param sp{};
         sp.sched_priority = options_.realtime_priority;

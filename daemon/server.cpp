@@ -12,6 +12,7 @@
 
 #include "core/version.hpp"
 #include "daemon/systemd_glue.hpp"
+#include "daemon/thread_name.hpp"
 #include "protocol/framing.hpp"
 
 namespace graspd::daemon {
@@ -28,7 +29,12 @@ class Server::Shard final : public SessionHost {
   ~Shard() override { join(); }
 
   void start_thread() {
-    if (own_) thread_ = std::thread([this] { own_->run(); });
+    if (own_) {
+      thread_ = std::thread([this] {
+        name_this_thread("deliver");
+        own_->run();
+      });
+    }
   }
   void join() {
     if (thread_.joinable()) thread_.join();
@@ -196,7 +202,10 @@ void Server::run() {
 }
 
 void Server::start_thread() {
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    name_this_thread("io");
+    run();
+  });
 }
 
 void Server::stop() {

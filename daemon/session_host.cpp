@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "daemon/thread_name.hpp"
 #include "matcher/zones.hpp"
 #include "recorder/session_manifest.hpp"
 
@@ -153,6 +154,7 @@ RecordingHost::RecordingHost(EventSink& sink, Pipeline& pipeline, RecordingHostO
                  w.summary, w.id);
   }
   ticker_ = std::thread([this] {
+    name_this_thread("rec-tick");
     while (!stopping_.load()) {
       std::this_thread::sleep_for(std::chrono::nanoseconds(options_.tick_ns));
       recorder_->tick(core::monotonic_now_ns());

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -109,8 +110,9 @@ graspd::bench::Reader reader_of(const Args& a) {
   return a.reader == "read" ? graspd::bench::Reader::read : graspd::bench::Reader::io_uring;
 }
 
-double cpu_seconds_of(pid_t pid) {  // utime + stime
-  std::ifstream in(fmt::format("/proc/{}/stat", pid));
+// utime + stime of /proc/<pid>/stat, or of a thread's /proc/<pid>/task/<tid>/stat
+double cpu_seconds_at(const std::string& stat_path) {
+  std::ifstream in(stat_path);
   std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::istringstream rest(s.substr(s.rfind(')') + 2));
   std::string field;
@@ -120,6 +122,32 @@ double cpu_seconds_of(pid_t pid) {  // utime + stime
     if (i == 15) stime = std::stoull(field);
   }
   return static_cast<double>(utime + stime) / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
+double cpu_seconds_of(pid_t pid) { return cpu_seconds_at(fmt::format("/proc/{}/stat", pid)); }
+
+// CPU seconds by thread name (graspd names its threads: io, deliver, dev <name>, rec-tick; daemon/thread_name.hpp).
+std::map<std::string, double> thread_cpu_of(pid_t pid) {
+  std::map<std::string, double> out;
+  std::error_code ec;
+  for (const auto& t : fs::directory_iterator(fmt::format("/proc/{}/task", pid), ec)) {
+    std::ifstream comm(t.path() / "comm");
+    std::string name;
+    std::getline(comm, name);
+    out[name] += cpu_seconds_at((t.path() / "stat").string());
+  }
+  return out;
+}
+
+// "io 0.05 s, dev glove 0.08 s, ..." for the CPU each thread name used between two readings.
+std::string thread_cpu_text(const std::map<std::string, double>& before, const std::map<std::string, double>& after) {
+  std::string s;
+  for (const auto& [name, cpu] : after) {
+    const auto b = before.find(name);
+    const double used = cpu - (b == before.end() ? 0.0 : b->second);
+    s += fmt::format("{}{} {:.2f} s", s.empty() ? "" : ", ", name, used);
+  }
+  return s;
 }
 
 std::string status_field(pid_t pid, const std::string& key) {
@@ -247,6 +275,7 @@ void cpu_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevic
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   child.check(during);
   const double cpu0 = cpu_seconds_of(graspd);
+  const auto threads0 = thread_cpu_of(graspd);
   const auto t0 = std::chrono::steady_clock::now();
   const std::uint64_t g0 = d.glove_records(), e0 = d.exo_frames();
   for (double left = a.cpu_seconds; left > 0.0; left = a.cpu_seconds - seconds_since(t0)) {
@@ -255,6 +284,7 @@ void cpu_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevic
   }
   const double wall = seconds_since(t0);
   const double cpu = cpu_seconds_of(graspd) - cpu0;
+  const auto threads1 = thread_cpu_of(graspd);
   subs.stop();
   std::cout << fmt::format("CPU with {} subscribers: {:.2f} % of one core over {:.1f} s (glove {:.1f} Hz, exo {:.1f} "
                            "Hz, {} predictions); VmHWM{} VmRSS{} (RssAnon{}, RssFile{}: the mapped tree, graspd and its "
@@ -264,6 +294,7 @@ void cpu_run(const Args& a, const fs::path& sock, const graspd::bench::LoadDevic
                            static_cast<double>(d.exo_frames() - e0) / wall, subs.predictions(),
                            status_field(graspd, "VmHWM"), status_field(graspd, "VmRSS"), status_field(graspd, "RssAnon"),
                            status_field(graspd, "RssFile"), loadavg());
+  std::cout << "        by thread: " << thread_cpu_text(threads0, threads1) << "\n";
 }
 
 // graspd's socket, or why it is not there within 10 s.

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "test_client.hpp"
@@ -244,6 +245,16 @@ TEST_F(GraspdBinary, AbsentDevicesAreLoggedAndGraspctlShowsNoStaleRate) {
   auto ob = spawn({GRASPCTL_EXE, "object", "set", "--center", "0.1,0.2,0.3", "--size", "0.05,0.05,0.1", "--socket", sock},
                   {}, dir_ + "/object");
   EXPECT_EQ(ob.wait(), 0) << read_text(dir_ + "/object");
+  // graspd's threads carry names for top -H, ps -L and perf (daemon/thread_name.hpp).
+  std::set<std::string> threads;
+  for (const auto& t : std::filesystem::directory_iterator("/proc/" + std::to_string(d.pid) + "/task")) {
+    std::string name = read_text((t.path() / "comm").string());
+    if (!name.empty() && name.back() == '\n') name.pop_back();
+    threads.insert(name);
+  }
+  for (const char* name : {"graspd", "dev glove", "dev exo", "rec-tick"}) {
+    EXPECT_TRUE(threads.count(name)) << "no thread named '" << name << "'";
+  }
   kill(d.pid, SIGTERM);
   EXPECT_EQ(d.wait(), 0);
   const auto log = read_text(dir_ + "/log");
