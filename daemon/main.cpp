@@ -106,7 +106,8 @@ int main(int argc, char** argv) {
   app.add_option("-c,--config", config_path,
                  "configuration file (see graspd.toml.example); when the default is absent, the defaults apply")->capture_default_str();
   app.add_option("--log-level", log_level, "overrides server.log_level: trace|debug|info|warn|error|critical|off");
-  app.add_flag("--check-config", check, "load and validate the configuration, print it, read the files it names (files.subject parsed, "
+  app.add_flag("--check-config", check,
+               "load and validate the configuration, print it, read the files it names (files.subject parsed, "
                "files.tree loaded with every section verified, recorder.clips_dir writable) and exit: 0 good, 2 a "
                "configuration or file error (named with its key)");
   PipelineFlags flags;

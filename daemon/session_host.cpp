@@ -78,7 +78,8 @@ std::string free_space_text(const std::string& dir) {
   struct statvfs v {};
   if (dir.empty() || ::statvfs(dir.c_str(), &v) != 0) return "";
   const double kib = static_cast<double>(v.f_bavail) * static_cast<double>(v.f_frsize) / 1024.0;
-  return kib < 10240 ? fmt::format("{:.0f} KiB free in {}", kib, dir) : fmt::format("{:.0f} MiB free in {}", kib / 1024, dir);
+  return kib < 10240 ? fmt::format("{:.0f} KiB free in {}", kib, dir)
+                     : fmt::format("{:.0f} MiB free in {}", kib / 1024, dir);
 }
 
 std::string waiting_summary(const recorder::SessionManifest& m) {
@@ -88,9 +89,9 @@ std::string waiting_summary(const recorder::SessionManifest& m) {
     complete += t.status == "complete" ? 1 : 0;
     if (t.status == "recording") recording.push_back(t.clip.empty() ? t.trial_id : t.clip);
   }
-  std::string text = fmt::format("{}, {}/{} complete", m.state == "active" ? "left active (graspd did not stop it: a crash?)"
-                                                                          : "suspended when graspd stopped",
-                                 complete, m.trials.size());
+  const char* how = m.state == "active" ? "left active (graspd did not stop it: a crash?)"
+                                        : "suspended when graspd stopped";
+  std::string text = fmt::format("{}, {}/{} complete", how, complete, m.trials.size());
   for (const auto& clip : recording) text += ", take " + clip + " interrupted mid-trial";
   return text;
 }

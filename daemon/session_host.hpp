@@ -38,7 +38,8 @@ struct WaitingSession {
   std::string id;       // the directory's name: what `graspctl session resume --daemon ID` takes
   std::string dir;
   recorder::SessionManifest manifest;
-  std::string summary;  // "left active (graspd did not stop it: a crash?), 0/2 complete, take S01-a00-t01.clip interrupted mid-trial"
+  // "left active (graspd did not stop it: a crash?), 0/2 complete, take S01-a00-t01.clip interrupted mid-trial"
+  std::string summary;
 };
 std::vector<WaitingSession> find_waiting_sessions(const std::string& clips_dir);
 

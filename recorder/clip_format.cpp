@@ -165,12 +165,17 @@ std::optional<ChunkView> chunk_at(std::span<const std::uint8_t> file, std::uint6
   };
   if (pos > file.size()) return fail(fmt::format("offset {} is past the end of the {}-byte file", pos, file.size()));
   const std::uint64_t left = file.size() - pos;
-  if (left < kChunkOverhead) return fail(fmt::format("truncated chunk: {} bytes left, a chunk needs at least {}", left, kChunkOverhead));
+  if (left < kChunkOverhead) {
+    return fail(fmt::format("truncated chunk: {} bytes left, a chunk needs at least {}", left, kChunkOverhead));
+  }
   const std::uint8_t* p = file.data() + pos;
   const std::uint32_t length = load_u32_le(p);
-  if (length > kMaxChunkPayload) return fail(fmt::format("chunk length {} exceeds the {}-byte cap", length, kMaxChunkPayload));
+  if (length > kMaxChunkPayload) {
+    return fail(fmt::format("chunk length {} exceeds the {}-byte cap", length, kMaxChunkPayload));
+  }
   if (std::uint64_t{length} + kChunkOverhead > left) {
-    return fail(fmt::format("truncated chunk: needs {} bytes, {} left in the file", std::uint64_t{length} + kChunkOverhead, left));
+    return fail(fmt::format("truncated chunk: needs {} bytes, {} left in the file",
+                            std::uint64_t{length} + kChunkOverhead, left));
   }
   if (!is_known_chunk_type(p[4])) return fail(fmt::format("unknown chunk type {}", p[4]));
   const std::span<const std::uint8_t> payload(p + 5, length);

@@ -23,7 +23,8 @@ std::vector<std::uint8_t> good_chunks(std::span<const std::uint8_t> file, const 
   std::uint64_t pos = 0;
   for (const SkippedRange& r : scan.skipped) {
     if (r.offset >= scan.good_end) break;
-    out.insert(out.end(), file.begin() + static_cast<std::ptrdiff_t>(pos), file.begin() + static_cast<std::ptrdiff_t>(r.offset));
+    out.insert(out.end(), file.begin() + static_cast<std::ptrdiff_t>(pos),
+               file.begin() + static_cast<std::ptrdiff_t>(r.offset));
     pos = r.offset + r.length;
   }
   if (pos < scan.good_end) {

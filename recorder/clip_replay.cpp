@@ -11,8 +11,8 @@
 // reported as frames that differ in t_ns alone. (The pairing does not depend on it: frames pair in order, and a
 // first frame that a loaded host's jitter puts further off is paired all the same and reported as t_ns.)
 // Positions: both clocks are started alike, so their errors largely cancel; the largest on the same 120 clips is
-// 0.29 mm (fingertips; hand_rad and cf 0), and 5 mm is a bound well under what a wrong byte, a dropped record or another calibration produces (centimetres on the
-// fingertips, and hand_rad / cf off at once).
+// 0.29 mm (fingertips; hand_rad and cf 0), and 5 mm is a bound well under what a wrong byte, a dropped record or
+// another calibration produces (centimetres on the fingertips, and hand_rad / cf off at once).
 #include "recorder/clip_replay.hpp"
 
 #include <algorithm>

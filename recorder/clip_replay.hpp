@@ -21,7 +21,7 @@ namespace graspd::recorder {
 
 // How far a re-fused frame may be from the stored one and still match (why these values: clip_replay.cpp).
 struct ReplayTolerance {
-  core::Nanos t_ns = 4 * core::kNsPerMs;  // frame time (a replay's clock fit is warmed from the clip, not the recorder's)
+  core::Nanos t_ns = 4 * core::kNsPerMs;  // frame time (the replay's clock fit is warmed from the clip's arrivals)
   double position_m = 0.005;               // shoulder, elbow, wrist, fingertips, palm
   double hand_rad = 1e-9;                  // the glove's joint angles: a pure function of the raw bytes
   double cf = 1e-9;                        // convergence factor: likewise
