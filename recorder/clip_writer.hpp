@@ -88,8 +88,8 @@ class ClipWriter {
   bool finished_ = false;
   bool sealed_failed_ = false;         // the file is at final_path_ (a FAILED footer, or a footer whose
                                        // directory fsync then failed)
-  bool finished_renamed_ = false;
-  std::optional<std::uint64_t> footer_at_;  // where finish()'s footer starts, once it is being written      // ... the latter: finish()'s own footer, renamed before the fsync failed
+  bool finished_renamed_ = false;      // ... the latter: finish()'s own footer, renamed before the fsync failed
+  std::optional<std::uint64_t> footer_at_;  // where finish()'s footer starts, once it is being written
   v1::ClipFooter footer_;
   v1::ClipFooter committed_;           // footer_ as of the bytes handed to the kernel (for a failed seal)
   std::optional<core::Error> error_;

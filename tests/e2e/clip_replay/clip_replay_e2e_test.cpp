@@ -183,8 +183,9 @@ TEST_F(ClipReplayE2e, ServedPtysGiveTheDriversEveryRecordOfTheClip) {
   const double seconds = static_cast<double>(graspd::core::monotonic_now_ns() - t0) / 1e9;
   const bool ended = serve.wait(3 * kNsPerSec);
   // The last exoskeleton frames in flight: up to 2 s on a loaded machine (a fixed 100 ms lost one at ctest -j2).
-  for (const Nanos t1 = graspd::core::monotonic_now_ns();
-       s.exo.load() < static_cast<std::uint64_t>(exo_frames) && graspd::core::monotonic_now_ns() - t1 < 2 * kNsPerSec;) {
+  const Nanos t1 = graspd::core::monotonic_now_ns();
+  while (s.exo.load() < static_cast<std::uint64_t>(exo_frames) &&
+         graspd::core::monotonic_now_ns() - t1 < 2 * kNsPerSec) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   s.done.store(true);
