@@ -282,6 +282,14 @@ std::string damage_text(const ClipScan& scan) {
                            before, scan.frames_after_damage());
 }
 
+std::string skipped_text(const std::vector<SkippedRange>& skipped) {
+  std::string out;
+  for (const SkippedRange& s : skipped) {
+    out += fmt::format("{}skipped {} bytes at offset {} ({})", out.empty() ? "" : "; ", s.length, s.offset, s.reason);
+  }
+  return out;
+}
+
 std::string_view status_name(v1::ClipStatus status) {
   switch (status) {
     case v1::CLIP_STATUS_COMPLETE: return "complete";

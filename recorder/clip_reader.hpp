@@ -78,4 +78,7 @@ std::string clip_state(const ClipScan& scan);
 // undamaged.
 std::string damage_text(const ClipScan& scan);
 
+// "skipped N bytes at offset O (REASON); ..." for each range ("" when none): what recovery dropped.
+std::string skipped_text(const std::vector<SkippedRange>& skipped);
+
 }  // namespace graspd::recorder

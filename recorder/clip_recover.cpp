@@ -35,14 +35,10 @@ std::vector<std::uint8_t> good_chunks(std::span<const std::uint8_t> file, const 
 }
 
 std::string recovery_text(const Recovery& r, const ClipScan& scan) {
-  std::string why;
-  if (scan.skipped.empty()) {
+  std::string why = skipped_text(scan.skipped);
+  if (why.empty()) {
     why = scan.first_bad ? fmt::format("cut at offset {} ({})", scan.first_bad->offset, scan.first_bad->reason)
                          : std::string("the recording stopped without a footer");
-  } else {
-    for (const SkippedRange& s : scan.skipped) {
-      why += fmt::format("{}skipped {} bytes at offset {} ({})", why.empty() ? "" : "; ", s.length, s.offset, s.reason);
-    }
   }
   return fmt::format("recovered: kept {} bytes ({} frames), dropped {} bytes; {}", r.kept_bytes, r.frames,
                      r.dropped_bytes, why);

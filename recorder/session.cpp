@@ -214,10 +214,9 @@ core::Status SessionRecorder::resume(const std::string& dir, core::Nanos now_ns)
     for (auto& t : s.manifest.trials) {
       // A failed take (a full disk) kept as .clip.partial: made a final INCOMPLETE clip, so that its frames can be
       // read; the trial stays pending. A "failed" status (manifests before failed takes were retried) is pending.
-      const std::string partial_suffix = ".partial";
-      if (t.status != "recording" && t.clip.size() > partial_suffix.size() &&
-          t.clip.compare(t.clip.size() - partial_suffix.size(), partial_suffix.size(), partial_suffix) == 0) {
-        const std::string clip = t.clip.substr(0, t.clip.size() - partial_suffix.size());
+      constexpr std::string_view kPartial = ".partial";
+      if (t.status != "recording" && t.clip.ends_with(kPartial) && t.clip.size() > kPartial.size()) {
+        const std::string clip = t.clip.substr(0, t.clip.size() - kPartial.size());
         std::string what;
         if (std::filesystem::exists(dir + "/" + t.clip) && !std::filesystem::exists(dir + "/" + clip)) {
           auto r = recover_clip_file(s.fs, dir + "/" + t.clip, dir + "/" + clip, /*remove_input=*/true);

@@ -41,11 +41,9 @@ core::Result<std::vector<matcher::Tag>> tags_of_clip(const TakeFile& file, std::
     frames.push_back(ok ? std::optional<matcher::ClipFrame>(std::move(c)) : std::nullopt);
   };
   const recorder::ClipScan scan = recorder::scan_clip(bytes, visit);
-  if (!scan.header) return core::make_error(path.string() + ": not a clip: " + recorder::damage_text(scan));
-  if (scan.first_bad) {
-    damaged.push_back(path.string() + ": " + recorder::damage_text(scan));
-    return std::vector<matcher::Tag>{};
-  }
+  const auto usable = usable_take(scan, path, damaged);
+  if (!usable) return usable.error();
+  if (!*usable) return std::vector<matcher::Tag>{};
   if (auto st = identities.add(*scan.header, path); !st) return st.error();
   return matcher::tag_frames(file.name, frames, interval);
 }

@@ -57,11 +57,9 @@ core::Status read_clip(const TakeFile& file, TakeIdentities& identities, EvalDat
   recorder::ScanVisitors visit;
   visit.on_frame = [&clip](const v1::ClipFrame& f, std::uint64_t) { clip.frames.push_back(eval_frame(f)); };
   const recorder::ClipScan scan = recorder::scan_clip(bytes, visit);
-  if (!scan.header) return core::make_error(path.string() + ": not a clip: " + recorder::damage_text(scan));
-  if (scan.first_bad) {
-    damaged.push_back(path.string() + ": " + recorder::damage_text(scan));
-    return core::Ok{};
-  }
+  const auto usable = usable_take(scan, path, damaged);
+  if (!usable) return usable.error();
+  if (!*usable) return core::Ok{};
   const v1::ClipHeader& h = *scan.header;
   if (h.object_center_m_size() != 3 || h.object_size_m_size() != 3) {
     return core::make_error(path.string() + ": header: object_center_m and object_size_m need 3 values each");

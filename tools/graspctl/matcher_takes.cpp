@@ -5,6 +5,7 @@
 #include <set>
 
 #include "graspd/v1/clip.pb.h"
+#include "recorder/clip_reader.hpp"
 #include "recorder/session_manifest.hpp"
 
 namespace graspd::tools {
@@ -111,6 +112,14 @@ std::string TakeSelection::summary() const {
          "; `graspctl clip verify FILE` names the damage)";
   }
   return s.empty() ? s : "skipped " + s;
+}
+
+core::Result<bool> usable_take(const recorder::ClipScan& scan, const fs::path& path,
+                               std::vector<std::string>& damaged) {
+  if (!scan.header) return core::make_error(path.string() + ": not a clip: " + recorder::damage_text(scan));
+  if (!scan.first_bad) return true;
+  damaged.push_back(path.string() + ": " + recorder::damage_text(scan));
+  return false;
 }
 
 core::Result<TakeSelection> select_takes(const std::string& dir, Takes takes) {

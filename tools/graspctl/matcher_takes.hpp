@@ -14,6 +14,9 @@
 namespace graspd::v1 {
 class ClipHeader;
 }
+namespace graspd::recorder {
+struct ClipScan;
+}
 
 namespace graspd::tools {
 
@@ -44,6 +47,12 @@ struct TakeSelection {
 // a manifest, where a trial's final take is its latest: `<trial>-rN.clip` supersedes `<trial>-rM.clip` (M < N)
 // and `<trial>.clip` (take 1). Errors name the folder or file; no .clip at all is one.
 core::Result<TakeSelection> select_takes(const std::string& dir, Takes takes);
+
+// Whether a chosen clip's scan can be read for training or evaluation: an error (naming PATH, the offset and the
+// reason) without a good header; false, with "PATH: <damage>" added to `damaged`, when a chunk is bad (its frames
+// would join across the damage); true otherwise.
+core::Result<bool> usable_take(const recorder::ClipScan& scan, const std::filesystem::path& path,
+                               std::vector<std::string>& damaged);
 
 // A take's identity from its header (session id, take name), to find two files that are the same take (a session
 // folder copied twice): remembers each take's file, and the second file of a take is an error naming both.

@@ -286,10 +286,7 @@ int clip_recover(const RecoverArgs& args) {
     return 1;
   }
   const auto& rc = r->recovery;
-  std::string why;
-  for (const rec::SkippedRange& s : rc.skipped) {
-    why += fmt::format("{}skipped {} bytes at offset {} ({})", why.empty() ? "" : "; ", s.length, s.offset, s.reason);
-  }
+  std::string why = rec::skipped_text(rc.skipped);
   if (why.empty() && rc.cut_at) why = fmt::format("from offset {} ({})", rc.cut_at->offset, rc.cut_at->reason);
   std::cout << fmt::format("{} -> {}: kept {} bytes ({} frames), dropped {} bytes{}\n", args.file, r->output_path,
                            rc.kept_bytes, rc.frames, rc.dropped_bytes, why.empty() ? "" : ": " + why);
