@@ -1,18 +1,11 @@
 # Benchmarks: never part of the test run. One bench_<area>.cpp per area; see bench/RESULTS.md.
-file(GLOB GRASPD_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
-foreach(src ${GRASPD_BENCHES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
+foreach(name bench_cyberglove bench_fusion bench_gypsy bench_matcher bench_recorder)
+  add_executable(${name} ${name}.cpp)
   target_compile_options(${name} PRIVATE ${GRASPD_WARNINGS})
   target_link_libraries(${name} PRIVATE benchmark::benchmark)
   foreach(lib core transport cyberglove gypsy sim fusion matcher recorder protocol)
-    if(TARGET graspd_${lib})
-      target_link_libraries(${name} PRIVATE graspd::${lib})
-    endif()
+    target_link_libraries(${name} PRIVATE graspd::${lib})
   endforeach()
-  if(name MATCHES "^bench_daemon" AND TARGET graspd_daemon)  # daemon benchmarks need the daemon library
-    target_link_libraries(${name} PRIVATE graspd::daemon)
-  endif()
 endforeach()
 add_subdirectory(reader) # the load tools' batched socket reads
 add_subdirectory(load)   # the whole-daemon load tool

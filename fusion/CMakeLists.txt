@@ -1,5 +1,3 @@
 # fusion: see README "Layout".
 file(GLOB GRASPD_FUSION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(GRASPD_FUSION_SOURCES)
-  graspd_library(fusion SOURCES ${GRASPD_FUSION_SOURCES} DEPS graspd::core)
-endif()
+graspd_library(fusion SOURCES ${GRASPD_FUSION_SOURCES} DEPS graspd::core)

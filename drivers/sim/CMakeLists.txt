@@ -1,5 +1,3 @@
 # drivers/sim
 file(GLOB GRASPD_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(GRASPD_SIM_SOURCES)
-  graspd_library(sim SOURCES ${GRASPD_SIM_SOURCES} DEPS graspd::core graspd::transport graspd::cyberglove graspd::gypsy)
-endif()
+graspd_library(sim SOURCES ${GRASPD_SIM_SOURCES} DEPS graspd::core graspd::transport graspd::cyberglove graspd::gypsy)

@@ -1,6 +1,3 @@
 # Unit tests of the CyberGlove codec, emulator and driver (drivers/cyberglove).
-if(TARGET graspd_cyberglove)
-  file(GLOB GRASPD_CYBERGLOVE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-  graspd_test(cyberglove_tests SOURCES ${GRASPD_CYBERGLOVE_TESTS} DEPS graspd::cyberglove graspd::transport
-    graspd::fusion TIMEOUT 60)
-endif()
+graspd_test(cyberglove_tests SOURCES codec_test.cpp driver_test.cpp emulator_test.cpp timecode_test.cpp
+  DEPS graspd::cyberglove graspd::transport graspd::fusion TIMEOUT 60)

@@ -2,7 +2,5 @@
 graspd_test(gypsy_unit_tests
   SOURCES codec_serial_test.cpp codec_can_test.cpp driver_test.cpp emulator_test.cpp
   DEPS graspd::gypsy graspd::transport)
-if(TARGET graspctl)
-  graspd_test(gypsy_cli_tests SOURCES cli_test.cpp TIMEOUT 60)
-  add_dependencies(gypsy_cli_tests graspctl)
-endif()
+graspd_test(gypsy_cli_tests SOURCES cli_test.cpp TIMEOUT 60)
+add_dependencies(gypsy_cli_tests graspctl)

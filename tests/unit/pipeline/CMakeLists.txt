@@ -1,7 +1,5 @@
 # Unit tests of the daemon's pipeline parts: device lookup, control requests, the queries the pipeline asks.
-if(TARGET graspd_daemon AND TARGET graspd_matcher AND TARGET graspd_fusion)
-  graspd_test(pipeline_unit_tests
-    SOURCES pipeline_test.cpp pipeline_order_test.cpp
-    DEPS graspd::daemon graspd::fusion graspd::matcher graspd::cyberglove graspd::gypsy graspd::transport
-         graspd::protocol graspd::core TIMEOUT 30)
-endif()
+graspd_test(pipeline_unit_tests
+  SOURCES pipeline_test.cpp pipeline_order_test.cpp
+  DEPS graspd::daemon graspd::fusion graspd::matcher graspd::cyberglove graspd::gypsy graspd::transport
+       graspd::protocol graspd::core TIMEOUT 30)
