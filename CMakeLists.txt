@@ -20,8 +20,9 @@ include(GNUInstallDirs)
 include(cmake/GraspdTargets.cmake)
 include(cmake/GraspdDependencies.cmake)
 
-# Dependency DAG (the data flow's direction):
-#   core <- protocol, drivers, fusion, matcher <- recorder <- daemon <- tools
+# Dependency DAG (the data flow's direction; docs/architecture.md):
+#   core <- protocol, drivers, fusion, matcher; recorder <- drivers, fusion, protocol; daemon <- all of those;
+#   tools <- everything
 add_subdirectory(core)
 add_subdirectory(protocol)
 add_subdirectory(drivers)
