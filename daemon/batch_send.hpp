@@ -1,6 +1,6 @@
 // BatchSend: one event written to many client sockets with one system call (io_uring), for a delivery thread's
 // fan-out. A send(2) per client costs a system call each; on the 2-vCPU VM graspd is measured on that was about
-// 1 µs of the 2-5 µs a client's write took (bench/RESULTS.md, sixth session).
+// 1 µs of the 2-5 µs a client's write took (bench/RESULTS.md, 2026-12-13 15:50–16:44 UTC).
 //
 // Every send is non-blocking (MSG_DONTWAIT): a socket that cannot take everything gives a short count or -EAGAIN,
 // exactly as send(2) would, and the caller finishes the rest its usual way. A ring is used by one thread only.

@@ -160,7 +160,7 @@ void Pipeline::predict(const fusion::FusedFrame& f, const v1::FusedFrame& publis
 core::Status Pipeline::load_tree(const std::string& path) {
   // Every section's checksum, the bulk ones too: a tree with a flipped bit would otherwise serve wrong handshapes
   // under the good tree's version. The bulk sections are hashed with pread (no resident pages): 36-39 ms for
-  // a 60 MB, 100k-tag tree, VmHWM 26 MB after it (bench/RESULTS.md, eighth session).
+  // a 60 MB, 100k-tag tree, VmHWM 26 MB after it (bench/RESULTS.md, 2026-12-23, machine B).
   const auto t0 = core::monotonic_now_ns();
   auto tree = matcher::MoveTree::load(path, matcher::Verify::full);
   if (!tree) return core::make_error("load tree " + path + ": " + tree.error().message);

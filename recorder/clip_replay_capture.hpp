@@ -26,8 +26,8 @@ struct DeviceCapture {
 // in it with its recorded spacing and ends kStartupGapNs before the take's stream, and the stream follows at its
 // recorded times. `# host_start_ns:` is origin_ns − lead, so a stream line's host time is still host_start_ns +
 // its seconds; `# startup:` says how many chunks were moved and when they were recorded. Without start-up copies
-// the lead is 0 and the capture is what it always was. CAN (candump) output holds the device→host frames of the
-// take only.
+// the lead is 0 and the capture holds the take's chunks alone, at their recorded times. CAN (candump) output holds
+// the device→host frames of the take only.
 std::optional<DeviceCapture> device_capture(const ClipContents& clip, v1::ClipDevice device, core::Nanos origin_ns);
 
 inline constexpr core::Nanos kStartupGapNs = 10 * core::kNsPerMs;  // between the start-up and the take's stream

@@ -36,7 +36,7 @@ LoadSetup synthetic_setup(const std::string& work_dir, std::size_t tags);
 // tags from simulated clips of other trials of that subject and object. Prints how long making and building took.
 // Throws std::runtime_error naming the step.
 // The demo's margin round the 6 × 6 × 12 cm box (scripts/demo.sh): without it the wrist never comes within 1.5×
-// the box and every prediction is in the far zone (bench/RESULTS.md, fourth session).
+// the box and every prediction is in the far zone (bench/RESULTS.md, 2026-12-13 09:35–09:53 UTC).
 inline constexpr double kSimGraspMargin_m = 0.10;
 
 LoadSetup sim_setup(const std::string& work_dir, std::size_t tags, const std::string& subject_file);
