@@ -1,6 +1,6 @@
 // Hand model: glove joint angles → 5 fingertips and 3 palm points (lab frame) and the convergence factor.
 //
-// Angles are in the 22-sensor wire order of cyberglove-protocol.md "Sensor order" (HandSensor below). An 18-sensor
+// Angles are in the 22-sensor wire order of docs/device-cyberglove.md "Sensor order" (HandSensor below). An 18-sensor
 // glove lacks the four DIP sensors; expand_to_22() fills each DIP as dip_from_pip × PIP (default 2/3, the usual
 // coupling of the distal to the proximal interphalangeal joint).
 //

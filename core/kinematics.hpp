@@ -1,7 +1,7 @@
 // Arm forward kinematics: exoskeleton raw channels → joint angles → shoulder, elbow, wrist and the wrist frame
-// in the lab frame, plus the matcher's arm components (DESIGN.md "The matcher, exactly").
+// in the lab frame, plus the matcher's arm components (docs/tags-and-queries.md "Arm components").
 //
-// Lab frame (gypsy-protocol.md): Z up, metres; the actor faces −Y, so +Y is behind the actor; +X is the actor's
+// Lab frame (docs/subject-file.md): Z up, metres; the actor faces −Y, so +Y is behind the actor; +X is the actor's
 // right. Null pose (all angles 0): standing, arm hanging straight down (−Z), palm facing the body's midline,
 // thumb forward. For a RIGHT arm (conventions below; a left arm is the exact mirror image through the actor's
 // sagittal plane, x → −x, so every angle means the same anatomical motion on either side):
@@ -61,7 +61,7 @@ struct ArmPose {
   WristFrame hand;     // after the exoskeleton's wrist flexion and deviation
 };
 
-// deg = gain × (raw − offset) per channel (DESIGN.md), mapped through the channel map, then to radians.
+// deg = gain × (raw − offset) per channel (docs/subject-file.md), mapped through the channel map, then to radians.
 // raw.size() must exceed every mapped channel (validate_subject guarantees channel < exo.channels()).
 ArmAngles arm_angles(const ExoCalibration& exo, std::span<const std::uint16_t> raw);
 

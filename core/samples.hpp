@@ -12,7 +12,7 @@
 
 namespace graspd::core {
 
-// CyberGlove timestamp timer: 115200 Hz, 32-bit, wraps after ~10.4 h (cyberglove-protocol.md).
+// CyberGlove timestamp timer: 115200 Hz, 32-bit, wraps after ~10.4 h (docs/device-cyberglove.md).
 inline constexpr std::int64_t kGloveTickHz = 115'200;
 
 // Unwrapped tick count → ns since tick 0 (exact integer arithmetic; no overflow for ~2500 years of ticks).
@@ -65,7 +65,7 @@ struct ExoSample {
   Nanos host_ns = 0;                      // CLOCK_MONOTONIC at arrival of the frame's last byte
   std::uint16_t counter = 0;              // frame counter as sent (wraps at 65536)
   Nanos device_ns = 0;                    // unwrapped counter × nominal frame period
-  std::uint8_t flags = 0;                 // foot contacts, gyro-present bit (gypsy-protocol.md)
+  std::uint8_t flags = 0;                 // foot contacts, gyro-present bit (docs/device-gypsy.md)
   std::optional<std::array<std::int16_t, 3>> gyro;  // 0.01 °/s, x y z, when present
   std::uint8_t channels = 0;              // number of valid entries in raw
   std::array<std::uint16_t, kMaxExoChannels> raw{};

@@ -1,4 +1,4 @@
-// A subject's calibration file (TOML, DESIGN.md "Subject file"): segment lengths, exoskeleton map and trims,
+// A subject's calibration file (TOML, docs/subject-file.md): segment lengths, exoskeleton map and trims,
 // glove gains and the flat-hand / fist poses. Loaded and validated once at start-up; every error names the key.
 #pragma once
 
@@ -19,8 +19,8 @@ enum class Hand { right, left };
 
 std::string_view to_string(Hand hand);
 
-inline constexpr std::size_t kMaxExoChannels = 48;  // gypsy-protocol.md: 1..48 raw channels
-inline constexpr std::size_t kMaxGloveSensors = 22; // cyberglove-protocol.md: 18 or 22 sensors
+inline constexpr std::size_t kMaxExoChannels = 48;  // docs/device-gypsy.md: 1..48 raw channels
+inline constexpr std::size_t kMaxGloveSensors = 22; // docs/device-cyberglove.md: 18 or 22 sensors
 
 // [arm]: lab frame, Z up, metres.
 struct ArmGeometry {
@@ -30,7 +30,7 @@ struct ArmGeometry {
   double hand_m = 0.19;       // wrist → middle fingertip (scales the hand model)
 };
 
-// The seven arm joint axes, in the order of gypsy-protocol.md's default channel map.
+// The seven arm joint axes, in the order of the default channel map (docs/device-gypsy.md).
 enum class ArmAxis : std::size_t {
   shoulder_flexion = 0,
   shoulder_abduction,
@@ -56,7 +56,7 @@ struct ExoCalibration {
   std::size_t channel_of(ArmAxis axis) const { return channel[static_cast<std::size_t>(axis)]; }
 };
 
-// [glove]: per-sensor calibration in wire order (cyberglove-protocol.md "Sensor order").
+// [glove]: per-sensor calibration in wire order (docs/device-cyberglove.md "Sensor order").
 struct GloveCalibration {
   std::size_t sensors = 22;      // 18 or 22
   std::vector<double> offset;    // raw value at 0 rad

@@ -1,4 +1,4 @@
-// A clip's raw stream of one device as a graspd capture file (DESIGN.md: `# graspd-capture 1`, the options
+// A clip's raw stream of one device as a graspd capture file (docs/capture-files.md: `# graspd-capture 1`, the options
 // header, `SECONDS.MICROS DIR HEX` lines), or as a candump log when the device's chunks are CAN frames — so a
 // recorded clip becomes a fixture for `graspctl decode` / `fuse` and the replay suites.
 #pragma once

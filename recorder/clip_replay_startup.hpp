@@ -2,7 +2,8 @@
 // then streamed: the driver asked `?N` (sensors reported) and set `U` (status byte), `D` (timestamp), or went
 // high-resolution (`1eu`, `1S`). Clip replay decodes with it when the header's device options do not say, which is
 // the case for clips graspd and `graspctl session` record (the header names the port, not the negotiated format).
-// Pure; reads the commands with cyberglove-protocol.md's argument lengths and stops at the first it does not know.
+// Pure; reads the commands with the argument lengths of docs/device-cyberglove.md and stops at the first it does
+// not know.
 #pragma once
 
 #include <optional>

@@ -1,4 +1,4 @@
-// CyberGlove wire codec (cyberglove-protocol.md): an incremental, resynchronising decoder of records and command
+// CyberGlove wire codec (docs/device-cyberglove.md): an incremental, resynchronising decoder of records and command
 // replies, and the encoder beside it (used by the emulator, the tests and the fixture writer). Pure: no I/O, no
 // clock, no allocation once constructed.
 #pragma once

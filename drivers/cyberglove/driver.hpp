@@ -18,7 +18,7 @@
 
 namespace graspd::drivers::cyberglove {
 
-// Timeouts, each justified by the protocol page (cyberglove-protocol.md).
+// Timeouts, each justified by the protocol page (docs/device-cyberglove.md).
 struct DriverConfig {
   double rate_hz = 100.0;             // T: the usual rate; ~120 Hz is the practical maximum
   bool timestamp = true;              // D 1

@@ -1,5 +1,5 @@
-// The CyberGlove start-up sequence (cyberglove-protocol.md "Start-up sequence that survives a glove left
-// streaming"): 0x03, settle, drain; `?G` with retries then Ctrl-R; `?S`, `?N`, `?R`; `T`, `U`, `D`, [`F`]; `S`.
+// The CyberGlove start-up sequence (docs/device-cyberglove.md "Start-up sequence", which survives a glove
+// left streaming): 0x03, settle, drain; `?G` with retries then Ctrl-R; `?S`, `?N`, `?R`; `T`, `U`, `D`, [`F`]; `S`.
 #pragma once
 
 #include <cstdint>

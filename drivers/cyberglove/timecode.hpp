@@ -1,5 +1,5 @@
-// The CyberGlove III hi-res stream's time code ("HH:MM:SS:FF:n", cyberglove-protocol.md "CyberGlove III
-// high-resolution stream") as device time: the glove's clock in ns, sub-frame resolution 1/(30·m) s for the
+// The CyberGlove III hi-res stream's time code ("HH:MM:SS:FF:n", docs/device-cyberglove.md "CyberGlove III
+// high-resolution records") as device time: the glove's clock in ns, sub-frame resolution 1/(30·m) s for the
 // `1m` multiplier m, unwrapped across midnight (HH wraps at 24) so it keeps increasing for the whole session.
 #pragma once
 

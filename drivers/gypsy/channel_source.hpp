@@ -34,7 +34,7 @@ class ChannelSource {
 // 0..4095.
 std::uint16_t raw_from_deg(double angle_deg, double offset = 2048.0, double gain_deg = 0.088);
 
-// A repeating reach for the default right-arm channel map (gypsy-protocol.md): channels 0..6 = shoulder
+// A repeating reach for the default right-arm channel map (docs/device-gypsy.md): channels 0..6 = shoulder
 // flexion, abduction, rotation, elbow flexion, forearm pronation, wrist flexion, wrist deviation; a smooth
 // (raised-cosine) reach out and back over `cycle_ns`; every other channel stays at the null pose (2048). Both
 // feet on the ground (contacts 0x0F). Gyro: the shoulder-flexion rate on x, 0 on y and z.

@@ -1,4 +1,4 @@
-// Gypsy raw frame v1: serial encoder/decoder and CAN encoder/reassembler (see codec.hpp, gypsy-protocol.md).
+// Gypsy raw frame v1: serial encoder/decoder and CAN encoder/reassembler (see codec.hpp, docs/device-gypsy.md).
 #include "drivers/gypsy/codec.hpp"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Gypsy exoskeleton raw frame v1 (gypsy-protocol.md): serial frame encoder/decoder and CAN frame-set
+// Gypsy exoskeleton raw frame v1 (docs/device-gypsy.md): serial frame encoder/decoder and CAN frame-set
 // encoder/reassembler. Pure: no I/O, no clock, no allocation in the steady state.
 #pragma once
 

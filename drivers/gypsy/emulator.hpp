@@ -19,7 +19,7 @@
 namespace graspd::drivers::gypsy {
 
 struct EmulatorConfig {
-  int channels = 18;                 // the upper-body suit of gypsy-protocol.md (the arm uses channels 0..6)
+  int channels = 18;                 // the upper-body suit of docs/device-gypsy.md (the arm uses channels 0..6)
   int rate_hz = 120;                 // the default upper-body rate
   bool gyro = false;                 // serial frames carry the gyro block (the CAN frame set never does)
   std::uint16_t first_counter = 0;   // counter of the first frame (set near 65535 to exercise the wrap)

@@ -1,4 +1,4 @@
-// The capture file of DESIGN.md: a text log of the bytes both ways between host and device, with host times.
+// The capture file (docs/capture-files.md): a text log of the bytes both ways between host and device, with host times.
 //   # graspd-capture 1
 //   # device: cyberglove
 //   # sensors: 22

@@ -1,5 +1,6 @@
-// The move tree's KD-tree query gives exactly the brute-force answer of DESIGN.md's definition: randomized over
-// thousands of queries (fixed seeds), plus ties, zero vectors, band edges, empty bands and τ edge cases.
+// The move tree's KD-tree query gives exactly the brute-force answer of the rule in docs/tags-and-queries.md:
+// randomized over thousands of queries (fixed seeds), plus ties, zero vectors, band edges, empty bands and τ edge
+// cases.
 #include <gtest/gtest.h>
 
 #include <random>

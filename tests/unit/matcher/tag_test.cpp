@@ -1,4 +1,4 @@
-// Arm components and features: the definitions of DESIGN.md on hand-checkable arms.
+// Arm components and features: the definitions of docs/tags-and-queries.md on hand-checkable arms.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -24,7 +24,7 @@ v1::RawChunk from(core::Nanos t_ns, const std::string& data, v1::ClipDevice d = 
   return raw_chunk(d, v1::RAW_DIRECTION_FROM_DEVICE, t_ns, data);
 }
 
-// The CyberGlove's start-up (cyberglove-protocol.md), abridged: Ctrl-C, ?G, ?S, then S; each answered.
+// The CyberGlove's start-up (docs/device-cyberglove.md), abridged: Ctrl-C, ?G, ?S, then S; each answered.
 void glove_startup(StartupCapture& c, core::Nanos t0, const std::string& tag = "") {
   c.on_raw(to(t0, "\x03"));
   c.on_raw(to(t0 + 50 * kMs, "?G" + tag));
@@ -132,7 +132,7 @@ TEST(StartupCapture, KeepsEachDeviceApart) {
 }
 
 TEST(StartupCapture, ADeviceThatNeverWritesHasNone) {
-  StartupCapture c;  // the Gypsy streams without being asked (gypsy-protocol.md)
+  StartupCapture c;  // the Gypsy streams without being asked (docs/device-gypsy.md)
   c.on_raw(from(0, "GY\x01", kExo));
   c.on_device_state(kExo, true, 10 * kMs);
   c.on_device_state(kExo, false, 20 * kMs);
