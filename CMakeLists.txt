@@ -33,6 +33,10 @@ add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(udev)
 add_subdirectory(systemd)
+graspd_check_compiled("sources" PATTERNS *.cpp *.proto
+  DIRS ${PROJECT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/protocol ${PROJECT_SOURCE_DIR}/drivers
+       ${PROJECT_SOURCE_DIR}/fusion ${PROJECT_SOURCE_DIR}/matcher ${PROJECT_SOURCE_DIR}/recorder
+       ${PROJECT_SOURCE_DIR}/daemon ${PROJECT_SOURCE_DIR}/tools)
 
 if(GRASPD_TESTS OR GRASPD_FUZZ)
   enable_testing()

@@ -1,3 +1,2 @@
-# fusion: see README "Layout".
-file(GLOB GRASPD_FUSION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-graspd_library(fusion SOURCES ${GRASPD_FUSION_SOURCES} DEPS graspd::core)
+# fusion: device clock fitting, per-stream history, fused frames (pure).
+graspd_library(fusion SOURCES clock.cpp fuser.cpp timeline.cpp DEPS graspd::core)

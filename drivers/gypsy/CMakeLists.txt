@@ -1,4 +1,5 @@
 # drivers/gypsy: the exoskeleton's codec (pure), driver (serial + CAN) and emulator.
-file(GLOB GRASPD_GYPSY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-graspd_library(gypsy SOURCES ${GRASPD_GYPSY_SOURCES} DEPS graspd::core graspd::transport
+graspd_library(gypsy
+  SOURCES channel_source.cpp codec.cpp driver.cpp emulator.cpp links.cpp report.cpp silence_log.cpp
+  DEPS graspd::core graspd::transport
   PRIVATE_DEPS spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json)

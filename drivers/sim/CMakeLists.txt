@@ -1,3 +1,6 @@
-# drivers/sim
-file(GLOB GRASPD_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-graspd_library(sim SOURCES ${GRASPD_SIM_SOURCES} DEPS graspd::core graspd::transport graspd::cyberglove graspd::gypsy)
+# drivers/sim: the simulated subject (reach-and-grasp motion, hand and arm poses) driving both emulators on one
+# clock, and its offline streams.
+graspd_library(sim
+  SOURCES arm_ik.cpp grasp_hand.cpp offline.cpp pose_input.cpp poses.cpp profiles.cpp reach.cpp rig.cpp session.cpp
+          sources.cpp subject_gen.cpp
+  DEPS graspd::core graspd::transport graspd::cyberglove graspd::gypsy)
