@@ -1,7 +1,6 @@
 // The device manager: one reader thread per device with reconnects, the DeviceStatus events that tell clients
 // what happened, and the log of devices that cannot be opened (device_manager_log.hpp). Lookup: device_manager_lookup.cpp.
 #include "daemon/device_manager.hpp"
-#include "daemon/device_manager_probe.hpp"
 #include "daemon/thread_name.hpp"
 
 #include <pthread.h>
@@ -14,8 +13,8 @@
 
 #include <spdlog/spdlog.h>
 
-#include "drivers/cyberglove/driver.hpp"
-#include "drivers/gypsy/driver.hpp"
+#include "drivers/cyberglove/device.hpp"
+#include "drivers/gypsy/device.hpp"
 #include "drivers/transport/can.hpp"
 #include "drivers/transport/serial.hpp"
 #include "drivers/transport/tap.hpp"
@@ -55,7 +54,6 @@ struct DeviceManager::Runner {
   bool ever_connected = false;
   OpenFailureLog open_log;            // the device's own thread only
   std::uint64_t open_failures = 0;    // failed attempts to open the device (in status.health.errors)
-  std::uint64_t driver_errors = 0;    // the glove: errors of the drivers before the current one
 };
 
 DeviceManager::DeviceManager(std::vector<DeviceConfig> devices, DeviceCallbacks callbacks, DeviceManagerOptions options)
@@ -94,11 +92,7 @@ core::Status DeviceManager::start() {
         sp.sched_priority = options_.realtime_priority;
         (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
       }
-      if (raw->config.kind == "cyberglove") {
-        run_glove(*raw);
-      } else {
-        run_exo(*raw);
-      }
+      run(*raw);
     });
   }
   return core::Ok{};
@@ -229,23 +223,13 @@ auto can_opener(const DeviceConfig& d, const DeviceManagerOptions& o, tp::TapCal
   };
 }
 
-// The DeviceStatus of the exoskeleton's link going from `was` to h.state.
-void report_exo_change(const std::function<void(DeviceState, const std::string&)>& report, const DeviceConfig& d,
-                       gy::LinkState was, const gy::Health& h, const std::string& path, bool ever_connected) {
-  switch (h.state) {
-    case gy::LinkState::streaming: report(graspd::v1::DEVICE_STATE_CONNECTED, "frames arriving on " + path); break;
-    case gy::LinkState::silent: report(graspd::v1::DEVICE_STATE_LOST, "silent: no frame"); break;
-    case gy::LinkState::closed:
-      if (was == gy::LinkState::streaming || was == gy::LinkState::silent) {
-        report(graspd::v1::DEVICE_STATE_LOST,
-               h.last_error.empty() ? "port closed" : status_reason(h.last_error, d.kind, d.name));
-      }
-      if (ever_connected) report(graspd::v1::DEVICE_STATE_RECONNECTING, "waiting to reopen");
-      break;
-    case gy::LinkState::opened:
-      if (ever_connected) report(graspd::v1::DEVICE_STATE_RECONNECTING, "reopened " + path + ", no frame yet");
-      break;
+DeviceState state_of(drivers::LinkChange c) {
+  switch (c) {
+    case drivers::LinkChange::connected: return graspd::v1::DEVICE_STATE_CONNECTED;
+    case drivers::LinkChange::lost: return graspd::v1::DEVICE_STATE_LOST;
+    case drivers::LinkChange::reconnecting: return graspd::v1::DEVICE_STATE_RECONNECTING;
   }
+  return graspd::v1::DEVICE_STATE_OFFLINE;
 }
 
 }  // namespace
@@ -258,125 +242,67 @@ core::Result<std::unique_ptr<tp::CanTransport>> open_socket_can(const DeviceConf
   return std::unique_ptr<tp::CanTransport>(std::move(*can));
 }
 
-void DeviceManager::run_glove(Runner& r) {
-  std::string path;
-  bool lost_reported = false;
-  cg::DriverConfig dc;
-  dc.rate_hz = r.config.rate_hz;
-  dc.backoff_initial_ns = 100 * core::kNsPerMs;
-  dc.backoff_max_ns = 400 * core::kNsPerMs;
-  dc.max_reconnect_attempts = 3;
-  dc.sleep = [this, &r, &lost_reported](Nanos ns) {
-    if (!lost_reported) {
-      report(r, graspd::v1::DEVICE_STATE_LOST, "stopped streaming (silence, EOF or the port vanished)");
-      lost_reported = true;
-    }
-    report(r, graspd::v1::DEVICE_STATE_RECONNECTING, "reopening and handshaking again");
-    (void)sleep_for(ns);
+std::unique_ptr<drivers::Device> DeviceManager::make_device(Runner& r, std::string& path) {
+  const DeviceConfig& d = r.config;
+  drivers::DeviceListener listener;
+  listener.on_glove = [this, &r](const core::GloveSample& s) {
+    if (callbacks_.on_glove) callbacks_.on_glove(s);
+    r.latency.add(core::monotonic_now_ns() - s.host_ns);
   };
-  // A driver lives from an open to a loss its own reconnects could not mend; the device's counts span them all:
-  // what the earlier drivers counted, and each new driver after a loss is one reconnect more.
-  std::uint64_t earlier_records = 0, earlier_reconnects = 0, earlier_resyncs = 0, earlier_discarded = 0;
-  bool had_driver = false;
-  while (!stopping_.load()) {
-    cg::Driver driver(serial_opener(r.config, options_, &path, raw_tap(r.config, callbacks_)), dc);
-    if (auto st = driver.start(); !st) {
-      open_failed(r, st.error().message);
-      if (!sleep_for(options_.retry_ns)) break;
-      continue;
-    }
-    if (had_driver) ++earlier_reconnects;
-    had_driver = true;
-    {
-      std::lock_guard lock(mutex_);
-      r.status.set_path(path);
-    }
-    opened(r);
-    lost_reported = false;
-    report(r, graspd::v1::DEVICE_STATE_CONNECTED, "handshake ok on " + path);
-    std::uint64_t reconnects = driver.health().reconnects;
-    Nanos next_health = core::monotonic_now_ns() + options_.health_period_ns;
-    while (!stopping_.load()) {
-      auto s = driver.next_sample(20 * core::kNsPerMs);
-      if (!s) {
-        report(r, graspd::v1::DEVICE_STATE_LOST, status_reason(s.error().message, r.config.kind, r.config.name));
-        break;
-      }
-      const auto& h = driver.health();
-      {
-        std::lock_guard lock(mutex_);
-        auto* dh = r.status.mutable_health();
-        dh->set_rate_hz(h.rate_hz);
-        dh->set_samples(earlier_records + h.records);
-        dh->set_resyncs(earlier_resyncs + h.resyncs);
-        dh->set_discarded_bytes(earlier_discarded + h.discarded_bytes);
-        dh->set_errors(r.open_failures + r.driver_errors + h.errors + h.bad_records);
-        dh->set_reconnects(earlier_reconnects + h.reconnects);
-      }
-      if (h.reconnects != reconnects) {
-        reconnects = h.reconnects;
-        lost_reported = false;
-        report(r, graspd::v1::DEVICE_STATE_CONNECTED, "reconnected on " + path);
-      }
-      if (s->has_value()) {
-        const cg::GloveSample& g = **s;
-        core::GloveSample c;
-        c.host_ns = g.host_ns;
-        c.device_ns = g.device_ns;
-        c.ticks = g.ticks;
-        if (g.record.status) c.status = g.record.status_byte;
-        c.sensors = static_cast<std::uint8_t>(std::min<std::size_t>(g.record.count, core::kMaxGloveSensors));
-        std::copy_n(g.record.raw.begin(), c.sensors, c.raw.begin());
-        if (callbacks_.on_glove) callbacks_.on_glove(c);
-        r.latency.add(core::monotonic_now_ns() - c.host_ns);
-      }
-      if (const Nanos now = core::monotonic_now_ns(); now >= next_health) {
-        next_health = now + options_.health_period_ns;
-        roll_latency(r);
-        report(r, graspd::v1::DEVICE_STATE_CONNECTED, "streaming");
-      }
-    }
-    r.driver_errors += driver.health().errors + driver.health().bad_records;
-    earlier_records += driver.health().records;
-    earlier_reconnects += driver.health().reconnects;
-    earlier_resyncs += driver.health().resyncs;
-    earlier_discarded += driver.health().discarded_bytes;
-    driver.stop();
-    if (!stopping_.load() && !sleep_for(options_.retry_ns)) break;
-  }
-}
-
-void DeviceManager::run_exo(Runner& r) {
-  std::string path;
-  gy::DriverConfig dc;
-  dc.backoff_initial_ns = 100 * core::kNsPerMs;
-  dc.backoff_max_ns = 400 * core::kNsPerMs;
-  // The device manager opens the port itself while the link is closed, so that an absent device is retried and
-  // logged here (open_failed), not by the driver at every attempt; the driver's open takes the opened port.
-  std::optional<ProbedOpener<tp::ByteTransport>> serial_probe;  // before the driver: it holds their openers
-  std::optional<ProbedOpener<tp::CanTransport>> can_probe;
-  std::unique_ptr<gy::Driver> driver;
-  if (r.config.transport == "can") {
-    dc.can.base_id = r.config.can_base_id;
-    dc.can.channels = static_cast<int>(r.config.can_channels);
-    path = r.config.can_interface;
-    can_probe.emplace(can_opener(r.config, options_, raw_tap(r.config, callbacks_)));
-    driver = gy::Driver::can(r.config.name, can_probe->for_driver(), dc);
-  } else {
-    serial_probe.emplace(serial_opener(r.config, options_, &path, raw_tap(r.config, callbacks_)));
-    driver = gy::Driver::serial(r.config.name, serial_probe->for_driver(), dc);
-  }
-  const auto probe = [&]() { return can_probe ? can_probe->probe() : serial_probe->probe(); };
-  gy::LinkState last = gy::LinkState::closed;
-  bool in_silence = false;  // the driver's last health had silences since the last frame
-  Nanos next_health = core::monotonic_now_ns() + options_.health_period_ns;
-  const auto sink = [this, &r](const core::ExoSample& s) {
+  listener.on_exo = [this, &r](const core::ExoSample& s) {
     if (callbacks_.on_exo) callbacks_.on_exo(s);
     r.latency.add(core::monotonic_now_ns() - s.host_ns);
   };
+  listener.on_link = [this, &r](drivers::LinkChange c, const std::string& message, bool log) {
+    report(r, state_of(c), c == drivers::LinkChange::lost ? status_reason(message, r.config.kind, r.config.name) : message,
+           log);
+  };
+  auto port_name = [&path] { return path; };
+  const tp::TapCallback tap = raw_tap(d, callbacks_);
+  if (d.kind == "cyberglove") {
+    cg::DriverConfig dc;
+    dc.rate_hz = d.rate_hz;
+    dc.backoff_initial_ns = 100 * core::kNsPerMs;
+    dc.backoff_max_ns = 400 * core::kNsPerMs;
+    dc.max_reconnect_attempts = 3;
+    dc.sleep = [this](Nanos ns) { (void)sleep_for(ns); };
+    return std::make_unique<cg::GloveDevice>(serial_opener(d, options_, &path, tap), dc, std::move(listener),
+                                             port_name);
+  }
+  gy::DriverConfig dc;
+  dc.backoff_initial_ns = 100 * core::kNsPerMs;
+  dc.backoff_max_ns = 400 * core::kNsPerMs;
+  if (d.transport == "can") {
+    dc.can.base_id = d.can_base_id;
+    dc.can.channels = static_cast<int>(d.can_channels);
+    path = d.can_interface;
+    return gy::ExoDevice::can(d.name, can_opener(d, options_, tap), dc, std::move(listener), port_name);
+  }
+  return gy::ExoDevice::serial(d.name, serial_opener(d, options_, &path, tap), dc, std::move(listener), port_name);
+}
+
+void DeviceManager::publish_counters(Runner& r, const drivers::DeviceCounters& c, const std::string& path) {
+  std::lock_guard lock(mutex_);
+  auto* h = r.status.mutable_health();
+  h->set_rate_hz(c.rate_hz);
+  h->set_samples(c.samples);
+  h->set_resyncs(c.resyncs);
+  h->set_discarded_bytes(c.discarded_bytes);
+  h->set_errors(r.open_failures + c.errors);
+  h->set_gaps(c.gaps);
+  h->set_reconnects(c.reconnects);
+  if (!path.empty()) r.status.set_path(path);
+}
+
+// One loop for every device: open (retried every retry_ns while it fails), stream, report health every
+// health_period_ns while samples arrive; a loss the device could not mend is reported and the device reopened.
+void DeviceManager::run(Runner& r) {
+  std::string path;  // the port or interface last opened (a symlink or USB tty is resolved again at every open)
+  const std::unique_ptr<drivers::Device> device = make_device(r, path);
+  Nanos next_health = core::monotonic_now_ns() + options_.health_period_ns;
   while (!stopping_.load()) {
-    if (driver->health().state == gy::LinkState::closed && !(can_probe ? can_probe->ready() : serial_probe->ready())) {
-      if (auto st = probe(); !st) {
+    if (device->needs_open()) {
+      if (auto st = device->open(); !st) {
         open_failed(r, st.error().message);
         if (!sleep_for(options_.retry_ns)) break;
         continue;
@@ -386,37 +312,22 @@ void DeviceManager::run_exo(Runner& r) {
         r.status.set_path(path);
       }
       opened(r);
+      next_health = core::monotonic_now_ns() + options_.health_period_ns;
     }
-    driver->poll_once(sink);
-    const gy::Health& h = driver->health();
-    {
-      std::lock_guard lock(mutex_);
-      auto* dh = r.status.mutable_health();
-      dh->set_rate_hz(h.rate_hz);
-      dh->set_samples(h.frames);
-      dh->set_resyncs(h.resyncs);
-      dh->set_discarded_bytes(h.discarded_bytes);
-      dh->set_errors(r.open_failures + h.bad_frames + h.open_failures);
-      dh->set_gaps(h.gaps);
-      dh->set_reconnects(h.reconnects);
-      if (!path.empty()) r.status.set_path(path);
+    const core::Status polled = device->poll(20 * core::kNsPerMs);
+    publish_counters(r, device->counters(), path);
+    if (!polled) {
+      report(r, graspd::v1::DEVICE_STATE_LOST, status_reason(polled.error().message, r.config.kind, r.config.name));
+      if (!sleep_for(options_.retry_ns)) break;
+      continue;
     }
-    const Nanos now = core::monotonic_now_ns();
-    if (h.state != last) {
-      // While the port is open but silent, the driver's silence log speaks (rarely); these changes only go to
-      // clients, up to and including the first frame after it.
-      const bool quiet = in_silence || h.silences_since_frame > 0;
-      const auto tell = [&](DeviceState state, const std::string& message) { report(r, state, message, !quiet); };
-      report_exo_change(tell, r.config, last, h, path, r.ever_connected);
-      last = h.state;
-    } else if (h.state == gy::LinkState::streaming && now >= next_health) {
+    if (const Nanos now = core::monotonic_now_ns(); device->streaming() && now >= next_health) {
       next_health = now + options_.health_period_ns;
       roll_latency(r);
       report(r, graspd::v1::DEVICE_STATE_CONNECTED, "streaming");
     }
-    in_silence = h.silences_since_frame > 0;
   }
-  driver->close();
+  device->close();
 }
 
 }  // namespace graspd::daemon

@@ -19,6 +19,7 @@
 #include "core/time.hpp"
 #include "daemon/config.hpp"
 #include "daemon/device_manager_log.hpp"
+#include "drivers/device.hpp"
 #include "drivers/transport/capture.hpp"
 #include "drivers/transport/transport.hpp"
 #include "graspd/v1/graspd.pb.h"
@@ -91,8 +92,10 @@ class DeviceManager {
 
  private:
   struct Runner;
-  void run_glove(Runner& r);
-  void run_exo(Runner& r);
+  void run(Runner& r);  // the device's thread
+  // The device of r's kind over its transport, reporting to this manager; `path` is kept as the port opened.
+  std::unique_ptr<drivers::Device> make_device(Runner& r, std::string& path);
+  void publish_counters(Runner& r, const drivers::DeviceCounters& counters, const std::string& path);
   // Sets the state and message and sends the status; logs at info when the state changed (and `log`).
   void report(Runner& r, graspd::v1::DeviceState state, const std::string& message, bool log = true);
   void open_failed(Runner& r, const std::string& why);  // an attempt to open (and start) the device failed

@@ -6,7 +6,9 @@
 #include <span>
 
 #include "drivers/cyberglove/codec.hpp"
+#include "drivers/cyberglove/sample.hpp"
 #include "drivers/gypsy/codec.hpp"
+#include "drivers/gypsy/sample.hpp"
 #include "recorder/clip_replay_startup.hpp"
 
 namespace graspd::recorder {
@@ -127,17 +129,6 @@ cg::RecordFormat glove_format(const v1::ClipDeviceInfo* info, const v1::ClipHead
   return f;
 }
 
-core::GloveSample glove_sample(const cg::Record& r, core::Nanos host_ns, cg::TickClock& ticks) {
-  core::GloveSample s;
-  s.host_ns = host_ns;
-  s.ticks = r.ticks;
-  if (r.ticks) s.device_ns = ticks.to_ns(*r.ticks);
-  if (r.status) s.status = r.status_byte;
-  s.sensors = static_cast<std::uint8_t>(std::min<std::size_t>(r.count, core::kMaxGloveSensors));
-  std::copy_n(r.raw.begin(), s.sensors, s.raw.begin());
-  return s;
-}
-
 // Tick steps longer than 1.5 × the median step: records the glove timed but the clip does not hold.
 std::uint64_t glove_gaps(const std::vector<core::GloveSample>& samples) {
   std::vector<core::Nanos> steps;
@@ -166,7 +157,7 @@ void decode_glove(const ClipContents& clip, DecodedDevices& out) {
              (used_startup ? "; from the start-up exchange" : "");
   cg::Decoder dec(format);
   dec.expect_records();
-  cg::TickClock ticks;
+  cg::RecordClock clock(format.hires);
   for (std::size_t i = 0; i < clip.raw.size(); ++i) {
     const v1::RawChunk& r = clip.raw[i].raw;
     if (r.device() != dev || r.startup() || r.direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
@@ -179,7 +170,7 @@ void decode_glove(const ClipContents& clip, DecodedDevices& out) {
     while (!in.empty()) {
       cg::Event ev;
       in = in.subspan(dec.next(in, ev));
-      if (ev.kind == cg::EventKind::record) out.glove_samples.push_back(glove_sample(ev.record, r.host_ns(), ticks));
+      if (ev.kind == cg::EventKind::record) out.glove_samples.push_back(clock.sample(ev.record, r.host_ns()));
     }
     note_bad(d, clip.raw[i].offset, lost_before, dec.counters().discarded_bytes + dec.counters().bad_records);
   }
@@ -190,18 +181,6 @@ void decode_glove(const ClipContents& clip, DecodedDevices& out) {
   d.resyncs = dec.counters().resyncs;
   d.gaps = glove_gaps(out.glove_samples);
   count_events(clip, dev, d);
-}
-
-core::ExoSample exo_sample(const gy::Frame& f, core::Nanos host_ns, core::CounterUnwrapper<16>& unwrap, long rate) {
-  core::ExoSample s;
-  s.host_ns = host_ns;
-  s.counter = f.counter;
-  s.device_ns = unwrap.unwrap(f.counter) * core::kNsPerSec / rate;
-  s.flags = f.flags;
-  if (f.gyro_present) s.gyro = f.gyro_centi_dps;
-  s.channels = f.channel_count;
-  std::copy_n(f.channels.begin(), std::min<std::size_t>(f.channel_count, s.raw.size()), s.raw.begin());
-  return s;
 }
 
 bool exo_is_can(const ClipContents& clip, const v1::ClipDeviceInfo* info) {
@@ -234,7 +213,7 @@ void decode_exo(const ClipContents& clip, DecodedDevices& out) {
   d.format += ", " + std::to_string(rate) + " Hz";
   gy::SerialDecoder serial;
   gy::CanReassembler reassembler(cfg);
-  core::CounterUnwrapper<16> unwrap;
+  gy::FrameClock frames(static_cast<int>(rate));
   for (const OffsetRaw& o : clip.raw) {
     const v1::RawChunk& r = o.raw;
     if (r.device() != dev || r.startup() || r.direction() == v1::RAW_DIRECTION_TO_DEVICE) continue;
@@ -243,13 +222,13 @@ void decode_exo(const ClipContents& clip, DecodedDevices& out) {
       gy::CanRecord rec{r.can_id(), r.can_id() > 0x7FF, static_cast<std::uint8_t>(std::min<std::size_t>(r.data().size(), 8)), {}};
       std::copy_n(r.data().begin(), rec.dlc, rec.data.begin());
       gy::Frame f;
-      if (reassembler.feed(rec, f).frame) out.exo_samples.push_back(exo_sample(f, r.host_ns(), unwrap, rate));
+      if (reassembler.feed(rec, f).frame) out.exo_samples.push_back(frames.sample(f, r.host_ns()));
       note_bad(d, o.offset, before, reassembler.stats().bad_frames + reassembler.stats().malformed);
       continue;
     }
     const std::uint64_t before = serial.stats().discarded_bytes;
     serial.feed(bytes_of(r), [&](const gy::Frame& f, std::uint32_t) {
-      out.exo_samples.push_back(exo_sample(f, r.host_ns(), unwrap, rate));
+      out.exo_samples.push_back(frames.sample(f, r.host_ns()));
     });
     note_bad(d, o.offset, before, serial.stats().discarded_bytes);
   }

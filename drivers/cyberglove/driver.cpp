@@ -24,9 +24,8 @@ core::Status Driver::open_and_configure() {
   link_ = std::move(opened.value());
   port_name_ = link_->name();
   clear_input();
-  ticks_.reset();
-  timecode_ = TimecodeClock(config_.hires_multiplier);
   if (auto s = Handshake(*this).run(); !s) return s;
+  record_clock_ = RecordClock(info_.format.hires, config_.hires_multiplier);
   streaming_ = true;
   last_record_ns_ = clock_.now_ns();
   rate_window_start_ns_ = last_record_ns_;
@@ -100,8 +99,7 @@ std::optional<GloveSample> Driver::take_record(const Record& r, core::Nanos host
   s.host_ns = host_ns;
   s.record = r;
   s.ticks = r.ticks;
-  if (r.ticks) s.device_ns = ticks_.to_ns(*r.ticks);
-  if (!r.ticks && info_.format.hires) s.device_ns = timecode_.to_ns(r.timecode);
+  s.device_ns = record_clock_.device_ns(r);
   ++health_.records;
   if (r.error != 0) ++health_.errors;
   last_record_ns_ = clock_.now_ns();

@@ -13,7 +13,7 @@
 #include "core/result.hpp"
 #include "core/time.hpp"
 #include "drivers/cyberglove/codec.hpp"
-#include "drivers/cyberglove/timecode.hpp"
+#include "drivers/cyberglove/sample.hpp"
 #include "drivers/transport/transport.hpp"
 
 namespace graspd::drivers::cyberglove {
@@ -56,6 +56,8 @@ struct GloveSample {
   std::optional<core::Nanos> device_ns;     // unwrapped ticks in ns, or the hi-res time code (timecode.hpp);
                                             // fusion::StreamClock maps it onto the host clock
   Record record;
+
+  core::GloveSample core() const { return to_core_sample(record, host_ns, device_ns); }  // what fusion takes
 };
 
 struct DriverHealth {
@@ -113,8 +115,7 @@ class Driver {
   Decoder decoder_;
   GloveInfo info_;
   DriverHealth health_;
-  TickClock ticks_;
-  TimecodeClock timecode_;
+  RecordClock record_clock_;  // device time of the current stream (made anew at every open)
   bool streaming_ = false;
   std::vector<std::uint8_t> in_;
   std::size_t in_pos_ = 0, in_len_ = 0;

@@ -24,6 +24,7 @@ Driver::Driver(std::string device, std::unique_ptr<Link> link, DriverConfig conf
     : link_(std::move(link)), config_(config), clock_(clock), sleeper_(std::move(sleeper)) {
   health_.device = std::move(device);
   config_.nominal_rate_hz = std::max(1, config_.nominal_rate_hz);
+  frame_clock_ = FrameClock(config_.nominal_rate_hz);
 }
 
 Driver::~Driver() = default;
@@ -127,14 +128,7 @@ void Driver::update_rate(core::Nanos host_ns) {
 }
 
 void Driver::deliver(const Frame& f, std::uint32_t /*lost_before*/, core::Nanos host_ns, const SampleSink& sink) {
-  core::ExoSample s;
-  s.host_ns = host_ns;
-  s.counter = f.counter;
-  s.device_ns = unwrap_.unwrap(f.counter) * core::kNsPerSec / config_.nominal_rate_hz;
-  s.flags = f.flags;
-  if (f.gyro_present) s.gyro = f.gyro_centi_dps;
-  s.channels = f.channel_count;
-  std::copy_n(f.channels.begin(), f.channel_count, s.raw.begin());
+  const core::ExoSample s = frame_clock_.sample(f, host_ns);
   ++health_.frames;
   health_.last_frame_ns = host_ns;
   health_.state = LinkState::streaming;

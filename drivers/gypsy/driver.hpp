@@ -12,6 +12,7 @@
 #include "core/samples.hpp"
 #include "core/time.hpp"
 #include "drivers/gypsy/codec.hpp"
+#include "drivers/gypsy/sample.hpp"
 #include "drivers/gypsy/silence_log.hpp"
 #include "drivers/transport/replay_timing.hpp"
 #include "drivers/transport/transport.hpp"
@@ -130,7 +131,7 @@ class Driver {
   const core::Clock& clock_;
   transport::Sleeper sleeper_;
   mutable Health health_;
-  core::CounterUnwrapper<16> unwrap_;
+  FrameClock frame_clock_;            // frames → samples (the counter unwrapped across reopens)
   SilenceLog silence_log_;            // what is logged while the port is open but no frames come
   core::Nanos next_open_ns_ = 0;
   core::Nanos backoff_ns_ = 0;

@@ -3,8 +3,10 @@
 
 #include <algorithm>
 
+#include "drivers/cyberglove/sample.hpp"
 #include "drivers/gypsy/codec.hpp"
 #include "drivers/gypsy/emulator.hpp"
+#include "drivers/gypsy/sample.hpp"
 #include "drivers/sim/sources.hpp"
 
 namespace graspd::drivers::sim {
@@ -74,37 +76,21 @@ DecodedSamples decode_offline(const OfflineStreams& streams) {
   DecodedSamples d;
   cyberglove::Decoder glove(streams.glove_format);
   glove.expect_records();
-  cyberglove::TickClock ticks;
+  cyberglove::RecordClock clock(streams.glove_format.hires);
   for (const TimedBytes& tb : streams.glove) {
     std::span<const std::uint8_t> in(tb.bytes);
     while (!in.empty()) {
       cyberglove::Event ev;
       in = in.subspan(glove.next(in, ev));
       if (ev.kind != cyberglove::EventKind::record) continue;
-      core::GloveSample s;
-      s.host_ns = tb.host_ns;
-      s.ticks = ev.record.ticks;
-      if (ev.record.ticks) s.device_ns = ticks.to_ns(*ev.record.ticks);
-      if (ev.record.status) s.status = ev.record.status_byte;
-      s.sensors = ev.record.count;
-      std::copy_n(ev.record.raw.begin(), std::min<std::size_t>(s.sensors, s.raw.size()), s.raw.begin());
-      d.glove.push_back(s);
+      d.glove.push_back(clock.sample(ev.record, tb.host_ns));
     }
   }
   d.glove_bad = glove.counters().bad_records + glove.counters().discarded_bytes;
   gypsy::SerialDecoder exo;
-  core::CounterUnwrapper<16> unwrap;
+  gypsy::FrameClock frames(streams.exo_rate_hz);
   for (const TimedBytes& tb : streams.exo) {
-    exo.feed(tb.bytes, [&](const gypsy::Frame& f, std::uint32_t) {
-      core::ExoSample s;
-      s.host_ns = tb.host_ns;
-      s.counter = f.counter;
-      s.device_ns = unwrap.unwrap(f.counter) * core::kNsPerSec / streams.exo_rate_hz;
-      s.flags = f.flags;
-      s.channels = f.channel_count;
-      std::copy_n(f.channels.begin(), std::min<std::size_t>(f.channel_count, s.raw.size()), s.raw.begin());
-      d.exo.push_back(s);
-    });
+    exo.feed(tb.bytes, [&](const gypsy::Frame& f, std::uint32_t) { d.exo.push_back(frames.sample(f, tb.host_ns)); });
   }
   d.exo_bad = exo.stats().bad_frames + exo.stats().discarded_bytes;
   return d;

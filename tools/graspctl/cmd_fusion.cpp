@@ -14,8 +14,9 @@
 #include "core/samples.hpp"
 #include "core/subject.hpp"
 #include "drivers/cyberglove/codec.hpp"
-#include "drivers/cyberglove/timecode.hpp"
+#include "drivers/cyberglove/sample.hpp"
 #include "drivers/gypsy/codec.hpp"
+#include "drivers/gypsy/sample.hpp"
 #include "drivers/transport/candump.hpp"
 #include "drivers/transport/capture.hpp"
 #include "fusion/fuser.hpp"
@@ -91,8 +92,7 @@ void glove_samples(const std::string& path, std::vector<Timed>& out, fusion::Cap
   const cg::RecordFormat format = glove_format(cap, path);
   cg::Decoder dec(format);
   dec.expect_records();
-  cg::TickClock ticks;
-  cg::TimecodeClock timecode(static_cast<int>(cap.header.get_int("multiplier").value_or(3)));
+  cg::RecordClock clock(format.hires, static_cast<int>(cap.header.get_int("multiplier").value_or(3)));
   const Nanos start = host_start(cap);
   for (const tp::CaptureChunk& chunk : cap.chunks) {
     if (chunk.dir != tp::Direction::from_device) continue;
@@ -105,30 +105,14 @@ void glove_samples(const std::string& path, std::vector<Timed>& out, fusion::Cap
         if (used == 0) break;
         continue;
       }
-      const cg::Record& r = ev.record;
       Timed t;
       t.glove = true;
       t.host_ns = start + chunk.t_ns;
-      std::optional<Nanos> device_ns;
-      if (r.ticks) device_ns = ticks.to_ns(*r.ticks);
-      if (!r.ticks && format.hires) device_ns = timecode.to_ns(r.timecode);
-      t.g = core_glove_sample(r, t.host_ns, device_ns);
+      t.g = clock.sample(ev.record, t.host_ns);
       out.push_back(t);
     }
   }
   dec.finish();
-}
-
-core::ExoSample exo_sample(const gy::Frame& f, Nanos host_ns, core::CounterUnwrapper<16>& unwrap, int rate_hz) {
-  core::ExoSample s;
-  s.host_ns = host_ns;
-  s.counter = f.counter;
-  s.device_ns = unwrap.unwrap(f.counter) * core::kNsPerSec / rate_hz;
-  s.flags = f.flags;
-  if (f.gyro_present) s.gyro = f.gyro_centi_dps;
-  s.channels = f.channel_count;
-  std::copy_n(f.channels.begin(), f.channel_count, s.raw.begin());
-  return s;
 }
 
 gy::CanConfig can_config(const FuseArgs& args, const core::Subject& subject) {
@@ -153,7 +137,7 @@ void exo_from_candump(const std::string& path, const FuseArgs& args, const core:
   auto log = tp::load_candump(path);
   if (!log) fail(log.error().message);
   gy::CanReassembler can(can_config(args, subject));
-  core::CounterUnwrapper<16> unwrap;
+  gy::FrameClock frames(args.exo_rate_hz);
   if (log->empty()) return;
   const fusion::CandumpAlignment align = fusion::align_candump(glove.start, glove.first_host_ns, log->front().time_ns);
   if (align.guessed) std::cerr << "graspctl fuse: warning: " << path << ": " << align.how << "\n";
@@ -163,7 +147,7 @@ void exo_from_candump(const std::string& path, const FuseArgs& args, const core:
     if (can.feed(rec, f).frame) {
       Timed t;
       t.host_ns = e.time_ns + align.shift_ns;
-      t.e = exo_sample(f, t.host_ns, unwrap, args.exo_rate_hz);
+      t.e = frames.sample(f, t.host_ns);
       out.push_back(t);
     }
   }
@@ -181,14 +165,14 @@ void exo_samples(const std::string& path, const FuseArgs& args, const core::Subj
   }
   const tp::Capture cap = load_capture(path, "gypsy");
   gy::SerialDecoder dec;
-  core::CounterUnwrapper<16> unwrap;
+  gy::FrameClock frames(args.exo_rate_hz);
   const Nanos start = host_start(cap);
   for (const tp::CaptureChunk& chunk : cap.chunks) {
     if (chunk.dir != tp::Direction::from_device) continue;
     dec.feed(chunk.bytes, [&](const gy::Frame& f, std::uint32_t) {
       Timed t;
       t.host_ns = start + chunk.t_ns;
-      t.e = exo_sample(f, t.host_ns, unwrap, args.exo_rate_hz);
+      t.e = frames.sample(f, t.host_ns);
       out.push_back(t);
     });
   }

@@ -53,7 +53,7 @@ void glove_thread(const std::string& port, Inbox& inbox) {
     if (s->has_value()) {
       std::lock_guard lock(inbox.mu);
       const cg::GloveSample& g = **s;
-      inbox.glove.push_back(core_glove_sample(g.record, g.host_ns, g.device_ns));
+      inbox.glove.push_back(g.core());
     }
   }
   driver.stop();
@@ -108,17 +108,6 @@ void exo_thread(const ExoInput& exo, Inbox& inbox) {
 }
 
 }  // namespace
-
-core::GloveSample core_glove_sample(const cg::Record& r, Nanos host_ns, std::optional<Nanos> device_ns) {
-  core::GloveSample g;
-  g.host_ns = host_ns;
-  g.ticks = r.ticks;
-  g.device_ns = device_ns;
-  g.sensors = static_cast<std::uint8_t>(std::min<std::size_t>(r.count, core::kMaxGloveSensors));
-  std::copy_n(r.raw.begin(), g.sensors, g.raw.begin());
-  if (r.status) g.status = r.status_byte;
-  return g;
-}
 
 struct LiveDevices::State {
   Inbox inbox;

@@ -35,11 +35,6 @@ struct LiveFuseArgs {
   double seconds = 0.0;  // 0 = until Ctrl-C
 };
 
-// A CyberGlove record as the core sample fusion takes (at most 22 sensors, status, ticks), stamped with its arrival
-// and device times: what the live driver's samples and `graspctl fuse`'s capture records both become.
-core::GloveSample core_glove_sample(const drivers::cyberglove::Record& r, core::Nanos host_ns,
-                                    std::optional<core::Nanos> device_ns);
-
 using FramePrinter = std::function<void(const fusion::FusedFrame&)>;
 
 // Both live drivers, one thread each, collecting samples until stop(). Ctrl-C / SIGTERM set stopping().

@@ -1,5 +1,5 @@
-// ProbedOpener: lets the device manager open a device's transport itself before the driver's turn, so that an
-// absent device is retried and logged by the device manager rather than by the driver at every attempt.
+// ProbedOpener: lets whoever runs the exoskeleton open its transport before the driver's turn, so that an absent
+// device is retried and logged by the device manager rather than by the driver at every attempt.
 #pragma once
 
 #include <functional>
@@ -7,9 +7,9 @@
 
 #include "core/result.hpp"
 
-namespace graspd::daemon {
+namespace graspd::drivers::gypsy {
 
-// An opener tried by the device manager before the driver's turn: probe() opens the transport and keeps it until
+// An opener tried by the device before the driver's turn: probe() opens the transport and keeps it until
 // the driver's opener (for_driver) takes it; the driver's opener opens anew only if nothing is kept.
 template <class T>
 class ProbedOpener {
@@ -36,4 +36,4 @@ class ProbedOpener {
   std::unique_ptr<T> ready_;
 };
 
-}  // namespace graspd::daemon
+}  // namespace graspd::drivers::gypsy
