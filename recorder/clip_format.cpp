@@ -104,21 +104,29 @@ std::optional<ChunkView> ChunkReader::stop(ScanEnd end, std::string reason) {
   return std::nullopt;
 }
 
-std::optional<ChunkView> ChunkReader::check_trailer(std::uint64_t footer_offset) {
-  const std::uint64_t left = file_.size() - pos_;
-  if (left != kTrailerSize) {
-    return stop(ScanEnd::bad, fmt::format("after the footer: {} bytes where the {}-byte trailer should end the file",
-                                          left, kTrailerSize));
+std::string trailer_problem(std::span<const std::uint8_t> file, std::uint64_t footer_end, std::uint64_t footer_offset) {
+  const std::uint64_t left = footer_end <= file.size() ? file.size() - footer_end : 0;
+  if (left < kTrailerSize) {
+    return fmt::format("after the footer: {} bytes where the {}-byte trailer should end the file", left, kTrailerSize);
   }
-  const std::uint8_t* p = file_.data() + pos_;
+  const std::uint8_t* p = file.data() + footer_end;
   if (std::memcmp(p + 8, kTrailerMagic.data(), kTrailerMagic.size()) != 0) {
-    return stop(ScanEnd::bad, "trailer magic \"GCLPTAIL\" missing after the footer");
+    return "trailer magic \"GCLPTAIL\" missing after the footer";
   }
   if (load_u64_le(p) != footer_offset) {
-    return stop(ScanEnd::bad, fmt::format("trailer points at offset {}, the footer is at {}", load_u64_le(p),
-                                          footer_offset));
+    return fmt::format("trailer points at offset {}, the footer is at {}", load_u64_le(p), footer_offset);
   }
-  pos_ = file_.size();
+  return {};
+}
+
+std::optional<ChunkView> ChunkReader::check_trailer(std::uint64_t footer_offset) {
+  if (std::string why = trailer_problem(file_, pos_, footer_offset); !why.empty()) {
+    return stop(ScanEnd::bad, std::move(why));
+  }
+  pos_ += kTrailerSize;
+  if (pos_ < file_.size()) {
+    return stop(ScanEnd::bad, fmt::format("{} bytes after the trailer", file_.size() - pos_));
+  }
   return stop(ScanEnd::footer);
 }
 

@@ -1,6 +1,6 @@
 // The clip container (CLIP_FORMAT.md): preamble, CRC32C-checked length-prefixed chunks, footer and trailer.
-// Pure encoding and decoding over byte buffers; no I/O. The reader never trusts a length, never reads past the
-// buffer, and stops at the first bad chunk, reporting its offset and why.
+// Pure encoding and decoding over byte buffers; no I/O. The chunk walker never trusts a length, never reads past
+// the buffer, and stops at the first bad chunk, reporting its offset and why (scan_clip reads on past it).
 #pragma once
 
 #include <cstdint>
@@ -86,6 +86,11 @@ std::optional<ChunkView> chunk_at(std::span<const std::uint8_t> file, std::uint6
 // another plausible chunk (length and type): in garbage a length and type that pass by chance are common enough
 // that a CRC over each (up to 16 MiB) would make the search quadratic.
 std::uint64_t next_good_chunk(std::span<const std::uint8_t> file, std::uint64_t from);
+
+// Why the bytes from `footer_end` on do not begin with the trailer of the footer chunk at `footer_offset`: fewer
+// than 16 bytes, no "GCLPTAIL", or an offset that is not the footer's (checked in that order); "" when they do.
+// Bytes after a good trailer are not this check's concern (the reader reports them as a range of their own).
+std::string trailer_problem(std::span<const std::uint8_t> file, std::uint64_t footer_end, std::uint64_t footer_offset);
 
 // The footer chunk found through the trailer, without walking the file; nullopt when there is no valid one.
 std::optional<ChunkView> find_footer(std::span<const std::uint8_t> file);

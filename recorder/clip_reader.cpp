@@ -3,29 +3,14 @@
 #include "recorder/clip_reader.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include <fmt/format.h>
-
+#include <fmt/ranges.h>
 
 namespace graspd::recorder {
 namespace {
-
-// Why the 16 bytes after the footer chunk ending at `end` are not its trailer; "" when they are.
-std::string trailer_problem(std::span<const std::uint8_t> file, std::uint64_t end, std::uint64_t footer_offset) {
-  const std::uint64_t left = file.size() - end;
-  if (left != kTrailerSize) {
-    return fmt::format("after the footer: {} bytes where the {}-byte trailer should end the file", left, kTrailerSize);
-  }
-  const std::uint8_t* p = file.data() + end;
-  if (std::memcmp(p + 8, kTrailerMagic.data(), kTrailerMagic.size()) != 0) {
-    return "trailer magic \"GCLPTAIL\" missing after the footer";
-  }
-  if (load_u64_le(p) != footer_offset) {
-    return fmt::format("trailer points at offset {}, the footer is at {}", load_u64_le(p), footer_offset);
-  }
-  return {};
-}
 
 class Scanner {
  public:
@@ -88,8 +73,8 @@ class Scanner {
     }
   }
 
-  // A footer after skipped ranges: kept as found (its counts cannot agree), when it parses and its trailer ends
-  // the file. Otherwise false, with `reason` set when the footer itself is bad ("" when only its trailer is).
+  // A footer after skipped ranges: kept as found (its counts cannot agree), when it parses and its trailer follows
+  // it. Otherwise false, with `reason` set when the footer itself is bad ("" when only its trailer is).
   bool footer_after_damage(const ChunkView& c, std::string& reason) {
     v1::ClipFooter f;
     if (!f.ParseFromArray(c.payload.data(), static_cast<int>(c.payload.size()))) {
@@ -98,8 +83,18 @@ class Scanner {
     }
     reason.clear();
     if (!trailer_problem(file_, c.end(), c.offset).empty()) return false;
-    scan_.footer = std::move(f);
+    keep_footer(c, std::move(f));
     return true;
+  }
+
+  // The footer and its trailer end the clip: bytes after the trailer belong to no chunk of it and are reported as
+  // one range of their own (the footer and every chunk before it stay as read).
+  void keep_footer(const ChunkView& c, v1::ClipFooter f) {
+    scan_.footer = std::move(f);
+    scan_.clip_end = c.end() + kTrailerSize;
+    if (scan_.clip_end < file_.size()) {
+      skip(scan_.clip_end, file_.size(), fmt::format("{} bytes after the trailer", file_.size() - scan_.clip_end));
+    }
   }
 
   template <class Message>
@@ -153,6 +148,11 @@ class Scanner {
         if (scan_.header) return reject(c.offset, "a second header chunk");
         v1::ClipHeader h;
         if (!parse(c, h, "ClipHeader")) return false;
+        if (!(std::isfinite(h.object_margin_m()) && h.object_margin_m() >= 0)) {
+          return reject(c.offset, fmt::format("header chunk: object_margin_m is {}, not a finite number >= 0",
+                                              std::isnan(h.object_margin_m()) ? std::string("nan")
+                                                                              : fmt::format("{:g}", h.object_margin_m())));
+        }
         ix.set_header_offset(c.offset);
         note_time(h.start_host_ns());
         scan_.header = std::move(h);
@@ -205,6 +205,8 @@ class Scanner {
     return true;
   }
 
+  // Every count of the footer is checked against the good chunks before it, in this order; its times, offsets and
+  // seek index are the writer's and not checked (the rebuilt index has the reader's own).
   bool accept_footer(const ChunkView& c) {
     v1::ClipFooter f;
     if (!parse(c, f, "ClipFooter")) return false;
@@ -214,18 +216,26 @@ class Scanner {
     };
     if (f.chunk_count() != ix.chunk_count()) return mismatch("chunks", f.chunk_count(), ix.chunk_count());
     if (f.raw_count() != ix.raw_count()) return mismatch("raw chunks", f.raw_count(), ix.raw_count());
+    const std::vector<std::uint64_t> said(f.raw_count_by_device().begin(), f.raw_count_by_device().end());
+    const std::vector<std::uint64_t> found(ix.raw_count_by_device().begin(), ix.raw_count_by_device().end());
+    if (said != found) {
+      return reject(c.offset, fmt::format("footer says [{}] raw chunks by device, the file holds [{}]",
+                                          fmt::join(said, ", "), fmt::join(found, ", ")));
+    }
     if (f.frame_count() != ix.frame_count()) return mismatch("frames", f.frame_count(), ix.frame_count());
     if (f.event_count() != ix.event_count()) return mismatch("events", f.event_count(), ix.event_count());
-    // Only now is the footer accepted: the trailer after it must still check out.
-    auto rest = reader_.next();
-    if (rest || reader_.end() != ScanEnd::footer) {
-      // Bad from the footer on (its bytes are skipped with the rest, never kept in the middle of a clip).
-      pending_ = BadChunk{c.offset, "footer not closing the file: " +
-                                        (rest ? std::string("a chunk follows it")
-                                              : reader_.bad() ? reader_.bad()->reason : std::string("no trailer"))};
-      return false;
+    if (f.startup_count() != ix.startup_count()) {
+      return mismatch("start-up copies", f.startup_count(), ix.startup_count());
     }
-    scan_.footer = std::move(f);
+    if (f.payload_bytes() != ix.payload_bytes()) {
+      return mismatch("payload bytes", f.payload_bytes(), ix.payload_bytes());
+    }
+    // Only now is the footer accepted: its trailer must follow it. A footer without one is bad from its own offset
+    // on (its bytes are skipped with the rest, never kept in the middle of a clip).
+    if (std::string why = trailer_problem(file_, c.end(), c.offset); !why.empty()) {
+      return reject(c.offset, "footer not closing the file: " + why);
+    }
+    keep_footer(c, std::move(f));
     return false;  // the walk is over
   }
 

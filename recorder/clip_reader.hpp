@@ -1,7 +1,8 @@
-// Reading a clip: every chunk checked (container CRCs, then each payload decoded as its graspd.v1 record, the
-// header first, the footer's counts against what the file holds). A bad chunk after the header does not end the
-// walk: the reader resynchronises at the next offset where a whole chunk checks (length, type, CRC32C) and
-// reports each skipped range. Never throws, never reads out of bounds.
+// Reading a clip as recorder/CLIP_FORMAT.md "Reading a clip" specifies: every chunk checked (container CRCs, then
+// each payload decoded as its graspd.v1 record, the header first, the footer's counts against what the file
+// holds). A bad chunk after the header does not end the walk: the reader resynchronises at the next offset where
+// a whole chunk checks (length, type, CRC32C) and reports each skipped range. Never throws, never reads out of
+// bounds.
 #pragma once
 
 #include <array>
@@ -39,9 +40,10 @@ struct ClipScan {
   std::uint64_t file_size = 0;
   std::uint32_t container_version = 0;
   std::optional<v1::ClipHeader> header;
-  // Set when a valid footer + trailer closed the file. After skipped ranges it is the writer's footer as found
-  // (its counts, which cannot agree with a damaged file, are not checked); `index` is what the file holds.
+  // Set when a footer followed by its trailer closed the clip. After skipped ranges it is the writer's footer as
+  // found (its counts, which cannot agree with a damaged file, are not checked); `index` is what the file holds.
   std::optional<v1::ClipFooter> footer;
+  std::uint64_t clip_end = 0;            // with a footer: just past its trailer (bytes after it are a skipped range)
   v1::ClipFooter index;                  // rebuilt from the good chunks before the footer (status unset)
   std::vector<v1::TrialEvent> events;
   std::int64_t first_frame_ns = 0, last_frame_ns = 0;
@@ -50,6 +52,8 @@ struct ClipScan {
   ScanEnd end = ScanEnd::running;
   std::optional<BadChunk> first_bad;     // the first bad chunk (= skipped.front() when there is a header)
   std::vector<SkippedRange> skipped;     // every bad range after the header, in file order
+  // True when the only damage is bytes after the footer's trailer: the clip up to clip_end is whole.
+  bool only_trailing_bytes() const { return footer && skipped.size() == 1 && skipped.front().offset == clip_end; }
 
   std::uint64_t skipped_bytes() const;
   // Good frames after the first skipped range (0 when nothing was skipped).

@@ -56,6 +56,17 @@ core::Result<Recovery> recover_clip_bytes(std::span<const std::uint8_t> file) {
   if (scan.complete()) return core::make_error("nothing to recover: the clip is complete and every chunk is good");
 
   Recovery r;
+  if (scan.only_trailing_bytes()) {
+    // The clip itself is whole: it is written as it was, without the bytes after its trailer (its footer and
+    // status unchanged, no RECOVERED event: nothing of it was lost).
+    r.bytes.assign(file.begin(), file.begin() + static_cast<std::ptrdiff_t>(scan.clip_end));
+    r.kept_bytes = r.bytes.size();
+    r.dropped_bytes = file.size() - r.kept_bytes;
+    r.frames = scan.index.frame_count();
+    r.cut_at = scan.first_bad;
+    r.skipped = scan.skipped;
+    return r;
+  }
   r.bytes = good_chunks(file, scan);
   r.kept_bytes = r.bytes.size();
   r.dropped_bytes = file.size() - r.kept_bytes;

@@ -1,6 +1,7 @@
 // Recovery: turns a clip without a footer (a crash, a kill -9, a pulled disk) or with bad chunks into a final
 // clip holding every good chunk (the reader's skipped ranges left out, every intact chunk after them kept, byte for
-// byte), closed by a RECOVERED event and an INCOMPLETE footer.
+// byte), closed by a RECOVERED event and an INCOMPLETE footer. A final clip whose only damage is bytes after its
+// trailer is written as it was without them.
 #pragma once
 
 #include <cstdint>

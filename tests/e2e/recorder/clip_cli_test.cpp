@@ -169,5 +169,26 @@ TEST(ClipCli, RecoverRefusesACompleteClip) {
   EXPECT_NE(r.output.find("nothing to recover"), std::string::npos) << r.output;
 }
 
+// A negative or non-finite object margin makes the header a bad chunk: info, verify, export and recover all
+// refuse the clip the same way, naming the file, the header's offset and object_margin_m.
+TEST(ClipCli, ANegativeMarginIsRefusedTheSameByEveryClipCommand) {
+  TempDir dir;
+  v1::ClipHeader h = make_header("t07", 0);
+  h.set_object_margin_m(-0.1);
+  auto w = ClipWriter::open(PosixFileSystem::instance(), dir.path(), "t07", h, 0);
+  ASSERT_TRUE(w) << w.error().message;
+  ASSERT_TRUE((*w)->append_frame(make_frame(0, 0), 0));
+  ASSERT_TRUE((*w)->finish(v1::CLIP_STATUS_COMPLETE, "", 1));
+  const std::string path = dir.file("t07.clip");
+  const std::string why = "offset 16: header chunk: object_margin_m is -0.1, not a finite number >= 0";
+  const e2e::Run runs[] = {e2e::info(path), e2e::verify(path), e2e::export_clip(path, "-", true, false),
+                           e2e::recover(path)};
+  for (const e2e::Run& r : runs) {
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find(path + ": "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(why), std::string::npos) << r.output;
+  }
+}
+
 }  // namespace
 }  // namespace graspd::recorder

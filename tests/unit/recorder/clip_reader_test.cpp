@@ -2,6 +2,9 @@
 #include "recorder/clip_reader.hpp"
 #include "recorder/clip_recover.hpp"
 
+#include <functional>
+#include <limits>
+
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -80,6 +83,8 @@ TEST(ClipReader, FooterCountsMustMatchTheFile) {
   append_chunk(f, ChunkType::frame, as_bytes(frame));
   v1::ClipFooter footer;
   footer.set_chunk_count(2);
+  footer.mutable_raw_count_by_device()->Resize(3, 0);
+  footer.set_payload_bytes(header.size() + frame.size());
   footer.set_frame_count(7);  // a lie
   const std::uint64_t at = f.size();
   append_chunk(f, ChunkType::footer, as_bytes(footer.SerializeAsString()));
@@ -241,6 +246,138 @@ TEST(ClipReader, AFlipAfterTheHeaderCostsAtMostTheChunkItHits) {
     ASSERT_FALSE(scan.skipped.empty()) << "flip at " << at;
     EXPECT_LE(scan.skipped.front().offset, at) << "flip at " << at;
   }
+}
+
+// `data` with its footer replaced by `footer` (and a trailer pointing at it).
+std::vector<std::uint8_t> with_footer(const std::vector<std::uint8_t>& data, const v1::ClipFooter& footer) {
+  const auto at = find_footer(data);
+  EXPECT_TRUE(at);
+  std::vector<std::uint8_t> out(data.begin(), data.begin() + static_cast<std::ptrdiff_t>(at ? at->offset : 0));
+  const std::uint64_t offset = out.size();
+  append_chunk(out, ChunkType::footer, as_bytes(footer.SerializeAsString()));
+  append_trailer(out, offset);
+  return out;
+}
+
+TEST(ClipReader, EveryFooterCountIsCheckedItsTimesOffsetsAndIndexAreNot) {
+  const auto good = small_clip_bytes();
+  const ClipScan scan = scan_clip(good);
+  ASSERT_TRUE(scan.complete());
+  const v1::ClipFooter& f = *scan.footer;
+  const std::uint64_t at = find_footer(good)->offset;
+  struct Lie {
+    std::function<void(v1::ClipFooter&)> change;
+    std::string reason;
+  };
+  const std::vector<Lie> lies = {
+      {[](v1::ClipFooter& x) { x.set_raw_count_by_device(1, 2); }, "footer says [0, 2, 0] raw chunks by device, "
+                                                                   "the file holds [0, 3, 0]"},
+      {[](v1::ClipFooter& x) { x.mutable_raw_count_by_device()->Resize(2, 0); },
+       "footer says [0, 3] raw chunks by device, the file holds [0, 3, 0]"},
+      {[](v1::ClipFooter& x) { x.set_startup_count(1); }, "footer says 1 start-up copies, the file holds 0"},
+      {[&](v1::ClipFooter& x) { x.set_payload_bytes(f.payload_bytes() + 1); },
+       fmt::format("footer says {} payload bytes, the file holds {}", f.payload_bytes() + 1, f.payload_bytes())},
+      // The first disagreement in the order of the checks is the one named.
+      {[](v1::ClipFooter& x) {
+         x.set_payload_bytes(1);
+         x.set_event_count(9);
+       },
+       "footer says 9 events, the file holds 2"},
+  };
+  for (const Lie& lie : lies) {
+    v1::ClipFooter changed = f;
+    lie.change(changed);
+    const ClipScan bad = scan_clip(with_footer(good, changed));
+    ASSERT_TRUE(bad.first_bad) << lie.reason;
+    EXPECT_EQ(bad.first_bad->offset, at);
+    EXPECT_EQ(bad.first_bad->reason, lie.reason);
+    EXPECT_FALSE(bad.footer) << "a footer whose counts disagree is not kept";
+    EXPECT_EQ(clip_state(bad), "damaged");
+  }
+  // Times, offsets and the seek index are the writer's: a footer that differs there reads complete, the rebuilt
+  // index keeps the reader's own.
+  v1::ClipFooter other = f;
+  other.set_first_ns(f.first_ns() - 5);
+  other.set_last_ns(f.last_ns() + 5);
+  other.set_header_offset(99);
+  other.clear_event_offsets();
+  other.clear_frame_index();
+  other.set_status(static_cast<v1::ClipStatus>(7));  // outside the enum
+  const ClipScan read = scan_clip(with_footer(good, other));
+  ASSERT_TRUE(read.complete()) << (read.first_bad ? read.first_bad->reason : "");
+  EXPECT_EQ(read.index.first_ns(), f.first_ns());
+  EXPECT_EQ(read.index.frame_index_size(), 1);
+  EXPECT_EQ(clip_state(read), "unspecified");
+}
+
+TEST(ClipReader, BytesAfterTheTrailerAreARangeOfTheirOwnAndTheFooterStays) {
+  const auto good = small_clip_bytes();
+  auto data = good;
+  const std::string junk = "GRASPCLP and more bytes that are no clip's";
+  data.insert(data.end(), junk.begin(), junk.end());
+  ClipScan scan;
+  const auto read = frames_of(data, &scan);
+  EXPECT_EQ(read.size(), 4u);
+  ASSERT_TRUE(scan.footer) << "the footer and its trailer still close the clip";
+  EXPECT_EQ(scan.footer->status(), v1::CLIP_STATUS_COMPLETE);
+  EXPECT_EQ(scan.clip_end, good.size());
+  ASSERT_EQ(scan.skipped.size(), 1u);
+  EXPECT_EQ(scan.skipped[0].offset, good.size());
+  EXPECT_EQ(scan.skipped[0].length, junk.size());
+  EXPECT_EQ(scan.skipped[0].reason, fmt::format("{} bytes after the trailer", junk.size()));
+  EXPECT_EQ(scan.skipped[0].frames_before, 4u);
+  ASSERT_TRUE(scan.first_bad);
+  EXPECT_EQ(scan.first_bad->offset, good.size());
+  EXPECT_TRUE(scan.only_trailing_bytes());
+  EXPECT_EQ(clip_state(scan), "damaged");
+  // Recovery gives the clip back as it was: its footer and COMPLETE status, no RECOVERED event.
+  auto r = recover_clip_bytes(data);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->bytes, good);
+  EXPECT_EQ(r->dropped_bytes, junk.size());
+  EXPECT_EQ(r->frames, 4u);
+  // A footer whose trailer is not right after it is still bad from the footer's own offset.
+  auto no_trailer = good;
+  no_trailer.resize(good.size() - 3);
+  const ClipScan cut = scan_clip(no_trailer);
+  ASSERT_TRUE(cut.first_bad);
+  EXPECT_EQ(cut.first_bad->offset, find_footer(good)->offset);
+  EXPECT_EQ(cut.first_bad->reason, "footer not closing the file: after the footer: 13 bytes where the 16-byte "
+                                   "trailer should end the file");
+  EXPECT_FALSE(cut.footer);
+}
+
+// The header of a clip whose margin is negative or not finite is a bad chunk: the clip has no header, so every
+// reader of it (info, verify, export, eval, recover) refuses it the same way.
+TEST(ClipReader, ANegativeOrNonFiniteMarginMakesTheHeaderBad) {
+  const struct {
+    double margin;
+    const char* shown;
+  } cases[] = {{-0.1, "-0.1"}, {std::numeric_limits<double>::quiet_NaN(), "nan"},
+               {std::numeric_limits<double>::infinity(), "inf"}, {-std::numeric_limits<double>::infinity(), "-inf"}};
+  for (const auto& c : cases) {
+    std::vector<std::uint8_t> f;
+    append_preamble(f);
+    v1::ClipHeader h = testing::make_header("x", 0);
+    h.set_object_margin_m(c.margin);
+    append_chunk(f, ChunkType::header, as_bytes(h.SerializeAsString()));
+    append_chunk(f, ChunkType::frame, as_bytes(make_frame(0, 5).SerializeAsString()));
+    const ClipScan scan = scan_clip(f);
+    EXPECT_FALSE(scan.header) << c.shown;
+    ASSERT_TRUE(scan.first_bad) << c.shown;
+    EXPECT_EQ(scan.first_bad->offset, kPreambleSize);
+    EXPECT_EQ(scan.first_bad->reason,
+              fmt::format("header chunk: object_margin_m is {}, not a finite number >= 0", c.shown));
+    EXPECT_EQ(scan.index.frame_count(), 0u) << "nothing is read without a header";
+    EXPECT_EQ(clip_state(scan), "damaged");
+    EXPECT_FALSE(recover_clip_bytes(f)) << c.shown;
+  }
+  std::vector<std::uint8_t> f;
+  append_preamble(f);
+  v1::ClipHeader h = testing::make_header("x", 0);
+  h.set_object_margin_m(-0.0);  // == 0: no margin
+  append_chunk(f, ChunkType::header, as_bytes(h.SerializeAsString()));
+  EXPECT_TRUE(scan_clip(f).header);
 }
 
 }  // namespace
