@@ -21,13 +21,14 @@ include(cmake/GraspdTargets.cmake)
 include(cmake/GraspdDependencies.cmake)
 
 # Dependency DAG (the data flow's direction; docs/architecture.md):
-#   core <- protocol, drivers, fusion, matcher; recorder <- drivers, fusion, protocol; daemon <- all of those;
-#   tools <- everything
+#   core <- protocol, drivers, fusion, matcher; importers <- matcher; recorder <- drivers, fusion, protocol;
+#   daemon <- all of those; tools <- everything
 add_subdirectory(core)
 add_subdirectory(protocol)
 add_subdirectory(drivers)
 add_subdirectory(fusion)
 add_subdirectory(matcher)
+add_subdirectory(importers)
 add_subdirectory(recorder)
 add_subdirectory(daemon)
 add_subdirectory(tools)
@@ -35,7 +36,8 @@ add_subdirectory(udev)
 add_subdirectory(systemd)
 graspd_check_compiled("sources" PATTERNS *.cpp *.proto
   DIRS ${PROJECT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/protocol ${PROJECT_SOURCE_DIR}/drivers
-       ${PROJECT_SOURCE_DIR}/fusion ${PROJECT_SOURCE_DIR}/matcher ${PROJECT_SOURCE_DIR}/recorder
+       ${PROJECT_SOURCE_DIR}/fusion ${PROJECT_SOURCE_DIR}/matcher ${PROJECT_SOURCE_DIR}/importers
+       ${PROJECT_SOURCE_DIR}/recorder
        ${PROJECT_SOURCE_DIR}/daemon ${PROJECT_SOURCE_DIR}/tools)
 
 if(GRASPD_TESTS OR GRASPD_FUZZ)

@@ -35,6 +35,7 @@ void add_fusion_commands(CLI::App& app);                         // fuse, calibr
 void add_recorder_commands(CLI::App& app);                       // session, clip
 void add_sim_commands(CLI::App& app, CLI::App& emulate);         // emulate subject, sim
 void add_daemon_commands(CLI::App& app);                         // status, watch, object set, tree load (via graspd)
+void add_import_commands(CLI::App& app);                         // import qualisys|bvh
 
 // True when stdout is a terminal (progress is shown only then).
 bool stdout_is_terminal();

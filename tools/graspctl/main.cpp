@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
   add_recorder_commands(app);
   add_sim_commands(app, *emulate);
   add_daemon_commands(app);
+  add_import_commands(app);
 
   try {
     app.parse(argc, argv);
