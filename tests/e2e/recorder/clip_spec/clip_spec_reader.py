@@ -2,7 +2,8 @@
 
 It shares no code with graspd's C++ reader: its own CRC32C, the records decoded by Python protobuf modules that
 protoc generates from clip.proto. read_clip() gives what the page says a reader finds; info_json() and
-export_csv() what the page says `graspctl clip info --json` and `clip export --csv` report from it.
+export_csv() what the page says `graspctl clip info --json` and `clip export --csv` report from it; recover() the
+clip the page says recovery writes.
 """
 
 import struct
@@ -136,6 +137,9 @@ class Scan:
         self.raw_by_device = [0, 0, 0]
         self.startup_count = 0
         self.event_count = 0
+        self.event_offsets = []
+        self.frame_index = []  # (t_ns, offset) of the 1st, 257th, ... frame
+        self.good_end = PREAMBLE  # just past the last chunk read before the footer
         self.first_ns = None
         self.last_ns = None
         self.startup = {}      # device → counts of its start-up copies
@@ -211,6 +215,8 @@ class Reader:
             f, why = self.decode(chunk, "ClipFrame")
             if why:
                 return why
+            if len(s.frames) % INDEX_STRIDE == 0:
+                s.frame_index.append((f.t_ns, chunk.offset))
             s.frames.append(f)
             s.note_time(f.t_ns)
         elif chunk.type == 4:
@@ -218,16 +224,18 @@ class Reader:
             if why:
                 return why
             s.event_count += 1
+            s.event_offsets.append(chunk.offset)
             s.events.append(e)
             s.note_time(e.host_ns)
         s.chunk_count += 1
         s.payload_bytes += len(chunk.payload)
+        s.good_end = chunk.end
         return None
 
     def keep_footer(self, chunk, footer):
         s = self.scan
         s.footer = footer
-        clip_end = chunk.end + TRAILER
+        s.clip_end = clip_end = chunk.end + TRAILER
         if clip_end < s.size:
             self.skip(clip_end, s.size, "%d bytes after the trailer" % (s.size - clip_end))
 
@@ -396,3 +404,71 @@ def export_csv(scan):
         row += ["%.9g" % f.cf, "1" if f.stale else "0"]
         lines.append(",".join(row))
     return "\n".join(lines) + "\n"
+
+
+def recover(data, pb):
+    """Rule 8: the recovered clip's bytes, or None when the page says there is nothing to recover."""
+    data = bytes(data)
+    scan = read_clip(data, pb)
+    if scan.header is None or (scan.footer is not None and not scan.skipped):
+        return None
+    if scan.footer is not None and len(scan.skipped) == 1 and scan.skipped[0]["offset"] == scan.clip_end:
+        return data[:scan.clip_end]
+    kept, pos = bytearray(), 0
+    for r in scan.skipped:
+        if r["offset"] >= scan.good_end:
+            break
+        kept += data[pos:r["offset"]]
+        pos = r["offset"] + r["bytes"]
+    if pos < scan.good_end:
+        kept += data[pos:scan.good_end]
+    kept = bytes(kept)
+    why = "; ".join("skipped %d bytes at offset %d (%s)" % (r["bytes"], r["offset"], r["reason"])
+                    for r in scan.skipped) or "the recording stopped without a footer"
+    text = "recovered: kept %d bytes (%d frames), dropped %d bytes; %s" % (len(kept), scan.frame_count,
+                                                                          len(data) - len(kept), why)
+    ix = read_clip(kept, pb)
+    event = pb.TrialEvent()
+    event.kind = 9
+    event.host_ns = ix.last_ns
+    event.text = text
+    payload = event.SerializeToString()
+    f = index_footer(ix, pb)
+    f.status = 2
+    f.status_text = text
+    f.chunk_count += 1
+    f.event_count += 1
+    f.event_offsets.append(len(kept))
+    f.payload_bytes += len(payload)
+    return close(kept + _chunk(4, payload), f)
+
+
+def index_footer(scan, pb):
+    """Rule 6: the rebuilt index of a scan as a ClipFooter (status unset)."""
+    f = pb.ClipFooter()
+    f.chunk_count = scan.chunk_count
+    f.raw_count = scan.raw_count
+    f.frame_count = scan.frame_count
+    f.event_count = scan.event_count
+    f.first_ns = scan.first_ns
+    f.last_ns = scan.last_ns
+    f.header_offset = PREAMBLE
+    f.event_offsets.extend(scan.event_offsets)
+    for t_ns, offset in scan.frame_index:
+        e = f.frame_index.add()
+        e.t_ns = t_ns
+        e.offset = offset
+    f.raw_count_by_device.extend(scan.raw_by_device)
+    f.payload_bytes = scan.payload_bytes
+    f.startup_count = scan.startup_count
+    return f
+
+
+def close(body, footer):
+    """A clip's chunks closed by `footer` and the trailer."""
+    return body + _chunk(5, footer.SerializeToString()) + struct.pack("<Q", len(body)) + b"GCLPTAIL"
+
+
+def _chunk(ctype, payload):
+    return (struct.pack("<IB", len(payload), ctype) + payload +
+            struct.pack("<I", crc32c(payload, crc32c(bytes([ctype])))))

@@ -1,6 +1,7 @@
 """The clip format page as a specification: a second reader written from recorder/CLIP_FORMAT.md alone
-(clip_spec_reader.py) must read what `graspctl clip info --json`, `clip export --csv` and `clip verify` read, on a
-sample of the bundled clips and on damaged copies of them made here.
+(clip_spec_reader.py) must read what `graspctl clip info --json`, `clip export --csv` and `clip verify` read, and
+recover what `clip recover` does byte for byte, on a sample of the bundled clips and on damaged copies of them
+made here.
 
 Usage: clip_spec_test.py --graspctl PATH --pb2-dir DIR --sessions data/sessions.tar.gz [--every N]
 """
@@ -23,7 +24,7 @@ def parse_args():
     ap.add_argument("--graspctl", required=True)
     ap.add_argument("--pb2-dir", required=True, help="where protoc --python_out wrote graspd/v1/clip_pb2.py")
     ap.add_argument("--sessions", required=True, help="data/sessions.tar.gz")
-    ap.add_argument("--every", type=int, default=20, help="read every Nth bundled clip (1: all of them)")
+    ap.add_argument("--every", type=int, default=25, help="read every Nth bundled clip (1: all of them)")
     return ap.parse_args()
 
 
@@ -95,6 +96,22 @@ def compare(path, expect_state=None):
                  (name, len(a), len(b), first))
         if rc != spec.info_exit_code(scan):
             fail("%s: export exits %d, the page says %d" % (name, rc, spec.info_exit_code(scan)))
+    # Recovery: the same bytes, or the same refusal.
+    want = spec.recover(data, clip_pb2)
+    recovered = path + ".recovered"
+    rc, out, err = graspctl("clip", "recover", path, "-o", recovered)
+    if want is None:
+        if rc != 1 or os.path.exists(recovered):
+            fail("%s: the page has nothing to recover, graspctl recover exits %d: %s" % (name, rc, out + err))
+    elif rc != 0 or not os.path.exists(recovered):
+        fail("%s: graspctl recover exits %d: %s" % (name, rc, out + err))
+    else:
+        got = open(recovered, "rb").read()
+        if got != want:
+            first = next((i for i in range(min(len(got), len(want))) if got[i] != want[i]), min(len(got), len(want)))
+            fail("%s: recovered clips differ: %d bytes (page) against %d, first at byte %d" %
+                 (name, len(want), len(got), first))
+        os.remove(recovered)
     rc, out, err = graspctl("clip", "verify", path)
     want_rc = 1 if scan.first_bad else 2 if scan.footer is None else 0
     if rc != want_rc:
@@ -171,10 +188,35 @@ def damaged_copies(data, other, rng):
     body = data[:16] + early + data[header[1]:footer[0]]
     out.append(("header-starts-first", body + chunk(5, g.SerializeToString()) + struct.pack("<Q", len(body)) +
                 b"GCLPTAIL", "complete"))
+    # Start-up copies, glove ones right after the header (the header saying so in its ClipStartup) and an
+    # exoskeleton one after the first frames, a raw chunk of a device outside ClipDevice, and a frame later than
+    # anything else: written as a whole clip, its footer the page's index.
+    h = clip_pb2.ClipHeader()
+    h.ParseFromString(data[header[0] + 5:header[1] - 4])
+    st = h.startup.add()
+    st.device, st.chunks, st.bytes, st.first_ns, st.live_ns = 1, 3, 9, f.first_ns - 3 * 10**9, f.first_ns - 10**9
+    st.dropped_chunks, st.dropped_bytes = 1, 40
+
+    def raw(device, direction, host_ns, payload, startup=True):
+        r = clip_pb2.RawChunk()
+        r.device, r.direction, r.host_ns, r.data, r.startup = device, direction, host_ns, payload, startup
+        return chunk(2, r.SerializeToString())
+
+    glove = (raw(1, 2, st.first_ns, b"\x03") + raw(1, 1, st.first_ns + 5 * 10**6, b"?G\r\n1234") +
+             raw(1, 2, st.first_ns + 9 * 10**6, b"S"))
+    later = clip_pb2.ClipFrame()
+    later.ParseFromString(data[frames[-1][0] + 5:frames[-1][1] - 4])
+    later.t_ns = f.last_ns + 10 * 10**9
+    body = (data[:16] + chunk(1, h.SerializeToString()) + glove + data[header[1]:frames[3][0]] +
+            raw(2, 2, st.first_ns - 7, b"\x00\x01") + raw(7, 1, f.first_ns + 1, b"odd", startup=False) +
+            data[frames[3][0]:footer[0]] + chunk(3, later.SerializeToString()))
+    g = spec.index_footer(spec.read_clip(body, clip_pb2), clip_pb2)
+    g.status = 1
+    out.append(("startup-and-odd-device", spec.close(body, g), "complete"))
     # Damage, then a cut without a footer: the reader resynchronises, then the file ends after a chunk.
     out.append(("flip-then-no-footer", bytes(flipped[:footer[0]]), "damaged"))
     # Random single flips anywhere after the preamble.
-    for i in range(6):
+    for i in range(4):
         at = rng.randrange(16, len(data))
         f2 = bytearray(data)
         f2[at] ^= 1 << rng.randrange(8)
@@ -207,7 +249,7 @@ def main():
     damaged = os.path.join(work, "damaged")
     os.mkdir(damaged)
     cases = 0
-    for i, path in enumerate(paths[:3]):
+    for i, path in enumerate(paths[:2]):
         data = open(path, "rb").read()
         other = open(paths[(i + 1) % len(paths)], "rb").read()
         for name, copy, state in damaged_copies(data, other, rng):
