@@ -158,6 +158,10 @@ def damaged_copies(data, other, rng):
     decoy = chunk(2, data[raws[0][0] + 5:raws[0][1] - 4])
     out.append(("valid-chunk-in-garbage", data[:mid[0]] + garbage[:11] + decoy + b"\xff" * 12 + data[mid[0]:],
                 "damaged"))
+    # Chunks whose CRC checks but whose payload is not their record: an invalid tag, a string that is not UTF-8.
+    out.append(("undecodable-frame", data[:mid[0]] + chunk(3, b"\xff\xff\xff\xff") + data[mid[0]:], "damaged"))
+    out.append(("event-text-not-utf8", data[:mid[0]] + chunk(4, b"\x08\x03\x1a\x02\xc3\x28") + data[mid[0]:],
+                "damaged"))
     out.append(("second-header", data[:mid[0]] + data[header[0]:header[1]] + data[mid[0]:], "damaged"))
     out.append(("frame-first", data[:16] + data[mid[0]:mid[1]] + data[header[0]:], "damaged"))
     # Footers re-encoded: one count wrong (bad, resynchronised from), a status outside the enum (read as it is).
