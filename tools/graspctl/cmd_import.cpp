@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "importers/bvh_import.hpp"
 #include "importers/qualisys_import.hpp"
 #include "matcher/frames_io.hpp"
 #include "tools/graspctl/commands.hpp"
@@ -55,6 +56,16 @@ void add_import_commands(CLI::App& app) {
       ->callback([q] {
         if (stderr_is_terminal()) std::fprintf(stderr, "importing %s\n", q->input.c_str());
         finish("import qualisys", importers::import_qualisys_files(q->input, q->map), q->output);
+      });
+
+  auto b = std::make_shared<ImportArgs>();
+  add_format(*import, "bvh",
+             "BVH with per-finger joints (Vicon, Rokoko, Manus exports) with a TOML joint map (importers/README.md); "
+             "a file without finger joints is refused", b,
+             "The .bvh file", "TOML joint map: which joints are shoulder, elbow, wrist and each finger, and the object")
+      ->callback([b] {
+        if (stderr_is_terminal()) std::fprintf(stderr, "importing %s\n", b->input.c_str());
+        finish("import bvh", importers::import_bvh_files(b->input, b->map), b->output);
       });
 }
 

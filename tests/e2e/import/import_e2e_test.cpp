@@ -1,5 +1,6 @@
 // graspctl import as a lab runs it: the dfki-pillow take becomes a frames file that read_frames accepts, with the
-// summary on stderr; bad input exits 1 naming the file; --help lists the formats.
+// summary on stderr; bad input, and a BVH file without finger joints, exit 1 naming the file; --help lists the
+// formats.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -73,10 +74,27 @@ TEST(ImportQualisys, BadInputExitsOneNamingTheFileAndWritesNothing) {
   std::remove(bad.c_str());
 }
 
+TEST(ImportBvh, AFileWithoutFingerJointsIsRefusedSayingWhichJointsItHas) {
+  const std::string map = scratch("cmu.toml");
+  std::ofstream(map) << "[take]\nsubject = \"cmu-01\"\n[arm]\nshoulder = \"RightArm\"\nelbow = \"RightForeArm\"\n"
+                        "wrist = \"RightHand\"\n[hand]\nthumb = [\"RThumb1\"]\nindex = [\"RIndex1\"]\n"
+                        "middle = [\"RMiddle1\"]\nring = [\"RRing1\"]\nlittle = [\"RPinky1\"]\n"
+                        "[object]\nname = \"cup\"\ncenter_m = [0, -0.4, 1.0]\nsize_m = [0.1, 0.1, 0.1]\n";
+  const std::string out = scratch("cmu.jsonl");
+  const Outcome r = graspctl("import bvh /usr/share/assimp/models/BVH/01_01.bvh --map " + map + " -o " + out);
+  std::remove(map.c_str());
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("graspctl import bvh: /usr/share/assimp/models/BVH/01_01.bvh: joint map hand.thumb: \"RThumb1\""),
+            std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("RightFingerBase, RThumb"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(out));
+}
+
 TEST(ImportHelp, ListsTheFormatsAndTheirOptions) {
   Outcome r = graspctl("import --help");
   EXPECT_EQ(r.rc, 0);
   EXPECT_NE(r.out.find("qualisys"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bvh"), std::string::npos) << r.out;
   r = graspctl("import qualisys --help");
   EXPECT_EQ(r.rc, 0);
   EXPECT_NE(r.out.find("--map"), std::string::npos) << r.out;

@@ -1,0 +1,215 @@
+// The BVH reader and importer. A BVH file the test writes itself (a right arm whose hand has five three-joint
+// fingers, reaching three times toward an object while the fingers close by known angles) comes back with those
+// angles, the known wrist path and fingertips, and its three reaches. Debian's CMU files (assimp-testmodels) give
+// real arm motion through the same forward kinematics, and are refused for import: they have no finger joints.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "importers/bvh_import.hpp"
+
+namespace graspd::importers {
+namespace {
+
+const char* const kFingers[5] = {"Thumb", "Index", "Middle", "Ring", "Little"};
+const double kFingerX[5] = {4.0, 2.5, 0.5, -1.5, -3.5};  // knuckle offsets from the hand joint, cm
+const std::string kCmu = "/usr/share/assimp/models/BVH/";
+
+std::string scratch(const std::string& name) {
+  return std::string(GRASPD_BINARY_DIR) + "/bvh-test-" + std::to_string(::getpid()) + "-" + name;
+}
+
+// Closure 0 → 1 → 0 per reach; the body moves forward by 30 cm times the same profile.
+struct Motion {
+  std::vector<double> closure;
+  std::size_t reaches = 0;
+};
+
+Motion motion(int reaches) {
+  Motion m;
+  m.reaches = static_cast<std::size_t>(reaches);
+  const auto hold = [&](int n, double v) { for (int i = 0; i < n; ++i) m.closure.push_back(v); };
+  const auto ramp = [&](int n, double from, double to) {
+    for (int i = 0; i < n; ++i) m.closure.push_back(from + (to - from) * (1 - std::cos(std::numbers::pi * i / n)) / 2);
+  };
+  hold(80, 0.0);
+  for (int r = 0; r < reaches; ++r) {
+    ramp(100, 0.0, 1.0);
+    hold(50, 1.0);
+    ramp(100, 1.0, 0.0);
+    hold(80, 0.0);
+  }
+  return m;
+}
+
+// Degrees of finger f's joint j at closure c.
+double finger_deg(std::size_t f, std::size_t j, double c) { return (10.0 + 15.0 * j + 4.0 * f) * c; }
+
+std::string synthetic_bvh(const Motion& m) {
+  std::ostringstream o;
+  o << "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+       " JOINT RightArm\n {\n  OFFSET -20 140 0\n  CHANNELS 3 Zrotation Yrotation Xrotation\n"
+       "  JOINT RightForeArm\n  {\n   OFFSET 0 -30 0\n   CHANNELS 3 Zrotation Yrotation Xrotation\n"
+       "   JOINT RightHand\n   {\n    OFFSET 0 -25 0\n    CHANNELS 3 Zrotation Yrotation Xrotation\n";
+  for (int f = 0; f < 5; ++f) {
+    o << "    JOINT R" << kFingers[f] << "1\n    {\n     OFFSET " << kFingerX[f] << " -8 0\n"
+      << "     CHANNELS 3 Zrotation Yrotation Xrotation\n     JOINT R" << kFingers[f] << "2\n     {\n      OFFSET 0 -4 0\n"
+      << "      CHANNELS 3 Zrotation Yrotation Xrotation\n      JOINT R" << kFingers[f] << "3\n      {\n"
+      << "       OFFSET 0 -3 0\n       CHANNELS 3 Zrotation Yrotation Xrotation\n"
+      << "       End Site\n       {\n        OFFSET 0 -2 0\n       }\n      }\n     }\n    }\n";
+  }
+  o << "   }\n  }\n }\n}\nMOTION\nFrames: " << m.closure.size() << "\nFrame Time: 0.01\n";
+  o.precision(9);
+  for (double c : m.closure) {
+    o << "0 0 " << -30.0 * c << " 0 0 0  0 0 0  0 0 0  0 0 0";
+    for (std::size_t f = 0; f < 5; ++f) {
+      for (std::size_t j = 0; j < 3; ++j) o << "  0 0 " << finger_deg(f, j, c);
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string synthetic_map() {
+  std::string s = "[take]\nname = \"syn\"\nsubject = \"S01\"\nunit_m = 0.01\nup = \"y\"\n"
+                  "[arm]\nshoulder = \"RightArm\"\nelbow = \"RightForeArm\"\nwrist = \"RightHand\"\n[hand]\n";
+  const char* keys[5] = {"thumb", "index", "middle", "ring", "little"};
+  for (int f = 0; f < 5; ++f) {
+    s += std::string(keys[f]) + " = [\"R" + kFingers[f] + "1\", \"R" + kFingers[f] + "2\", \"R" + kFingers[f] + "3\"]\n";
+  }
+  s += "flexion_axis = \"x\"\n[object]\nname = \"box\"\ncenter_m = [-0.2, 0.45, 0.85]\nsize_m = [0.06, 0.06, 0.06]\n";
+  return s;
+}
+
+TEST(Bvh, ParsesTheHierarchyAndMotionAndNamesTheLineOfAnError) {
+  std::istringstream in(synthetic_bvh(motion(1)));
+  auto s = parse_bvh(in, "syn.bvh");
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_EQ(s->joints.size(), 4u + 15u);
+  EXPECT_EQ(s->channel_count, 6u + 3u * 18u);
+  EXPECT_EQ(s->motion.size(), 410u);
+  EXPECT_DOUBLE_EQ(s->frame_time_s, 0.01);
+  ASSERT_TRUE(s->joints[*s->index_of("RIndex3")].end_site);
+  std::string bad = synthetic_bvh(motion(1));
+  bad.replace(bad.find("OFFSET 0 -30 0"), 14, "OFFSET 0 -30 q");
+  std::istringstream in2(bad);
+  auto e = parse_bvh(in2, "syn.bvh");
+  ASSERT_FALSE(e);
+  EXPECT_NE(e.error().message.find("syn.bvh line 12: expected a number (OFFSET z), got \"q\""), std::string::npos)
+      << e.error().message;
+  std::string short_motion = synthetic_bvh(motion(1));
+  short_motion.resize(short_motion.size() - 200);
+  std::istringstream in3(short_motion);
+  auto e3 = parse_bvh(in3, "syn.bvh");
+  ASSERT_FALSE(e3);
+  EXPECT_NE(e3.error().message.find("MOTION: Frames says 410 frames"), std::string::npos) << e3.error().message;
+}
+
+TEST(Bvh, TwistAngleReadsARotationAboutItsAxis) {
+  for (double a : {-2.5, -0.4, 0.0, 0.3, 1.2, 3.0}) {
+    EXPECT_NEAR(twist_angle(core::rot_x(a), {1, 0, 0}), a, 1e-12) << a;
+    EXPECT_NEAR(twist_angle(core::rot_z(a), {0, 0, 1}), a, 1e-12) << a;
+    EXPECT_NEAR(twist_angle(core::rot_y(a), {0, -1, 0}), -a, 1e-12) << a;
+    EXPECT_NEAR(twist_angle(core::rot_x(a) * core::rot_y(0.2), {1, 0, 0}), a, 0.02) << "a small swing barely moves it";
+  }
+}
+
+TEST(BvhImport, ASyntheticHandComesBackWithItsKnownAnglesPathTipsAndReaches) {
+  const Motion m = motion(3);
+  const std::string bvh = scratch("syn.bvh"), map = scratch("syn.toml");
+  std::ofstream(bvh) << synthetic_bvh(m);
+  std::ofstream(map) << synthetic_map();
+  auto r = import_bvh_files(bvh, map);
+  std::remove(bvh.c_str());
+  std::remove(map.c_str());
+  ASSERT_TRUE(r) << r.error().message;
+  ASSERT_EQ(r->sequences.size(), 3u);
+  ASSERT_EQ(r->sequences[0].joint_names.size(), 15u);
+  EXPECT_EQ(r->sequences[0].joint_names[3], "RIndex1");
+  EXPECT_EQ(r->sequences[1].id, "syn-r02");
+  std::size_t checked = 0;
+  for (const matcher::FrameSequence& s : r->sequences) {
+    double closest = 1e9;
+    for (const matcher::FrameRecord& f : s.frames) {
+      const auto frame = static_cast<std::size_t>(std::llround(static_cast<double>(f.t_ns) / 1e7));
+      const double c = m.closure[frame];
+      ASSERT_EQ(f.hand_rad.size(), 15u);
+      for (std::size_t g = 0; g < 5; ++g) {
+        for (std::size_t j = 0; j < 3; ++j) {
+          ASSERT_NEAR(f.hand_rad[3 * g + j], finger_deg(g, j, c) * std::numbers::pi / 180.0, 1e-7) << frame;
+        }
+      }
+      // Lab frame (Z up): the shoulder at (−0.2, 0.3c, 1.4), the arm hanging straight down to the wrist.
+      ASSERT_TRUE(f.positions);
+      EXPECT_NEAR(f.positions->shoulder_m.z, 1.40, 1e-9);
+      EXPECT_NEAR(f.positions->wrist_m.x, -0.20, 1e-9);
+      EXPECT_NEAR(f.positions->wrist_m.y, 0.30 * c, 1e-7);
+      EXPECT_NEAR(f.positions->wrist_m.z, 0.85, 1e-9);
+      EXPECT_NEAR(f.positions->elbow_m.z, 1.10, 1e-9);
+      ASSERT_TRUE(f.keypoints_m);
+      // Each finger bends about the file's X axis (lab −X after Y up → Z up): from its knuckle 8 cm below the
+      // hand, bones of 4, 3 and 2 cm at the summed angles of the joints before them.
+      for (std::size_t g = 0; g < 5; ++g) {
+        double across = 0.0, down = 8.0, theta = 0.0;
+        const double bone[3] = {4.0, 3.0, 2.0};
+        for (std::size_t j = 0; j < 3; ++j) {
+          theta += finger_deg(g, j, c) * std::numbers::pi / 180.0;
+          across += bone[j] * std::sin(theta);
+          down += bone[j] * std::cos(theta);
+        }
+        const core::Vec3 tip = (*f.keypoints_m)[g];
+        ASSERT_NEAR(tip.x, -0.20 + kFingerX[g] / 100.0, 1e-9) << frame;
+        ASSERT_NEAR(tip.y, 0.30 * c + across / 100.0, 1e-7) << frame;
+        ASSERT_NEAR(tip.z, 0.85 - down / 100.0, 1e-7) << frame;
+      }
+      ++checked;
+      closest = std::min(closest, core::distance(f.effector_m, s.object.center_m));
+    }
+    EXPECT_NEAR(closest, 0.15, 1e-6) << s.id << " reaches its closest approach";
+  }
+  EXPECT_GT(checked, 0u);
+}
+
+TEST(BvhImport, CmuFilesGiveRealArmMotionButNoHandSoImportRefusesThem) {
+  for (const char* name : {"01_01.bvh", "01_03.bvh"}) {
+    auto s = read_bvh(kCmu + name);
+    ASSERT_TRUE(s) << s.error().message;
+    const std::size_t arm = *s->index_of("RightArm"), fore = *s->index_of("RightForeArm"), hand = *s->index_of("RightHand");
+    const double upper = core::norm(s->joints[fore].offset), lower = core::norm(s->joints[hand].offset);
+    double travel = 0.0;
+    core::Vec3 previous = bvh_pose(*s, 0).position[hand];
+    for (std::size_t i = 0; i < s->motion.size(); i += 10) {
+      const BvhPose p = bvh_pose(*s, i);
+      ASSERT_NEAR(core::distance(p.position[arm], p.position[fore]), upper, 1e-9) << name << " frame " << i;
+      ASSERT_NEAR(core::distance(p.position[fore], p.position[hand]), lower, 1e-9) << name << " frame " << i;
+      travel += core::distance(p.position[hand], previous);
+      previous = p.position[hand];
+    }
+    EXPECT_GT(travel, 10.0 * (upper + lower)) << name << ": the wrist moves over the take";
+  }
+  const std::string map = scratch("cmu.toml");
+  std::string text = synthetic_map();
+  for (const char* f : kFingers) {
+    for (int j = 1; j <= 3; ++j) {
+      const std::string from = std::string("\"R") + f + std::to_string(j) + "\"";
+      text.replace(text.find(from), from.size(), "\"R" + std::string(f) + "Finger" + std::to_string(j) + "\"");
+    }
+  }
+  std::ofstream(map) << text;
+  auto r = import_bvh_files(kCmu + "01_01.bvh", map);
+  std::remove(map.c_str());
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("hand.thumb: \"RThumbFinger1\" is not a joint of the file"), std::string::npos)
+      << r.error().message;
+  EXPECT_NE(r.error().message.find("the joints under RightHand are: RightFingerBase, RThumb"), std::string::npos)
+      << r.error().message;
+}
+
+}  // namespace
+}  // namespace graspd::importers
