@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "daemon/request_limits.hpp"
+
 namespace graspd::daemon {
 
 namespace v1 = graspd::v1;
@@ -14,9 +16,6 @@ namespace {
 
 constexpr std::size_t kMaxFramesPerWrite = 64;
 constexpr std::size_t kMaxBytesPerWrite = 256 * 1024;
-// Replies and other control frames waiting for a client that sends requests but does not read: past this,
-// its requests are not read until the replies drain (back-pressure instead of unbounded memory).
-constexpr std::size_t kMaxControlWaiting = 256;
 
 v1::ErrorCode error_code_for(protocol::DecodeStatus status) {
   switch (status) {
@@ -60,7 +59,8 @@ ClientSession::ClientSession(SessionHost& host, Socket socket, std::uint64_t id,
       decoder_(host.config().max_message_bytes),
       queue_(to_wire(host.config().queue.policy), host.config().queue.size, host.config().max_message_bytes),
       linger_timer_(socket_.get_executor()),
-      frame_timer_(socket_.get_executor()) {}
+      frame_timer_(socket_.get_executor()),
+      slow_timer_(socket_.get_executor()) {}
 
 void ClientSession::start(const v1::ServerMessage& hello) {
   asio::error_code ec;
@@ -69,7 +69,8 @@ void ClientSession::start(const v1::ServerMessage& hello) {
   if (ec) spdlog::debug("client {} ({}): socket stays blocking, every write is asynchronous: {}", id_, peer_, ec.message());
   auto m = hello;
   m.mutable_hello()->set_control_allowed(control_allowed_);
-  m.mutable_hello()->set_token_required(transport_ == Transport::tcp);
+  // A token is required only where one exists: without it there is no control over TCP at all.
+  m.mutable_hello()->set_token_required(transport_ == Transport::tcp && !host_.config().token.empty());
   send_control(std::move(m));
   read_more();
 }
@@ -101,8 +102,15 @@ void ClientSession::on_read(const asio::error_code& ec, std::size_t n) {
     return release();
   }
   decoder_.feed(read_buffer_.data(), n);
+  serve_buffered();
+}
+
+// Handles the whole frames read so far, one at a time, then reads on. It stops (the rest stays in the decoder,
+// further requests in the socket) while a request is answered on the control thread and while too many replies
+// wait for the client; the partial-frame timer does not run then, since graspd, not the client, stopped reading.
+void ClientSession::serve_buffered() {
   v1::ClientMessage request;
-  for (;;) {
+  while (!held()) {
     const auto r = decoder_.next(request);
     if (r.status == protocol::DecodeStatus::need_more) break;
     if (r.status != protocol::DecodeStatus::frame) {
@@ -111,24 +119,56 @@ void ClientSession::on_read(const asio::error_code& ec, std::size_t n) {
     }
     handle(request);
     if (closing_) return;
+    if (replies_waiting() > kMaxRepliesWaiting) pause_for_replies();
   }
+  if (held()) return stop_frame_timer();
   watch_partial_frame();
-  if (queue_.size() - queue_.events_waiting() > kMaxControlWaiting) {
-    read_paused_ = true;  // on_written() resumes reading
-    return;
-  }
   read_more();
+}
+
+void ClientSession::pause_for_replies() {
+  read_paused_ = true;  // resume_reading_if_drained() reads on
+  progress_at_slow_check_ = write_progress_;
+  arm_slow_timer();
+}
+
+// A client whose replies stay unread (not one byte of them taken) for the grace period is a slow consumer.
+void ClientSession::arm_slow_timer() {
+  const auto generation = ++slow_timer_generation_;
+  slow_timer_.expires_after(std::chrono::nanoseconds(host_.slow_client_grace_ns()));
+  slow_timer_.async_wait([self = shared_from_this(), generation](const asio::error_code& ec) {
+    if (ec || generation != self->slow_timer_generation_ || !self->read_paused_ || self->closing_) return;
+    if (self->write_progress_ != self->progress_at_slow_check_) {
+      self->progress_at_slow_check_ = self->write_progress_;
+      return self->arm_slow_timer();
+    }
+    spdlog::info("client {} ({}): {} replies unread for {} ms; closing (SLOW_CONSUMER)", self->id_, self->peer_,
+                 self->replies_waiting(), self->host_.slow_client_grace_ns() / core::kNsPerMs);
+    self->fail(v1::ERROR_SLOW_CONSUMER,
+               fmt::format("more than {} replies waited and none was read for {} ms (server.slow_client_grace_ms): "
+                           "read the replies to the requests you send",
+                           kMaxRepliesWaiting, self->host_.slow_client_grace_ns() / core::kNsPerMs));
+  });
+}
+
+void ClientSession::stop_frame_timer() {
+  if (!frame_timer_armed_) return;
+  frame_timer_armed_ = false;
+  ++frame_timer_generation_;
+  frame_timer_.cancel();
 }
 
 void ClientSession::watch_partial_frame() {
   // A frame that was begun must arrive whole within the timeout (a stalled sender cannot hold a slot forever).
   if (!decoder_.mid_frame() || frame_timer_armed_ || host_.partial_frame_timeout_ns() <= 0) return;
   frame_timer_armed_ = true;
+  const auto generation = ++frame_timer_generation_;
   frame_timer_offset_ = decoder_.consumed();
   frame_timer_.expires_after(std::chrono::nanoseconds(host_.partial_frame_timeout_ns()));
-  frame_timer_.async_wait([self = shared_from_this()](const asio::error_code& ec) {
+  frame_timer_.async_wait([self = shared_from_this(), generation](const asio::error_code& ec) {
+    if (generation != self->frame_timer_generation_) return;  // stopped or armed again since
     self->frame_timer_armed_ = false;
-    if (ec || self->closing_ || !self->decoder_.mid_frame()) return;
+    if (ec || self->closing_ || !self->decoder_.mid_frame() || self->held()) return;
     if (self->decoder_.consumed() != self->frame_timer_offset_) return self->watch_partial_frame();
     self->fail(v1::ERROR_MALFORMED_FRAME,
                fmt::format("frame at byte {}: incomplete after {} ms ({} bytes arrived)", self->frame_timer_offset_,
@@ -151,17 +191,15 @@ void ClientSession::on_eof() {
 
 void ClientSession::handle(const v1::ClientMessage& request) {
   using C = v1::ClientMessage;
+  const auto problem = request_problem(request);  // every field within its cap, before any work
   switch (request.body_case()) {
-    case C::kSubscribe: return handle_subscribe(request);
-    case C::kAuthenticate: return handle_authenticate(request);
-    case C::kGetStatus: {
-      v1::ServerMessage m;
-      auto* reply = m.mutable_reply();
-      reply->set_request_id(request.request_id());
-      host_.fill_status(*reply->mutable_status());
-      reply->set_ok(true);
-      return send_control(std::move(m));
-    }
+    case C::kSubscribe:
+      if (problem) return reply_error(request.request_id(), v1::ERROR_INVALID_ARGUMENT, *problem);
+      return handle_subscribe(request);
+    case C::kAuthenticate:
+      if (problem) return reply_error(request.request_id(), v1::ERROR_INVALID_ARGUMENT, *problem);
+      return handle_authenticate(request);
+    case C::kGetStatus: return run_on_control_thread(request);
     case C::BODY_NOT_SET:
       return fail(v1::ERROR_UNKNOWN_MESSAGE,
                   fmt::format("frame at byte {}: a ClientMessage with no request this server knows (protocol {})",
@@ -174,12 +212,36 @@ void ClientSession::handle(const v1::ClientMessage& request) {
                            ? "control over TCP is off on this server (no token configured); use the Unix socket"
                            : "control over TCP needs Authenticate with the server's token first");
   }
-  v1::ServerMessage m;
-  auto* reply = m.mutable_reply();
-  reply->set_request_id(request.request_id());
-  host_.control().handle(request, *reply);
-  if (reply->result_case() == v1::Reply::RESULT_NOT_SET) reply->set_ok(true);
-  send_control(std::move(m));
+  if (problem) return reply_error(request.request_id(), v1::ERROR_INVALID_ARGUMENT, *problem);
+  run_on_control_thread(request);
+}
+
+// Status and control are answered on the control thread; this client's next request waits for the answer, so
+// its replies keep their order and one client has at most one request in work.
+void ClientSession::run_on_control_thread(const v1::ClientMessage& request) {
+  control_pending_ = true;
+  auto job = [self = shared_from_this(), request = std::make_shared<const v1::ClientMessage>(request),
+              executor = socket_.get_executor()] {
+    auto m = std::make_shared<v1::ServerMessage>();
+    auto* reply = m->mutable_reply();
+    reply->set_request_id(request->request_id());
+    if (request->has_get_status()) {
+      self->host_.fill_status(*reply->mutable_status());
+      reply->set_ok(true);
+    } else {
+      self->host_.control().handle(*request, *reply);
+      if (reply->result_case() == v1::Reply::RESULT_NOT_SET) reply->set_ok(true);
+    }
+    asio::post(executor, [self, m] { self->control_answered(std::move(*m)); });
+  };
+  host_.run_control(std::move(job));
+}
+
+void ClientSession::control_answered(v1::ServerMessage message) {
+  control_pending_ = false;
+  if (released_ || finished_) return;
+  send_control(std::move(message));
+  if (!closing_) serve_buffered();
 }
 
 void ClientSession::handle_subscribe(const v1::ClientMessage& request) {
@@ -249,6 +311,10 @@ void ClientSession::reply_error(std::uint64_t request_id, v1::ErrorCode code, st
 
 void ClientSession::send_control(v1::ServerMessage message) {
   if (released_) return;
+  if (!fit_to_frame_cap(message, host_.config().max_message_bytes)) {
+    spdlog::warn("client {} ({}): a message over {} bytes (server.max_message_bytes) was not sent", id_, peer_,
+                 host_.config().max_message_bytes);
+  }
   queue_.push_control(make_outgoing(std::make_shared<const v1::ServerMessage>(std::move(message)), false,
                                     host_.config().max_message_bytes));
   write_more();
@@ -273,21 +339,24 @@ void ClientSession::fail(v1::ErrorCode code, std::string message) {
   if (closing_ || released_) return;
   closing_ = true;
   queue_.clear_events();
+  if (stream_mask_ != 0) host_.subscriptions_changed();  // a closing client is no subscriber
   v1::ServerMessage m;
   m.mutable_error()->set_code(code);
   m.mutable_error()->set_message(std::move(message));
+  fit_to_frame_cap(m, host_.config().max_message_bytes);
   queue_.push_control(make_outgoing(std::make_shared<const v1::ServerMessage>(std::move(m)), false,
                                     host_.config().max_message_bytes));
-  arm_linger();
+  // A client that is not reading (its socket full) has the grace period to come back and read up to its Error;
+  // once the Error is written, finish() gives it the linger time to read it.
+  arm_close_timer(std::max(host_.slow_client_grace_ns(), host_.close_linger_ns()));
   write_more();
 }
 
-void ClientSession::arm_linger() {
-  if (linger_armed_) return;
-  linger_armed_ = true;
-  linger_timer_.expires_after(std::chrono::nanoseconds(host_.close_linger_ns()));
-  linger_timer_.async_wait([self = shared_from_this()](const asio::error_code& ec) {
-    if (!ec) self->release();
+void ClientSession::arm_close_timer(core::Nanos after) {
+  const auto generation = ++close_timer_generation_;
+  linger_timer_.expires_after(std::chrono::nanoseconds(after));
+  linger_timer_.async_wait([self = shared_from_this(), generation](const asio::error_code& ec) {
+    if (!ec && generation == self->close_timer_generation_) self->release();
   });
 }
 
@@ -333,6 +402,7 @@ bool ClientSession::written_directly(std::size_t written, std::size_t bytes, con
     on_written(ec);
     return false;
   }
+  if (written > 0) ++write_progress_;
   if (written < bytes) {
     drop_written(written);
     writing_ = true;
@@ -375,11 +445,18 @@ void ClientSession::drop_written(std::size_t written) {
   if (!buffers_.empty()) buffers_.front() += written;
 }
 
+// Reading resumes from a posted handler: this runs inside a write, and handling requests writes too.
 void ClientSession::resume_reading_if_drained() {
-  if (read_paused_ && queue_.size() - queue_.events_waiting() <= kMaxControlWaiting / 2) {
-    read_paused_ = false;
-    read_more();
-  }
+  if (!read_paused_ || replies_waiting() > kMaxRepliesWaiting / 2) return;
+  read_paused_ = false;
+  ++slow_timer_generation_;
+  slow_timer_.cancel();
+  if (resume_posted_) return;
+  resume_posted_ = true;
+  asio::post(socket_.get_executor(), [self = shared_from_this()] {
+    self->resume_posted_ = false;
+    if (!self->closing_ && !self->released_) self->serve_buffered();
+  });
 }
 
 void ClientSession::on_written(const asio::error_code& ec) {
@@ -390,6 +467,7 @@ void ClientSession::on_written(const asio::error_code& ec) {
     spdlog::debug("client {} ({}): write: {}", id_, peer_, ec.message());
     return release();
   }
+  ++write_progress_;
   resume_reading_if_drained();
   write_more();
 }
@@ -400,7 +478,7 @@ void ClientSession::finish() {
   finished_ = true;
   asio::error_code ignored;
   socket_.shutdown(asio::socket_base::shutdown_send, ignored);
-  arm_linger();
+  arm_close_timer(host_.close_linger_ns());
   if (!reading_) start_read();
 }
 
@@ -413,6 +491,7 @@ void ClientSession::release() {
   asio::error_code ignored;
   linger_timer_.cancel();
   frame_timer_.cancel();
+  slow_timer_.cancel();
   socket_.close(ignored);
   host_.session_closed(id_);
 }

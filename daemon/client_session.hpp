@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,7 +34,15 @@ class SessionHost {
   virtual void subscriptions_changed() = 0;
   virtual core::Nanos close_linger_ns() const = 0;       // how long a closing client may take to read its Error
   virtual core::Nanos partial_frame_timeout_ns() const = 0;  // how long one frame may take to arrive whole
+  // Runs `job` where control requests and status are answered: the server's control thread, so that no request
+  // (a tree to load, a file to open) holds up the threads that serve clients. Here: at once, on the caller.
+  virtual void run_control(std::function<void()> job) { job(); }
+  // How long a client may leave its replies (or a closing Error) unread before graspd gives up on it.
+  virtual core::Nanos slow_client_grace_ns() const { return 30 * core::kNsPerSec; }
 };
+
+// Replies, Hello and Errors that may wait in graspd for one client before it stops reading that client's requests.
+inline constexpr std::size_t kMaxRepliesWaiting = 256;
 
 class ClientSession : public std::enable_shared_from_this<ClientSession> {
  public:
@@ -64,6 +73,15 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
  private:
   void read_more();
   void on_read(const asio::error_code& ec, std::size_t n);
+  void serve_buffered();
+  bool held() const { return control_pending_ || read_paused_; }
+  std::size_t replies_waiting() const { return queue_.size() - queue_.events_waiting(); }
+  void run_on_control_thread(const graspd::v1::ClientMessage& request);
+  void control_answered(graspd::v1::ServerMessage message);
+  void pause_for_replies();
+  void arm_slow_timer();
+  void stop_frame_timer();
+  void arm_close_timer(core::Nanos after);
   void on_eof();
   void handle(const graspd::v1::ClientMessage& request);
   void handle_subscribe(const graspd::v1::ClientMessage& request);
@@ -81,7 +99,6 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
   void finish();
   void start_read();
   void watch_partial_frame();
-  void arm_linger();
   void release();
 
   SessionHost& host_;
@@ -97,14 +114,21 @@ class ClientSession : public std::enable_shared_from_this<ClientSession> {
   std::vector<asio::const_buffer> buffers_;
   asio::steady_timer linger_timer_;
   asio::steady_timer frame_timer_;
+  asio::steady_timer slow_timer_;
   std::uint64_t frame_timer_offset_ = 0;
+  std::uint64_t frame_timer_generation_ = 0;  // a wait whose generation is not the current one is stale
+  std::uint64_t close_timer_generation_ = 0;
+  std::uint64_t slow_timer_generation_ = 0;
+  std::uint64_t write_progress_ = 0;           // write calls that took bytes
+  std::uint64_t progress_at_slow_check_ = 0;
   bool frame_timer_armed_ = false;
-  bool read_paused_ = false;  // too many replies unread: stop reading requests until they drain
+  bool read_paused_ = false;      // too many replies unread: stop reading requests until they drain
+  bool control_pending_ = false;  // a request is being answered on the control thread; the next waits for it
+  bool resume_posted_ = false;
   std::uint32_t stream_mask_ = 0;
   bool writing_ = false;
   bool direct_writes_ = false;  // the socket is non-blocking: write_more tries a write before async_write
   bool reading_ = false;
-  bool linger_armed_ = false;
   bool closing_ = false;    // no more requests or events; the queue drains, then finish()
   bool finished_ = false;   // write side shut; draining input until EOF or the linger timer
   bool released_ = false;

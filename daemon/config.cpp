@@ -85,6 +85,7 @@ void read_server(Section s, Config& c) {
   if (auto v = s.integer("send_buffer_bytes", 0, 64 << 20)) c.send_buffer_bytes = static_cast<std::uint32_t>(*v);
   if (auto v = s.integer("delivery_threads", 0, 64)) c.delivery_threads = static_cast<std::uint32_t>(*v);
   if (auto v = s.boolean("io_uring")) c.io_uring = *v;
+  if (auto v = s.integer("slow_client_grace_ms", 100, 3600000)) c.slow_client_grace_ms = static_cast<std::uint32_t>(*v);
   const auto token = s.str("token");
   const auto token_file = s.str("token_file");
   if (token && token_file) fail(s.origin(), s.key("token_file"), "set token or token_file, not both");
@@ -95,6 +96,7 @@ void read_server(Section s, Config& c) {
     std::getline(in, c.token);
     if (c.token.empty()) fail(s.origin(), s.key("token_file"), fmt::format("{} has an empty first line", *token_file));
   }
+  if (c.token.size() > 1024) fail(s.origin(), s.key(token ? "token" : "token_file"), "longer than 1024 bytes");
   s.refuse_unknown();
 }
 

@@ -67,6 +67,9 @@ struct Config {
   std::uint32_t send_buffer_bytes = 0;  // SO_SNDBUF per client; 0 = the kernel's default
   std::uint32_t delivery_threads = 0;   // threads that write to clients; 0 = cores - 1 (at least 1, at most 4)
   bool io_uring = true;                 // an event's writes to a thread's clients in one io_uring call, if allowed
+  // How long a client may leave its replies unread once 256 wait in graspd (graspd has stopped reading its
+  // requests), and how long a closing client has to read up to its Error, before the connection is closed.
+  std::uint32_t slow_client_grace_ms = 30000;
   std::string token;                    // control over TCP needs it; empty = no control over TCP
   UnixListenerConfig unix_listener;
   TcpListenerConfig tcp_listener;

@@ -4,6 +4,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "daemon/request_files.hpp"
+
 namespace graspd::daemon {
 
 namespace v1 = graspd::v1;
@@ -157,13 +159,13 @@ void Pipeline::predict(const fusion::FusedFrame& f, const v1::FusedFrame& publis
   sink_.publish(m);
 }
 
-core::Status Pipeline::load_tree(const std::string& path) {
+core::Status Pipeline::load_tree(const std::string& path, bool from_request) {
   // Every section's checksum, the bulk ones too: a tree with a flipped bit would otherwise serve wrong handshapes
   // under the good tree's version. The bulk sections are hashed with pread (no resident pages): 36-39 ms for
   // a 60 MB, 100k-tag tree, VmHWM 26 MB after it (bench/RESULTS.md, 2026-12-23, machine B).
   const auto t0 = core::monotonic_now_ns();
-  auto tree = matcher::MoveTree::load(path, matcher::Verify::full);
-  if (!tree) return core::make_error("load tree " + path + ": " + tree.error().message);
+  auto tree = from_request ? load_request_tree(path) : matcher::MoveTree::load(path, matcher::Verify::full);
+  if (!tree) return core::make_error(from_request ? tree.error().message : "load tree " + path + ": " + tree.error().message);
   if (tree->empty()) return core::make_error("load tree " + path + ": the tree has no tags");
   auto shared = std::make_shared<const matcher::MoveTree>(std::move(*tree));
   auto live = std::make_unique<matcher::LiveMatcher>(shared, options_.live);
@@ -212,7 +214,7 @@ void Pipeline::handle(const v1::ClientMessage& request, v1::Reply& reply) {
         set_error(reply, v1::ERROR_INVALID_ARGUMENT, "load_tree.path: required");
         return;
       }
-      if (auto st = load_tree(request.load_tree().path()); !st) {
+      if (auto st = load_tree(request.load_tree().path(), true); !st) {
         set_error(reply, v1::ERROR_INVALID_ARGUMENT, st.error().message);
         return;
       }

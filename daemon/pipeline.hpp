@@ -59,7 +59,8 @@ class Pipeline final : public ControlHandler {
   void on_exo(const core::ExoSample& sample);
 
   // Also reachable over the protocol (SetObject, LoadTree).
-  core::Status load_tree(const std::string& path);
+  // from_request: a path named by LoadTree, opened through the checked opener (daemon/request_files.hpp).
+  core::Status load_tree(const std::string& path, bool from_request = false);
   void set_object(const std::string& name, const matcher::ObjectBox& box);
 
   // ControlHandler (the server's thread).

@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "core/version.hpp"
+#include "daemon/request_limits.hpp"
 #include "daemon/systemd_glue.hpp"
 #include "daemon/thread_name.hpp"
 #include "protocol/framing.hpp"
@@ -112,6 +113,10 @@ class Server::Shard final : public SessionHost {
   bool wants(v1::Stream stream) const { return stream_subscribers[stream].load() > 0; }
   core::Nanos close_linger_ns() const override { return server_.options_.close_linger_ns; }
   core::Nanos partial_frame_timeout_ns() const override { return server_.options_.partial_frame_timeout_ns; }
+  void run_control(std::function<void()> job) override { asio::post(server_.control_io_, std::move(job)); }
+  core::Nanos slow_client_grace_ns() const override {
+    return static_cast<core::Nanos>(server_.config_.slow_client_grace_ms) * core::kNsPerMs;
+  }
 
   Server& server() { return server_; }
 
@@ -183,11 +188,23 @@ Server::Server(Config config, ControlHandler& control, ServerOptions options)
   for (std::size_t i = 0; i < n; ++i) {
     shards_.push_back(std::make_unique<Shard>(*this, i == 0 ? nullptr : new asio::io_context(1)));
   }
+  control_work_.emplace(asio::make_work_guard(control_io_));
+  control_thread_ = std::thread([this] {
+    name_this_thread("control");
+    control_io_.run();
+  });
+}
+
+void Server::stop_control() {
+  control_work_.reset();
+  control_io_.stop();
+  if (control_thread_.joinable() && control_thread_.get_id() != std::this_thread::get_id()) control_thread_.join();
 }
 
 Server::~Server() {
   stop();
   if (thread_.joinable()) thread_.join();
+  stop_control();
   // The other shards end on their own loops (also when the server's loop never ran to pass stop() on).
   for (std::size_t i = 1; i < shards_.size(); ++i) {
     Shard* sh = shards_[i].get();
@@ -215,6 +232,7 @@ void Server::stop() {
     for (auto& a : unix_acceptors_) a->close(ignored);
     for (auto& a : tcp_acceptors_) a->close(ignored);
     watchdog_timer_.cancel();
+    stop_control();  // no control request runs once stop() returns to its caller's loop
     for (std::size_t i = 1; i < shards_.size(); ++i) {
       Shard* sh = shards_[i].get();
       asio::post(sh->io, [sh] { sh->close_all(); });
@@ -435,10 +453,13 @@ bool Server::has_subscribers(v1::Stream stream) const {
 
 void Server::post_event(std::shared_ptr<v1::ServerMessage> message, v1::Stream stream) {
   if (stopping_) return;
-  auto out = make_outgoing(std::move(message), true, config_.max_message_bytes);
-  if (out.frame->empty()) {
-    spdlog::warn("publish: an event over {} bytes (server.max_message_bytes) was not sent", config_.max_message_bytes);
-    return;
+  auto out = make_outgoing(message, true, config_.max_message_bytes);
+  if (out.frame->empty()) {  // cut its long strings to fit; an event that still does not fit is not sent
+    if (!fit_to_frame_cap(*message, config_.max_message_bytes)) {
+      spdlog::warn("publish: an event over {} bytes (server.max_message_bytes) was not sent", config_.max_message_bytes);
+      return;
+    }
+    out = make_outgoing(std::move(message), true, config_.max_message_bytes);
   }
   for (const auto& sh : shards_) {
     if (!sh->wants(stream)) continue;  // a delivery thread none of whose clients wants the stream is not woken

@@ -2,7 +2,9 @@
 // client's policy, control routed to a ControlHandler, limits on clients and message size, the sd_notify watchdog.
 // Clients are spread over delivery shards (server.delivery_threads): each shard is an event loop with its own
 // thread (the first is the server's loop) that owns its clients, so a published event is written to all of them
-// by several threads at once. Control requests from every shard are handled one at a time.
+// by several threads at once. Control requests and status from every shard are answered one at a time on a
+// control thread of their own, so that a request's work (a tree to load, a file to open) never holds up a thread
+// that serves clients; each client waits for one answer before its next request is read.
 #pragma once
 
 #include <atomic>
@@ -10,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -96,6 +99,7 @@ class Server final : public EventSink {
   void watchdog_tick();
   void open_batches();
   void add_listening(std::string what);
+  void stop_control();  // the control thread ends after the request it is answering
 
   Config config_;
   ControlHandler& control_;
@@ -112,6 +116,9 @@ class Server final : public EventSink {
   std::size_t admitted_ = 0;  // sessions counted against max_clients
   std::map<std::uint64_t, bool> counted_;  // loop thread only
   std::vector<std::unique_ptr<Shard>> shards_;  // shards_[0] runs on io_; the others on their own threads
+  asio::io_context control_io_{1};               // the control thread's loop: status and control requests
+  std::optional<asio::executor_work_guard<asio::io_context::executor_type>> control_work_;
+  std::thread control_thread_;
   asio::steady_timer watchdog_timer_;
   core::Nanos watchdog_interval_ns_ = 0;
   core::Nanos started_ns_ = 0;

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "daemon/request_files.hpp"
 #include "daemon/thread_name.hpp"
 #include "matcher/zones.hpp"
 #include "recorder/session_manifest.hpp"
@@ -275,11 +276,12 @@ void RecordingHost::handle_start(const v1::SessionStart& s, v1::Reply& reply) {
   }
   const core::Subject& subject = options_.subject;
   if (!s.subject().empty() && s.subject() != subject.id) {
-    auto other = core::load_subject(s.subject());
+    auto other = load_request_subject("session_start.subject", s.subject());
     if (!other || other->id != subject.id) {
       set_error(reply, v1::ERROR_INVALID_ARGUMENT,
                 "session_start.subject: '" + s.subject() + "' is neither the daemon's subject '" + subject.id +
-                    "' (files.subject, which fusion calibrates with) nor a subject file with that id");
+                    "' (files.subject, which fusion calibrates with) nor a subject file with that id" +
+                    (other ? "" : " (" + other.error().message + ")"));
       return;
     }
   }

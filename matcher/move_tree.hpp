@@ -83,6 +83,9 @@ class MoveTree {
   // The tree file (tree_file.cpp); errors name the file and the byte offset. Verify::full also hashes the bulk
   // sections, reading them with pread so that their pages are not mapped (graspd loads with it).
   static core::Result<MoveTree> load(const std::string& path, Verify verify = Verify::structure);
+  // The same from a descriptor open for reading (the tree owns and closes it, also on an error); `name` is the
+  // file's name in messages. graspd opens a requested tree through its checked opener, then loads it with this.
+  static core::Result<MoveTree> load_fd(int fd, const std::string& name, Verify verify = Verify::structure);
   static core::Result<MoveTree> from_bytes(std::vector<std::byte> bytes, const std::string& name = "<memory>",
                                            Verify verify = Verify::full);
   core::Status save(const std::string& path) const;

@@ -414,6 +414,10 @@ core::Status MoveTree::Impl::read_rows(std::span<const double> section, std::siz
 core::Result<MoveTree> MoveTree::load(const std::string& path, Verify verify) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return sys_error(path, "open");
+  return load_fd(fd, path, verify);
+}
+
+core::Result<MoveTree> MoveTree::load_fd(int fd, const std::string& path, Verify verify) {
   struct stat st{};
   if (fstat(fd, &st) != 0) {
     auto e = sys_error(path, "stat");

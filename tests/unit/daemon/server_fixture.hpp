@@ -36,7 +36,7 @@ class RecordingControlHandler final : public ControlHandler {
     status.set_pipeline_running(true);
     status.set_tree_version("test-tree-1");
   }
-  std::vector<std::string> names;  // written on the server thread; read after a reply arrived
+  std::vector<std::string> names;  // written on the server's control thread; read after a reply arrived
 };
 
 // Polls `done` until true or the deadline.

@@ -49,6 +49,7 @@ TEST_F(ServerTest, HelloOnUnixSocketAnnouncesVersionDevicesAndControl) {
 }
 
 TEST_F(ServerTest, HelloOnTcpSaysControlNeedsTheToken) {
+  config_.token = "s3cret";
   start();
   auto c = tcp_client();
   ASSERT_TRUE(c.connected());
@@ -56,6 +57,16 @@ TEST_F(ServerTest, HelloOnTcpSaysControlNeedsTheToken) {
   ASSERT_EQ(c.read(m), ReadStatus::message);
   EXPECT_FALSE(m.hello().control_allowed());
   EXPECT_TRUE(m.hello().token_required());
+}
+
+TEST_F(ServerTest, HelloOnTcpWithoutATokenSaysNoneIsRequired) {
+  start();  // no token configured: no control over TCP at all, so no token to ask for
+  auto c = tcp_client();
+  ASSERT_TRUE(c.connected());
+  v1::ServerMessage m;
+  ASSERT_EQ(c.read(m), ReadStatus::message);
+  EXPECT_FALSE(m.hello().control_allowed());
+  EXPECT_FALSE(m.hello().token_required());
 }
 
 TEST_F(ServerTest, UnixSocketGetsTheConfiguredModeAndAStaleFileIsReplaced) {
@@ -195,7 +206,10 @@ TEST_F(ServerTest, ControlOverTheUnixSocketReachesTheHandler) {
   ASSERT_EQ(c.read(m), ReadStatus::message);
   EXPECT_EQ(m.reply().request_id(), 4u);
   EXPECT_EQ(m.reply().error().code(), v1::ERROR_INVALID_ARGUMENT);
-  EXPECT_EQ(handler_.names, (std::vector<std::string>{"set_object", "set_object"}));
+  EXPECT_NE(m.reply().error().message().find("set_object.name: required"), std::string::npos)
+      << m.reply().error().message();
+  // The empty name is refused before the handler is asked.
+  EXPECT_EQ(handler_.names, (std::vector<std::string>{"set_object"}));
 }
 
 }  // namespace
