@@ -86,6 +86,7 @@ void read_server(Section s, Config& c) {
   if (auto v = s.integer("delivery_threads", 0, 64)) c.delivery_threads = static_cast<std::uint32_t>(*v);
   if (auto v = s.boolean("io_uring")) c.io_uring = *v;
   if (auto v = s.integer("slow_client_grace_ms", 100, 3600000)) c.slow_client_grace_ms = static_cast<std::uint32_t>(*v);
+  if (auto v = s.integer("frame_timeout_ms", 100, 600000)) c.frame_timeout_ms = static_cast<std::uint32_t>(*v);
   const auto token = s.str("token");
   const auto token_file = s.str("token_file");
   if (token && token_file) fail(s.origin(), s.key("token_file"), "set token or token_file, not both");

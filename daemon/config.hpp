@@ -70,6 +70,7 @@ struct Config {
   // How long a client may leave its replies unread once 256 wait in graspd (graspd has stopped reading its
   // requests), and how long a closing client has to read up to its Error, before the connection is closed.
   std::uint32_t slow_client_grace_ms = 30000;
+  std::uint32_t frame_timeout_ms = 10000;  // a frame begun must arrive whole by then (the client is stalled)
   std::string token;                    // control over TCP needs it; empty = no control over TCP
   UnixListenerConfig unix_listener;
   TcpListenerConfig tcp_listener;

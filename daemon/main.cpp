@@ -26,7 +26,9 @@ void print_config(const daemon::Config& c) {
             << "\nserver.max_clients = " << c.max_clients << "\nserver.max_message_bytes = " << c.max_message_bytes
             << "\nserver.delivery_threads = "
             << (c.delivery_threads ? std::to_string(c.delivery_threads) : "0 (one per core but one)")
-            << "\nserver.io_uring = " << (c.io_uring ? "true" : "false") << "\nserver.token = " << (c.token.empty() ? "(none: no control over TCP)" : "(set)")
+            << "\nserver.io_uring = " << (c.io_uring ? "true" : "false")
+            << "\nserver.slow_client_grace_ms = " << c.slow_client_grace_ms
+            << "\nserver.frame_timeout_ms = " << c.frame_timeout_ms << "\nserver.token = " << (c.token.empty() ? "(none: no control over TCP)" : "(set)")
             << "\nlisten.unix = " << (c.unix_listener.enabled ? c.unix_listener.path : "(disabled)")
             << "\nlisten.tcp = "
             << (c.tcp_listener.enabled ? c.tcp_listener.address + ":" + std::to_string(c.tcp_listener.port) : "(disabled)")
@@ -46,7 +48,9 @@ struct PipelineFlags {
 
 int serve(const daemon::Config& config, const PipelineFlags& flags) {
   daemon::ControlRouter control;
-  daemon::Server server(config, control);
+  daemon::ServerOptions server_options;
+  server_options.partial_frame_timeout_ns = static_cast<core::Nanos>(config.frame_timeout_ms) * core::kNsPerMs;
+  daemon::Server server(config, control, server_options);
   if (auto s = server.start(); !s) {
     spdlog::critical("{}", s.error().message);
     return 1;
