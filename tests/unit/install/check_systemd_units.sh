@@ -31,6 +31,10 @@ find "$dest" -name 99-graspd.rules | grep -q . || fail "udev rules not installed
 find "$dest" -path '*sysusers.d/graspd.conf' | grep -q . || fail "sysusers.d/graspd.conf not installed"
 find "$dest" -name graspd.toml.example | grep -q . || fail "example configuration not installed"
 grep -q "^ExecStart=$sbindir/graspd " "$dest$unitdir/graspd.service" || fail "ExecStart does not name $sbindir/graspd"
+# A memory bound, so that a runaway graspd is stopped by its own cgroup rather than by the host's OOM killer.
+for key in MemoryHigh MemoryMax; do
+  grep -q "^$key=[0-9]" "$dest$unitdir/graspd.service" || fail "graspd.service sets no $key="
+done
 # A prefix given at install time (cmake --install --prefix) must reach ExecStart too, not only the binary.
 other=/opt/graspd-prefix-test
 DESTDIR=$dest/other cmake --install "$build" --component daemon --prefix "$other" > "$dest.log" 2>&1 || { cat "$dest.log"; exit 1; }
