@@ -71,6 +71,11 @@ core::Result<DistanceHand> DistanceHand::fit(std::span<const Tag> tags, std::spa
   DistanceHand h;
   mean_of(tags, distance_m, order, 0, k, h.closed_, h.d_closed_);
   mean_of(tags, distance_m, order, order.size() - k, order.size(), h.open_, h.d_open_);
+  h.cf_closed_ = h.cf_open_ = 0.0;
+  for (std::size_t i = 0; i < k; ++i) {
+    h.cf_closed_ += tags[order[i]].cf / static_cast<double>(k);
+    h.cf_open_ += tags[order[order.size() - 1 - i]].cf / static_cast<double>(k);
+  }
   return h;
 }
 
@@ -78,6 +83,10 @@ double DistanceHand::openness(double distance_m) const {
   const double span = d_open_ - d_closed_;
   if (!(span > 1e-9)) return distance_m > d_closed_ ? 1.0 : 0.0;  // degenerate: a step at d_closed
   return std::clamp((distance_m - d_closed_) / span, 0.0, 1.0);
+}
+
+double DistanceHand::cf_at(double distance_m) const {
+  return cf_closed_ + openness(distance_m) * (cf_open_ - cf_closed_);
 }
 
 std::vector<double> DistanceHand::at(double distance_m) const {

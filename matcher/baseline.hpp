@@ -32,6 +32,7 @@ class DistanceHand {
                                         double fraction = 0.1);
   double openness(double distance_m) const;  // s above
   std::vector<double> at(double distance_m) const;
+  double cf_at(double distance_m) const;  // the same interpolation of the two sets' mean cf
 
   const std::vector<double>& open() const { return open_; }
   const std::vector<double>& closed() const { return closed_; }
@@ -41,6 +42,7 @@ class DistanceHand {
  private:
   std::vector<double> open_, closed_;
   double d_open_ = 0.0, d_closed_ = 0.0;
+  double cf_open_ = 1.0, cf_closed_ = 0.0;
 };
 
 }  // namespace graspd::matcher

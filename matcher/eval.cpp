@@ -3,29 +3,45 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <set>
 
 #include "core/rotation.hpp"
 #include "matcher/baseline.hpp"
+#include "matcher/context.hpp"
 #include "matcher/eval_pose.hpp"
 
 namespace graspd::matcher {
 
-std::string_view holdout_name(Holdout h) { return h == Holdout::trial ? "trial" : "subject"; }
+std::string_view holdout_name(Holdout h) {
+  switch (h) {
+    case Holdout::trial: return "trial";
+    case Holdout::subject: return "subject";
+    case Holdout::sequence: return "sequence";
+    case Holdout::object: return "object";
+  }
+  return "trial";
+}
 
 std::optional<Holdout> holdout_from_name(std::string_view name) {
-  if (name == "trial") return Holdout::trial;
-  if (name == "subject") return Holdout::subject;
+  for (Holdout h : {Holdout::trial, Holdout::subject, Holdout::sequence, Holdout::object}) {
+    if (name == holdout_name(h)) return h;
+  }
   return std::nullopt;
 }
+
+bool has_choice(Method m) { return m == Method::move_tree || m == Method::nearest || m == Method::blend; }
 
 std::string_view method_name(Method m) {
   switch (m) {
     case Method::move_tree: return "move-tree";
     case Method::nearest: return "nearest-neighbour";
     case Method::distance: return "distance-only";
+    case Method::blend: return "blend";
+    case Method::mean: return "mean-hand";
+    case Method::oracle: return "oracle";
   }
   return "move-tree";
 }
@@ -56,11 +72,15 @@ std::vector<Fold> make_folds(std::span<const EvalClip> clips, Holdout holdout) {
     }
     return folds;
   }
-  std::set<std::string> subjects;
-  for (const EvalClip& c : clips) subjects.insert(c.subject);
-  for (const std::string& s : subjects) {
+  if (holdout == Holdout::sequence) return make_folds(clips, Holdout::trial);
+  auto key = [holdout](const EvalClip& c) -> const std::string& {
+    return holdout == Holdout::object ? c.object_name : c.subject;
+  };
+  std::set<std::string> groups;
+  for (const EvalClip& c : clips) groups.insert(key(c));
+  for (const std::string& g : groups) {
     Fold f;
-    for (std::size_t j = 0; j < clips.size(); ++j) (clips[j].subject == s ? f.held_out : f.training).push_back(j);
+    for (std::size_t j = 0; j < clips.size(); ++j) (key(clips[j]) == g ? f.held_out : f.training).push_back(j);
     folds.push_back(std::move(f));
   }
   return folds;
@@ -76,8 +96,10 @@ std::vector<Tag> fold_tags(std::span<const EvalClip> clips, const Fold& fold, st
     for (std::size_t i = 0; i + 1 < clip.frames.size(); i += step) {
       const EvalFrame& f = clip.frames[i];
       if (f.stale || clip.frames[i + 1].stale) continue;
-      Tag t{clip.id, static_cast<std::int64_t>(i), arm_components(f.arm, clip.frames[i + 1].arm), f.cf,
-            Handshape{f.angles_rad, std::nullopt}};
+      const EvalFrame& next = clip.frames[i + 1];
+      Tag t{clip.id, static_cast<std::int64_t>(i), arm_components(f.arm, next.arm), f.cf,
+            Handshape{f.angles_rad, std::nullopt},
+            context_between(f.arm.wrist_m, next.arm.wrist_m, next.t_ns - f.t_ns, clip.object)};
       tags.push_back(std::move(t));
       if (distance_m) distance_m->push_back(box_distance(f.arm.wrist_m, grown_box(clip.object)));
     }
@@ -86,16 +108,21 @@ std::vector<Tag> fold_tags(std::span<const EvalClip> clips, const Fold& fold, st
 }
 
 FrameError frame_error(std::span<const double> predicted_rad, const EvalFrame& recorded, const EvalSubject& subject,
-                       const core::WristFrame& wrist) {
+                       const core::WristFrame& wrist, double predicted_cf) {
   FrameError e;
   const std::size_t n = std::min(predicted_rad.size(), recorded.angles_rad.size());
   for (std::size_t j = 0; j < n; ++j) e.joint_angle_deg += std::abs(predicted_rad[j] - recorded.angles_rad[j]);
   e.joint_angle_deg = n ? core::rad_to_deg(e.joint_angle_deg / static_cast<double>(n)) : 0.0;
+  if (!subject.model) {
+    e.cf_error = std::abs(predicted_cf - recorded.cf);
+    return e;
+  }
   const core::Handshape shape = core::expand_to_22(predicted_rad);
-  const core::HandKeypoints k = core::hand_keypoints(shape, subject.model.hand_m(), wrist);
-  for (std::size_t i = 0; i < core::kFingers; ++i) e.fingertip_mm += core::distance(k.fingertips[i], recorded.keypoints_m[i]);
-  e.fingertip_mm = 1000.0 * e.fingertip_mm / static_cast<double>(core::kFingers);
-  e.cf_error = std::abs(subject.model.convergence_factor(shape) - recorded.cf);
+  const core::HandKeypoints k = core::hand_keypoints(shape, subject.model->hand_m(), wrist);
+  double tip = 0.0;
+  for (std::size_t i = 0; i < core::kFingers; ++i) tip += core::distance(k.fingertips[i], recorded.keypoints_m[i]);
+  e.fingertip_mm = 1000.0 * tip / static_cast<double>(core::kFingers);
+  e.cf_error = std::abs(subject.model->convergence_factor(shape) - recorded.cf);
   return e;
 }
 
@@ -105,15 +132,24 @@ namespace {
 struct Step {
   FrameError error;
   bool changed = false, clip_changed = false, fallback = false, no_tag_within_tau = false;
+  std::optional<double> jerk, recorded_jerk;  // rad/s³, when the frame ends four consecutive scored frames
 };
 
 struct Sums {
-  std::size_t frames = 0, changes = 0, clip_changes = 0, fallbacks = 0, no_tag = 0;
-  double angle = 0, tip = 0, cf = 0, seconds = 0;
+  std::size_t frames = 0, changes = 0, clip_changes = 0, fallbacks = 0, no_tag = 0, tip_frames = 0, jerk_frames = 0;
+  double angle = 0, tip = 0, cf = 0, seconds = 0, jerk = 0, recorded_jerk = 0;
   void add(const Step& s, double dt_s) {
     ++frames;
     angle += s.error.joint_angle_deg;
-    tip += s.error.fingertip_mm;
+    if (s.error.fingertip_mm) {
+      tip += *s.error.fingertip_mm;
+      ++tip_frames;
+    }
+    if (s.jerk && s.recorded_jerk) {
+      jerk += *s.jerk;
+      recorded_jerk += *s.recorded_jerk;
+      ++jerk_frames;
+    }
     cf += s.error.cf_error;
     seconds += dt_s;
     changes += s.changed ? 1 : 0;
@@ -132,7 +168,13 @@ struct Sums {
     if (frames == 0) return m;
     const double n = static_cast<double>(frames);
     m.joint_angle_deg = angle / n;
-    m.fingertip_mm = tip / n;
+    m.fingertip_frames = tip_frames;
+    m.fingertip_mm = tip_frames ? tip / static_cast<double>(tip_frames) : 0.0;
+    m.jerk_frames = jerk_frames;
+    if (jerk_frames) {
+      m.jerk_rad_s3 = jerk / static_cast<double>(jerk_frames);
+      m.recorded_jerk_rad_s3 = recorded_jerk / static_cast<double>(jerk_frames);
+    }
     m.cf_error = cf / n;
     if (has_choice && seconds > 0) {
       m.flicker_per_s = static_cast<double>(changes) / seconds;
@@ -146,9 +188,56 @@ struct Sums {
 using Table = std::array<std::array<Sums, kZoneCount + 1>, kMethodCount>;
 
 struct FoldModels {
-  std::shared_ptr<const MoveTree> tree, nearest;
+  std::shared_ptr<const MoveTree> tree, nearest, blend;
   DistanceHand distance;
+  std::vector<double> mean_hand;
+  double mean_cf = 0.0;
+  std::vector<Tag> tags;  // the training tags (the oracle searches their hands)
 };
+
+// Jerk of the last four values of a scored run: |x3 − 3·x2 + 3·x1 − x0| / dt³, mean over joints, dt the mean step.
+class JerkTrack {
+ public:
+  void reset() { n_ = 0; }
+  std::optional<double> push(std::span<const double> x, core::Nanos t) {
+    for (int i = 0; i < 3; ++i) {
+      v_[i] = std::move(v_[i + 1]);
+      t_[i] = t_[i + 1];
+    }
+    v_[3].assign(x.begin(), x.end());
+    t_[3] = t;
+    if (n_ < 4) ++n_;
+    if (n_ < 4 || v_[0].size() != v_[3].size() || v_[3].empty()) return std::nullopt;
+    const double dt = static_cast<double>(t_[3] - t_[0]) * 1e-9 / 3.0;
+    if (!(dt > 0.0)) return std::nullopt;
+    double sum = 0.0;
+    for (std::size_t j = 0; j < v_[3].size(); ++j) {
+      sum += std::abs(v_[3][j] - 3.0 * v_[2][j] + 3.0 * v_[1][j] - v_[0][j]);
+    }
+    return sum / static_cast<double>(v_[3].size()) / (dt * dt * dt);
+  }
+
+ private:
+  std::array<std::vector<double>, 4> v_;
+  std::array<core::Nanos, 4> t_{};
+  int n_ = 0;
+};
+
+// The training tag whose hand is nearest the recorded one (mean |difference| over the joints).
+const Tag* oracle_tag(const std::vector<Tag>& tags, std::span<const double> recorded) {
+  const Tag* best = nullptr;
+  double best_sum = std::numeric_limits<double>::infinity();
+  for (const Tag& t : tags) {
+    const std::size_t n = std::min(t.hand.angles_rad.size(), recorded.size());
+    double sum = 0.0;
+    for (std::size_t j = 0; j < n && sum < best_sum; ++j) sum += std::abs(t.hand.angles_rad[j] - recorded[j]);
+    if (sum < best_sum) {
+      best_sum = sum;
+      best = &t;
+    }
+  }
+  return best;
+}
 
 struct Totals {
   Table table;
@@ -180,25 +269,23 @@ void add(Totals& t, Method m, const Cell& cell, const Step& s, double dt_s) {
   (*cell.object)[k].add(s, dt_s);
 }
 
-// A live prediction as one method's step; `last_clip` is the clip chosen at the previous scored frame.
-Step live_step(const Prediction& p, const FrameError& e, std::string& last_clip, bool first) {
-  Step s{e, p.switched, !first && p.clip != last_clip, p.fallback, false};
-  last_clip = p.clip;
-  return s;
-}
-
 Path path_of(const Prediction& tree, const Prediction& nearest) {
   if (!tree.fallback) return Path::main;
   return nearest.fallback ? Path::no_tag_within_tau : Path::band_empty;  // C1 is the same set in both trees
 }
 
-// The held-out clip in time order through the three methods, as graspd's pipeline feeds its live matcher.
+// The held-out clip in time order through every method, as graspd's pipeline feeds its live matcher.
 void run_clip(const EvalClip& clip, const EvalSubject& subject, const FoldModels& models, const EvalOptions& o,
               Totals& totals) {
-  LiveMatcher tree(models.tree, o.live), nearest(models.nearest, o.live);
+  LiveParams paper_live = o.live, blend_live = o.live;
+  paper_live.method = MatchMethod::paper;
+  blend_live.method = MatchMethod::blend;
+  LiveMatcher tree(models.tree, paper_live), nearest(models.nearest, paper_live), blend(models.blend, blend_live);
   const EvalFrame* previous = nullptr;
   std::optional<core::Nanos> last_ns;
-  std::string tree_clip, nearest_clip;
+  std::array<std::string, kMethodCount> last_clip;
+  std::array<JerkTrack, kMethodCount> jerk;
+  JerkTrack recorded_jerk;
   Cell cell;
   Totals::ObjectSums& object = totals.objects[clip.object_name];
   cell.object = &object.methods;
@@ -207,6 +294,8 @@ void run_clip(const EvalClip& clip, const EvalSubject& subject, const FoldModels
     if (f.stale) {
       ++totals.unscored;
       previous = &f;
+      for (JerkTrack& j : jerk) j.reset();
+      recorded_jerk.reset();
       continue;
     }
     LiveInput in;
@@ -214,26 +303,45 @@ void run_clip(const EvalClip& clip, const EvalSubject& subject, const FoldModels
     in.effector_m = f.arm.wrist_m;
     in.object = clip.object;
     in.time_ns = f.t_ns;
-    const Prediction a = tree.update(in), b = nearest.update(in);
+    const Prediction a = tree.update(in), b = nearest.update(in), c = blend.update(in);
     cell.zone = classify_zone(f.arm.wrist_m, clip.object, o.tree.zones);
     cell.path = path_of(a, b);
     const bool outside = b.valid && band_gap(models.nearest->cf(b.tag), o.tree.bands.of(cell.zone)) > 0.0;
     cell.band_call = outside ? BandCall::nearest_outside_band : BandCall::nearest_in_band;
-    const FittedWrist wrist = fit_recorded_wrist(f.angles_rad, f.keypoints_m, subject.model.hand_m(), subject.hand);
-    totals.fit_rms_max = std::max(totals.fit_rms_max, wrist.rms_m);
+    FittedWrist wrist;
+    if (subject.model) {
+      wrist = fit_recorded_wrist(f.angles_rad, f.keypoints_m, subject.model->hand_m(), subject.hand);
+      totals.fit_rms_max = std::max(totals.fit_rms_max, wrist.rms_m);
+    }
     const double dt_s = last_ns ? static_cast<double>(f.t_ns - *last_ns) * 1e-9 : 0.0;
     const bool first = !last_ns;
     last_ns = f.t_ns;
-    Step sa = live_step(a, frame_error(a.blended.angles_rad, f, subject, wrist.frame), tree_clip, first);
-    sa.no_tag_within_tau = cell.path == Path::no_tag_within_tau;
-    add(totals, Method::move_tree, cell, sa, dt_s);
-    Step sb = live_step(b, frame_error(b.blended.angles_rad, f, subject, wrist.frame), nearest_clip, first);
-    sb.no_tag_within_tau = b.fallback;
-    add(totals, Method::nearest, cell, sb, dt_s);
-    const std::vector<double> hand = models.distance.at(box_distance(f.arm.wrist_m, grown_box(clip.object)));
-    Step sd;
-    sd.error = frame_error(hand, f, subject, wrist.frame);
-    add(totals, Method::distance, cell, sd, dt_s);
+    const std::optional<double> rec_jerk = recorded_jerk.push(f.angles_rad, f.t_ns);
+    auto score = [&](Method m, std::span<const double> hand, double cf, Step s) {
+      const int k = static_cast<int>(m);
+      s.error = frame_error(hand, f, subject, wrist.frame, cf);
+      s.jerk = jerk[k].push(hand, f.t_ns);
+      s.recorded_jerk = rec_jerk;
+      add(totals, m, cell, s, dt_s);
+    };
+    auto live = [&](Method m, const Prediction& p, bool no_tag) {
+      std::string& last = last_clip[static_cast<int>(m)];
+      Step s;
+      s.changed = p.switched;
+      s.clip_changed = !first && p.clip != last;
+      s.fallback = p.fallback;
+      s.no_tag_within_tau = no_tag;
+      last = p.clip;
+      score(m, p.blended.angles_rad, p.cf, s);
+    };
+    live(Method::move_tree, a, cell.path == Path::no_tag_within_tau);
+    live(Method::nearest, b, b.fallback);
+    live(Method::blend, c, false);
+    const double d = box_distance(f.arm.wrist_m, grown_box(clip.object));
+    score(Method::distance, models.distance.at(d), models.distance.cf_at(d), Step{});
+    score(Method::mean, models.mean_hand, models.mean_cf, Step{});
+    const Tag* best = oracle_tag(models.tags, f.angles_rad);
+    score(Method::oracle, best->hand.angles_rad, best->cf, Step{});
     previous = &f;
   }
 }
@@ -242,20 +350,35 @@ core::Result<FoldModels> fold_models(std::span<const EvalClip> clips, const Fold
                                      std::size_t* tags_out) {
   std::vector<double> distance;
   std::vector<Tag> tags = fold_tags(clips, fold, o.interval, &distance);
-  const std::string name = "fold holding out " + clips[fold.held_out.front()].id +
-                           (o.holdout == Holdout::subject ? " (subject " + clips[fold.held_out.front()].subject + ")" : "");
+  const EvalClip& first = clips[fold.held_out.front()];
+  const std::string name = "fold holding out " + first.id +
+                           (o.holdout == Holdout::subject ? " (subject " + first.subject + ")" : "") +
+                           (o.holdout == Holdout::object ? " (object " + first.object_name + ")" : "");
   if (tags.empty()) return core::make_error(name + ": the training clips give no tags");
   *tags_out = tags.size();
   auto dh = DistanceHand::fit(tags, distance, o.baseline_fraction);
   if (!dh) return core::make_error(name + ": " + dh.error().message);
   TreeParams params = o.tree;
   params.interval = o.interval;
+  params.method = MatchMethod::paper;
   auto nearest = MoveTree::build(tags, nearest_neighbour_params(params));
   if (!nearest) return core::make_error(name + ": " + nearest.error().message);
-  auto tree = MoveTree::build(std::move(tags), params);
+  auto tree = MoveTree::build(tags, params);
   if (!tree) return core::make_error(name + ": " + tree.error().message);
-  return FoldModels{std::make_shared<const MoveTree>(std::move(*tree)),
-                    std::make_shared<const MoveTree>(std::move(*nearest)), std::move(*dh)};
+  params.method = MatchMethod::blend;
+  auto blend = MoveTree::build(tags, params);
+  if (!blend) return core::make_error(name + ": " + blend.error().message);
+  FoldModels m{std::make_shared<const MoveTree>(std::move(*tree)), std::make_shared<const MoveTree>(std::move(*nearest)),
+               std::make_shared<const MoveTree>(std::move(*blend)), std::move(*dh), {}, 0.0, {}};
+  m.mean_hand.assign(tags.front().hand.angles_rad.size(), 0.0);
+  for (const Tag& t : tags) {
+    for (std::size_t j = 0; j < m.mean_hand.size(); ++j) m.mean_hand[j] += t.hand.angles_rad[j];
+    m.mean_cf += t.cf;
+  }
+  for (double& v : m.mean_hand) v /= static_cast<double>(tags.size());
+  m.mean_cf /= static_cast<double>(tags.size());
+  m.tags = std::move(tags);
+  return m;
 }
 
 core::Status check_inputs(std::span<const EvalClip> clips, const EvalSubjects& subjects, Holdout holdout) {
@@ -269,6 +392,11 @@ core::Status check_inputs(std::span<const EvalClip> clips, const EvalSubjects& s
   }
   if (holdout == Holdout::subject && ids.size() < 2) {
     return core::make_error("eval: --holdout subject needs clips of at least two subjects");
+  }
+  if (holdout == Holdout::object) {
+    std::set<std::string> objects;
+    for (const EvalClip& c : clips) objects.insert(c.object_name);
+    if (objects.size() < 2) return core::make_error("eval: --holdout object needs clips of at least two objects");
   }
   return core::Ok{};
 }
@@ -301,7 +429,7 @@ core::Result<EvalReport> evaluate(std::span<const EvalClip> clips, const EvalSub
   r.training_tags_mean = tags_sum / static_cast<double>(folds.size());
   r.wrist_fit_rms_max_m = totals.fit_rms_max;
   for (int m = 0; m < kMethodCount; ++m) {
-    const bool has_choice = static_cast<Method>(m) != Method::distance;
+    const bool has_choice = matcher::has_choice(static_cast<Method>(m));
     r.methods[m].method = static_cast<Method>(m);
     r.methods[m].all = totals.table[m][kZoneCount].mean(has_choice);
     for (int z = 0; z < kZoneCount; ++z) r.methods[m].zones[z] = totals.table[m][z].mean(has_choice);
@@ -310,7 +438,7 @@ core::Result<EvalReport> evaluate(std::span<const EvalClip> clips, const EvalSub
   }
   for (const auto& [name, sums] : totals.objects) {
     ObjectReport o{name, sums.clips, {}};
-    for (int m = 0; m < kMethodCount; ++m) o.methods[m] = sums.methods[m].mean(static_cast<Method>(m) != Method::distance);
+    for (int m = 0; m < kMethodCount; ++m) o.methods[m] = sums.methods[m].mean(has_choice(static_cast<Method>(m)));
     r.objects.push_back(std::move(o));
   }
   return r;

@@ -40,14 +40,18 @@ struct EvalClip {
   std::vector<EvalFrame> frames;  // time order
 };
 
-// The hand of one subject: its model (calibration, hand length) and side.
+// The hand of one subject: its model (calibration, hand length) and side. Without a model (data imported from
+// another system, whose hand angles are not the glove's), fingertip errors are not scored and the cf error is that
+// of the cf each method predicts (the recorded cf of the tags it used).
 struct EvalSubject {
-  core::HandModel model;
+  std::optional<core::HandModel> model;
   core::Hand hand = core::Hand::right;
 };
 using EvalSubjects = std::map<std::string, EvalSubject, std::less<>>;
 
-enum class Holdout { trial, subject };
+// trial: one clip (a recorded sequence) out; sequence: the same, for imported frames; subject: one subject's
+// clips out; object: one object's clips out.
+enum class Holdout { trial, subject, sequence, object };
 std::string_view holdout_name(Holdout h);
 std::optional<Holdout> holdout_from_name(std::string_view name);
 
@@ -59,9 +63,13 @@ struct EvalOptions {
   double baseline_fraction = 0.1;  // share of training tags that defines baseline (b)'s open and closed hands
 };
 
-enum class Method { move_tree = 0, nearest = 1, distance = 2 };
-inline constexpr int kMethodCount = 3;
-std::string_view method_name(Method m);  // move-tree | nearest-neighbour | distance-only
+// move_tree: the paper's rule (MatchMethod::paper); blend: MatchMethod::blend; nearest: the nearest tag on the arm
+// feature; distance: open/closed hands by distance; mean: the training tags' mean hand, whatever the query;
+// oracle: the training tag whose hand is nearest the recorded one (a lower bound no method can pass).
+enum class Method { move_tree = 0, nearest = 1, distance = 2, blend = 3, mean = 4, oracle = 5 };
+inline constexpr int kMethodCount = 6;
+std::string_view method_name(Method m);  // move-tree | nearest-neighbour | distance-only | blend | mean-hand | oracle
+bool has_choice(Method m);               // it chooses a tag through the live matcher (flicker applies)
 
 // How the move tree's query reached its answer at a frame (DESIGN.md's query): the main path (C1 = the tags within
 // τ, C2 = those in the zone's band), or a fallback. No tag within τ is the same event for both trees, as C1 does not
@@ -89,6 +97,12 @@ struct Metrics {
   std::optional<double> clip_flicker_per_s;  // clip_changes / seconds; none for a method without a chosen tag
   std::size_t fallback_frames = 0;      // frames answered by a fallback (either kind)
   std::size_t no_tag_within_tau_frames = 0;  // of those, frames with no tag within τ (C1 = all tags)
+  std::size_t fingertip_frames = 0;     // frames with a fingertip error (a subject with a hand model)
+  // Mean jerk (|third difference| / dt³ of the angles, mean over joints, rad/s³) over the frames that end four
+  // consecutive scored frames: of the hand the method serves (blended), and of the recorded hand on those frames.
+  std::size_t jerk_frames = 0;
+  double jerk_rad_s3 = 0.0;
+  double recorded_jerk_rad_s3 = 0.0;
 };
 
 struct MethodReport {
@@ -126,20 +140,20 @@ struct Fold {
 std::vector<Fold> make_folds(std::span<const EvalClip> clips, Holdout holdout);
 
 // The training tags of a fold (every `interval` frames whose frame and next frame are not stale, as `tree build`
-// tags clips) and each tag's effector-to-box distance (for baseline b).
+// tags clips, with their context) and each tag's effector-to-box distance (for baseline b).
 std::vector<Tag> fold_tags(std::span<const EvalClip> clips, const Fold& fold, std::uint32_t interval,
                            std::vector<double>* distance_m = nullptr);
 
 // The per-frame errors of one predicted handshape against a recorded frame.
 struct FrameError {
   double joint_angle_deg = 0.0;
-  double fingertip_mm = 0.0;
+  std::optional<double> fingertip_mm;  // with the subject's hand model only
   double cf_error = 0.0;
 };
 // `wrist` is the recorded frame's fitted wrist (fit_recorded_wrist): the predicted angles are placed there through
-// the subject's hand model.
+// the subject's hand model. `predicted_cf` is used when the subject has no model.
 FrameError frame_error(std::span<const double> predicted_rad, const EvalFrame& recorded, const EvalSubject& subject,
-                       const core::WristFrame& wrist);
+                       const core::WristFrame& wrist, double predicted_cf = 0.0);
 
 // Errors: fewer than two clips, or than two subjects for holdout=subject; a clip whose subject is not in
 // `subjects`; a tree that does not build (naming the fold).

@@ -59,6 +59,20 @@ struct KdIndex::Impl {
 
 bool CandidateSet::addPoint(double d2, std::uint32_t local) {
   const std::uint32_t index = base_ + local;
+  if (k_ > 0) {
+    auto farther = [](const Candidate& a, const Candidate& b) { return a.distance_sq < b.distance_sq; };
+    if (items_.size() < k_) {
+      items_.push_back({index, d2});
+      std::push_heap(items_.begin(), items_.end(), farther);
+      if (items_.size() == k_) limit_ = items_.front().distance_sq;
+    } else if (d2 < items_.front().distance_sq) {
+      std::pop_heap(items_.begin(), items_.end(), farther);
+      items_.back() = {index, d2};
+      std::push_heap(items_.begin(), items_.end(), farther);
+      limit_ = items_.front().distance_sq;
+    }
+    return true;
+  }
   if (!nearest_) {
     if (d2 <= limit_) items_.push_back({index, d2});
     return true;

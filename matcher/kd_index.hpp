@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <vector>
@@ -28,6 +29,15 @@ class CandidateSet {
     limit_ = inflate(bound_sq);
     best_ = limit_;
     nearest_ = nearest;
+    k_ = 0;
+    items_.clear();
+  }
+  // Keeps the k nearest (a max-heap on distance until sorted by the caller); k > 0.
+  void reset_k(std::size_t k) {
+    limit_ = std::numeric_limits<double>::infinity();
+    best_ = limit_;
+    nearest_ = false;
+    k_ = k;
     items_.clear();
   }
   double worstDist() const { return limit_; }
@@ -42,6 +52,7 @@ class CandidateSet {
   double limit_ = 0.0;
   double best_ = 0.0;
   bool nearest_ = true;
+  std::size_t k_ = 0;
   std::uint32_t base_ = 0;
   std::vector<Candidate> items_;
 };

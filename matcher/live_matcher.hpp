@@ -17,6 +17,8 @@ struct LiveParams {
   double threshold = -1.0;                 // arm threshold τ; < 0: the tree's default
   core::Nanos blend_time_ns = 150'000'000; // 95% of a change of handshape is covered in this time
   double switch_margin = 0.05;             // a new tag must be nearer than the current one by this arm distance
+                                           // (paper only; blend follows its clip by BlendParams::follow_margin)
+  std::optional<MatchMethod> method;       // none: the tree's (TreeParams::method)
 };
 
 struct LiveInput {
@@ -32,8 +34,11 @@ struct Prediction {
   std::uint32_t tag = 0;     // index in the tree
   std::string clip;
   std::int64_t frame = 0;
-  Handshape handshape;       // the chosen tag's
+  Handshape handshape;       // the chosen tag's (blend: the weighted mean of C2's hands)
   Handshape blended;         // moving toward it
+  double cf = 0.0;           // cf of `handshape` as the tags recorded it (blend: their weighted mean)
+  MatchMethod method = MatchMethod::paper;  // the method that answered
+  std::uint32_t blended_tags = 1;           // tags in `handshape`
   Zone zone = Zone::far;
   double distance = 0.0;     // arm distance of the chosen tag to this frame
   bool fallback = false;
@@ -52,6 +57,7 @@ class LiveMatcher {
  private:
   // The current tag is kept while it stays in C2 and no tag is nearer by more than the margin.
   bool keep_current(const ArmFeature& f, const MatchAnswer& best, Zone zone, double tau, double* distance) const;
+  Prediction update_blend(const LiveInput& in, const ArmFeature& f, Prediction p);
   void blend_toward(const Handshape& target, core::Nanos time_ns, bool first);
 
   std::shared_ptr<const MoveTree> tree_;
@@ -64,6 +70,15 @@ class LiveMatcher {
   bool keypoints_live_ = false;
   std::optional<std::uint32_t> hand_of_;  // the tag whose handshape hand_ holds (kept while the choice is kept)
   Handshape hand_;
+  MatchMethod method_ = MatchMethod::paper;
+  std::optional<core::Vec3> last_effector_;  // blend: the previous input's effector and time (approach speed)
+  core::Nanos last_effector_ns_ = 0;
+  std::vector<MoveTree::Neighbour> neighbours_;  // blend: scratch
+  struct Scored {
+    std::uint32_t index;
+    double arm, score;
+  };
+  std::vector<Scored> scored_;
 };
 
 }  // namespace graspd::matcher

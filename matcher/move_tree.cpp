@@ -69,7 +69,69 @@ core::Result<Tag> MoveTree::tag(std::uint32_t i) const {
   if (!a) return a.error();
   auto h = hand(i);
   if (!h) return h.error();
-  return Tag{std::string(clip(i)), frame(i), *a, cf(i), std::move(*h)};
+  Tag t{std::string(clip(i)), frame(i), *a, cf(i), std::move(*h), std::nullopt};
+  if (has_context()) t.context = context(i);
+  return t;
+}
+
+std::uint32_t MoveTree::format_version() const {
+  return impl_->format_version ? impl_->format_version : detail::kFormatVersion;
+}
+
+bool MoveTree::has_context() const { return impl_->n > 0 && impl_->context.size() == impl_->n * detail::kContextValues; }
+
+TagContext MoveTree::context(std::uint32_t i) const {
+  const double* c = impl_->context.data() + std::size_t{i} * detail::kContextValues;
+  return {c[0], c[1], c[2]};
+}
+
+void MoveTree::nearest_k(const ArmFeature& f, std::size_t k, std::vector<Neighbour>& out) const {
+  out.clear();
+  const Impl& m = *impl_;
+  if (m.n == 0 || k == 0 || !m.all) return;
+  thread_local detail::CandidateSet cs;
+  cs.reset_k(k);
+  m.all->search(f.data(), cs);
+  for (const detail::Candidate& c : cs.items()) out.push_back({c.index, std::sqrt(c.distance_sq)});
+  std::sort(out.begin(), out.end(),
+            [this](const Neighbour& a, const Neighbour& b) { return better(a.distance, a.index, b.distance, b.index); });
+}
+
+std::optional<std::uint32_t> MoveTree::next_in_clip(std::uint32_t i) const {
+  const Impl& m = *impl_;
+  if (m.clip_position.empty()) return std::nullopt;
+  const std::size_t p = std::size_t{m.clip_position[i]} + 1;
+  if (p >= m.n) return std::nullopt;
+  const std::uint32_t next = m.clip_order[p];
+  if (m.clip_rank[next] != m.clip_rank[i]) return std::nullopt;
+  return next;
+}
+
+std::string_view match_method_name(MatchMethod m) { return m == MatchMethod::blend ? "blend" : "paper"; }
+
+std::optional<MatchMethod> match_method_from_name(std::string_view name) {
+  if (name == "paper") return MatchMethod::paper;
+  if (name == "blend") return MatchMethod::blend;
+  return std::nullopt;
+}
+
+core::Status check_blend(const BlendParams& b) {
+  if (b.arm_candidates < 1 || b.arm_candidates > 4096) return core::make_error("blend: arm_candidates must be 1..4096");
+  if (b.neighbours < 1 || b.neighbours > b.arm_candidates) {
+    return core::make_error("blend: neighbours must be 1..arm_candidates (" + std::to_string(b.arm_candidates) + ")");
+  }
+  const std::pair<const char*, double> positive[] = {{"distance_scale_m", b.distance_scale_m},
+                                                     {"approach_scale_mps", b.approach_scale_mps},
+                                                     {"size_scale_m", b.size_scale_m},
+                                                     {"distance_cap_m", b.distance_cap_m},
+                                                     {"softening", b.softening}};
+  for (const auto& [name, v] : positive) {
+    if (!(v > 0.0) || !std::isfinite(v)) return core::make_error(std::string("blend: ") + name + " must be a finite number > 0");
+  }
+  if (!(b.follow_margin >= 0.0) || !std::isfinite(b.follow_margin)) {
+    return core::make_error("blend: follow_margin must be a finite number >= 0");
+  }
+  return core::ok_status();
 }
 
 bool MoveTree::better(double da, std::uint32_t a, double db, std::uint32_t b) const {

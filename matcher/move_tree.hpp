@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -18,6 +19,32 @@
 
 namespace graspd::matcher {
 
+// What graspd serves from a tree (matcher/PARAMETERS.md measures both):
+// - paper: DESIGN.md's query exactly (the zone's cf band over the arm-nearest tags, one tag's hand).
+// - blend: C1 = the `arm_candidates` tags nearest on the arm feature; each is scored by its arm distance and by how
+//   far its context (TagContext: distance to the object, approach speed, object size) is from the query's, each
+//   difference divided by its scale; C2 = the `neighbours` best; the served hand is their mean weighted by
+//   1 / (score + softening). The cf the bands ask for is thus learned from the tags recorded at the same distance,
+//   approach and object size, and several tags are blended instead of one. Needs tags with context.
+enum class MatchMethod : std::uint32_t { paper = 0, blend = 1 };
+std::string_view match_method_name(MatchMethod m);  // paper | blend
+std::optional<MatchMethod> match_method_from_name(std::string_view name);
+
+struct BlendParams {
+  std::uint32_t arm_candidates = 64;  // C1
+  std::uint32_t neighbours = 8;       // C2, blended
+  double distance_scale_m = 0.05;     // a distance difference of this counts as 1 of arm distance
+  double approach_scale_mps = 0.25;   // an approach speed difference of this counts as 1
+  double size_scale_m = 0.02;         // an object size difference of this counts as 1
+  double distance_cap_m = 0.6;        // distances beyond this compare as this (far is far)
+  double softening = 0.05;            // weight = 1 / (score + softening)
+  double follow_margin = 1.0;         // the followed clip is kept while it scores within this of the best
+  friend bool operator==(const BlendParams&, const BlendParams&) = default;
+};
+// Errors name the parameter: counts 1..4096 (neighbours <= arm_candidates), scales, cap and softening > 0, follow
+// margin >= 0.
+core::Status check_blend(const BlendParams& b);
+
 struct TreeParams {
   std::uint32_t interval = 10;    // frames between tags (recorded for `tree info`)
   FeatureWeights weights;
@@ -26,6 +53,8 @@ struct TreeParams {
   double default_threshold = 0.6; // arm threshold τ used when a query names none
   std::uint32_t leaf_max_size = 12;
   std::uint32_t block_size = 2048; // tags per cf-ordered block (the fallback search walks blocks outward)
+  MatchMethod method = MatchMethod::paper;  // what graspd serves from the tree unless its configuration says
+  BlendParams blend;
   friend bool operator==(const TreeParams&, const TreeParams&) = default;
 };
 
@@ -111,6 +140,19 @@ class MoveTree {
   core::Result<Handshape> hand(std::uint32_t i) const;
   core::Result<Tag> tag(std::uint32_t i) const;
   TreeStats stats() const;
+  std::uint32_t format_version() const;  // of the file it was loaded from (a built tree: the current one)
+
+  // Context of every tag (TagContext), when every tag had one at build time; a version 1 tree has none.
+  bool has_context() const;
+  TagContext context(std::uint32_t i) const;
+  // The k tags nearest f on the arm feature, nearest first (ties: the tie rule); fewer when the tree is smaller.
+  struct Neighbour {
+    std::uint32_t index = 0;
+    double distance = 0.0;
+  };
+  void nearest_k(const ArmFeature& f, std::size_t k, std::vector<Neighbour>& out) const;
+  // The tag after i in its clip (frame order), if any; none in a version 1 tree.
+  std::optional<std::uint32_t> next_in_clip(std::uint32_t i) const;
 
   ArmFeature feature_of(const ArmComponents& arm) const { return arm_feature(arm, params().weights); }
   Zone zone_of(const MatchQuery& q) const { return classify_zone(q.effector_m, q.object, params().zones); }

@@ -49,12 +49,22 @@ struct Handshape {
   friend bool operator==(const Handshape&, const Handshape&) = default;
 };
 
+// Where the hand was against the object at a tag's frame: what the blend method compares beside the arm feature
+// (matcher/context.hpp says how each is taken, live and offline alike).
+struct TagContext {
+  double distance_m = 0.0;     // effector (wrist) to the object's box grown by its margin; 0 on or inside it
+  double approach_mps = 0.0;   // d(distance)/dt: negative while the hand closes in, positive while it leaves
+  double object_size_m = 0.0;  // the object's smallest edge (its plain box): what the grip closes around
+  friend bool operator==(const TagContext&, const TagContext&) = default;
+};
+
 struct Tag {
   std::string clip;     // clip id, e.g. "S01-a30-t04"
   std::int64_t frame = 0;
   ArmComponents arm;
   double cf = 0.0;      // convergence factor: 0 = fist, 1 = flat hand
   Handshape hand;
+  std::optional<TagContext> context;  // known when the tag came from a clip with its object and times
   friend bool operator==(const Tag&, const Tag&) = default;
 };
 

@@ -28,6 +28,7 @@ core::Status check_params(const TreeParams& p) {
   if (p.block_size == 0) return core::make_error("tree parameters: block_size must be > 0");
   if (p.leaf_max_size == 0) return core::make_error("tree parameters: leaf_max_size must be > 0");
   if (!(p.default_threshold >= 0.0)) return core::make_error("tree parameters: default_threshold must be >= 0");
+  if (auto st = check_blend(p.blend); !st) return core::make_error("tree parameters: " + st.error().message);
   return core::ok_status();
 }
 
@@ -98,8 +99,9 @@ std::vector<Range> band_ranges(const std::vector<double>& cf, const CfBand& band
 // membership and the same band gap, and the tie rule picks the one earlier in that order. Every answer stays the
 // same, and a search no longer visits each of a run of identical tags (an arm held still, its 12-bit counts
 // unchanged: thousands of tags at distance 0 from a rest query, all of which the tie rule had to compare).
+// With context, tags that differ only in it are all kept (the blend method tells them apart).
 void drop_shadowed(std::vector<std::uint32_t>& order, const std::vector<Tag>& tags, const FeatureWeights& weights) {
-  using Key = std::array<std::uint64_t, kFeatureDims + 1>;
+  using Key = std::array<std::uint64_t, kFeatureDims + 4>;
   struct KeyHash {
     std::size_t operator()(const Key& k) const {
       std::uint64_t h = 1469598103934665603ull;
@@ -122,6 +124,11 @@ void drop_shadowed(std::vector<std::uint32_t>& order, const std::vector<Tag>& ta
     Key k{};
     for (int d = 0; d < kFeatureDims; ++d) k[static_cast<std::size_t>(d)] = bits(f[static_cast<std::size_t>(d)]);
     k[kFeatureDims] = bits(tags[i].cf);
+    if (const auto& c = tags[i].context) {
+      k[kFeatureDims + 1] = bits(c->distance_m);
+      k[kFeatureDims + 2] = bits(c->approach_mps);
+      k[kFeatureDims + 3] = bits(c->object_size_m);
+    }
     if (seen.insert(k).second) kept.push_back(i);
   }
   order.swap(kept);
@@ -144,6 +151,17 @@ core::Result<MoveTree> MoveTree::build(std::vector<Tag> tags, const TreeParams& 
   for (const Tag& t : tags) c.clip_names.push_back(t.clip);
   std::sort(c.clip_names.begin(), c.clip_names.end());
   c.clip_names.erase(std::unique(c.clip_names.begin(), c.clip_names.end()), c.clip_names.end());
+  const bool context = n > 0 && std::all_of(tags.begin(), tags.end(), [](const Tag& t) { return t.context.has_value(); });
+  for (const Tag& t : tags) {
+    if (t.context && !(std::isfinite(t.context->distance_m) && std::isfinite(t.context->approach_mps) &&
+                       std::isfinite(t.context->object_size_m))) {
+      return core::make_error(name_of(t) + ": context is not finite");
+    }
+  }
+  if (params.method == MatchMethod::blend && !context) {
+    return core::make_error("tree parameters: method blend needs every tag's context (distance, approach, object "
+                            "size); tags from --tags without \"context\" have none: use --method paper");
+  }
   std::vector<std::uint32_t> rank(n);
   for (std::size_t i = 0; i < n; ++i) {
     rank[i] = static_cast<std::uint32_t>(std::lower_bound(c.clip_names.begin(), c.clip_names.end(), tags[i].clip) -
@@ -177,12 +195,18 @@ core::Result<MoveTree> MoveTree::build(std::vector<Tag> tags, const TreeParams& 
     c.frame.push_back(t.frame);
     c.hand.insert(c.hand.end(), t.hand.angles_rad.begin(), t.hand.angles_rad.end());
     c.has_keypoints.push_back(t.hand.keypoints_m ? 1 : 0);
+    if (context) c.context.insert(c.context.end(), {t.context->distance_m, t.context->approach_mps, t.context->object_size_m});
     if (keypoints) {
       for (int k = 0; k < kKeypoints; ++k) append(c.keypoints, t.hand.keypoints_m ? (*t.hand.keypoints_m)[k] : core::Vec3{});
     }
   }
   tags.clear();
   tags.shrink_to_fit();
+  c.clip_order.resize(kept);
+  std::iota(c.clip_order.begin(), c.clip_order.end(), 0u);
+  std::sort(c.clip_order.begin(), c.clip_order.end(), [&c](std::uint32_t a, std::uint32_t b) {
+    return c.clip_rank[a] != c.clip_rank[b] ? c.clip_rank[a] < c.clip_rank[b] : c.frame[a] < c.frame[b];
+  });
 
   std::vector<std::pair<std::uint32_t, Range>> plan;
   if (kept > 0) plan.push_back({0, {0, static_cast<std::uint32_t>(kept), detail::PartKind::all}});

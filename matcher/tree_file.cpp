@@ -125,6 +125,15 @@ std::vector<std::byte> serialize_tree(const TreeContent& c) {
     }
     section(w, table, SectionId::index, std::span<const std::byte>(idx));
   }
+  section(w, table, SectionId::context, std::span<const double>(c.context));
+  {
+    const BlendParams& b = c.params.blend;
+    const detail::MethodRecord r{static_cast<std::uint32_t>(c.params.method), b.arm_candidates, b.neighbours, 0,
+                                 b.distance_scale_m, b.approach_scale_mps, b.size_scale_m, b.distance_cap_m,
+                                 b.softening, b.follow_margin};
+    section(w, table, SectionId::method, std::span<const detail::MethodRecord>(&r, 1));
+  }
+  section(w, table, SectionId::clip_order, std::span<const std::uint32_t>(c.clip_order));
   for (SectionEntry& e : table) e.checksum = hash64(out.data() + e.offset, e.bytes);
 
   std::memcpy(h.magic, kMagic, sizeof kMagic);
@@ -154,7 +163,7 @@ core::Error file_error(const MoveTree::Impl& m, std::size_t offset, const std::s
 
 const char* section_name(std::uint32_t id) {
   static const char* names[] = {"?", "clip names", "features", "cf", "clip ranks", "frames", "arm components",
-                                "hands", "keypoint flags", "keypoints", "KD index"};
+                                "hands", "keypoint flags", "keypoints", "KD index", "context", "method", "clip order"};
   return id < std::size(names) ? names[id] : "?";
 }
 
@@ -176,6 +185,8 @@ std::uint64_t expected_bytes(const FileHeader& h, SectionId id) {
     case SectionId::hand: return n * h.hand_angles * 8;
     case SectionId::has_keypoints: return n;
     case SectionId::keypoints: return h.has_keypoints ? n * kKeypoints * 3 * 8 : 0;
+    case SectionId::method: return sizeof(detail::MethodRecord);
+    case SectionId::clip_order: return n * 4;
     default: return ~std::uint64_t{0};  // variable
   }
 }
@@ -312,11 +323,12 @@ core::Status parse_tree(MoveTree::Impl& m, Verify verify) {
   if (m.bytes.empty()) return file_error(m, 0, "empty file, not a tree");
   if (!in.get(h)) return file_error(m, m.bytes.size(), "truncated header (" + std::to_string(m.bytes.size()) + " bytes)");
   if (std::memcmp(h.magic, detail::kMagic, sizeof h.magic) != 0) return file_error(m, 0, "not a graspd tree file (bad magic)");
-  if (h.format_version != detail::kFormatVersion) {
+  if (h.format_version != detail::kFormatVersion && h.format_version != detail::kFormatVersionV1) {
     return file_error(m, 8, "tree format version " + std::to_string(h.format_version) + ", this build reads " +
-                                std::to_string(detail::kFormatVersion));
+                                std::to_string(detail::kFormatVersionV1) + " and " + std::to_string(detail::kFormatVersion));
   }
-  if (h.header_bytes != sizeof(FileHeader) || h.section_count != detail::kSectionCount) {
+  const std::uint32_t sections = h.format_version == detail::kFormatVersionV1 ? detail::kSectionCountV1 : detail::kSectionCount;
+  if (h.header_bytes != sizeof(FileHeader) || h.section_count != sections) {
     return file_error(m, 12, "unexpected header size or section count");
   }
   if (h.file_bytes != m.bytes.size()) {
@@ -325,7 +337,7 @@ core::Status parse_tree(MoveTree::Impl& m, Verify verify) {
                           std::to_string(h.file_bytes) + " bytes, file has " + std::to_string(m.bytes.size()));
   }
   std::span<const SectionEntry> table;
-  if (!in.view(detail::kSectionCount, table)) return file_error(m, in.failed_at(), "truncated section table");
+  if (!in.view(sections, table)) return file_error(m, in.failed_at(), "truncated section table");
   if (auto st = check_header(m, h, table); !st) return st;
   if (auto st = check_sections(m, h, table, verify); !st) return st;
   m.params = get_params(h);
@@ -343,7 +355,39 @@ core::Status parse_tree(MoveTree::Impl& m, Verify verify) {
   m.hand = view<double>(m, sec(SectionId::hand));
   m.has_kp = view<std::uint8_t>(m, sec(SectionId::has_keypoints));
   m.kp = view<double>(m, sec(SectionId::keypoints));
+  m.format_version = h.format_version;
+  if (sections == detail::kSectionCount) {
+    const SectionEntry& ctx = sec(SectionId::context);
+    if (ctx.bytes != 0 && ctx.bytes != m.n * detail::kContextValues * 8) {
+      return file_error(m, ctx.offset, "section 'context' has " + std::to_string(ctx.bytes) + " bytes, expected 0 or " +
+                                           std::to_string(m.n * detail::kContextValues * 8));
+    }
+    m.context = view<double>(m, ctx);
+    detail::MethodRecord r{};
+    std::memcpy(&r, m.bytes.data() + sec(SectionId::method).offset, sizeof r);
+    if (r.method > static_cast<std::uint32_t>(MatchMethod::blend)) {
+      return file_error(m, sec(SectionId::method).offset, "unknown method " + std::to_string(r.method));
+    }
+    m.params.method = static_cast<MatchMethod>(r.method);
+    m.params.blend = {r.arm_candidates, r.neighbours, r.distance_scale_m, r.approach_scale_mps, r.size_scale_m,
+                      r.distance_cap_m, r.softening, r.follow_margin};
+    if (auto st = check_blend(m.params.blend); !st) return file_error(m, sec(SectionId::method).offset, st.error().message);
+    m.clip_order = view<std::uint32_t>(m, sec(SectionId::clip_order));
+  }
   if (auto st = parse_clip_names(m, sec(SectionId::clip_names), sec(SectionId::clip_rank).offset); !st) return st;
+  if (!m.clip_order.empty()) {
+    const std::size_t at = sec(SectionId::clip_order).offset;
+    m.clip_position.assign(m.n, 0xFFFFFFFFu);
+    for (std::size_t i = 0; i < m.n; ++i) {
+      const std::uint32_t t = m.clip_order[i];
+      const bool ordered = i == 0 || m.clip_rank[m.clip_order[i - 1]] < m.clip_rank[t] ||
+                           (m.clip_rank[m.clip_order[i - 1]] == m.clip_rank[t] && m.frame[m.clip_order[i - 1]] < m.frame[t]);
+      if (t >= m.n || m.clip_position[t] != 0xFFFFFFFFu || !ordered) {
+        return file_error(m, at + 4 * i, "clip order is not the tags in (clip, frame) order");
+      }
+      m.clip_position[t] = static_cast<std::uint32_t>(i);
+    }
+  }
   return parse_index(m, sec(SectionId::index));
 }
 

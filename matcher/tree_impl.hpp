@@ -15,7 +15,8 @@
 namespace graspd::matcher::detail {
 
 inline constexpr char kMagic[8] = {'G', 'R', 'S', 'P', 'T', 'R', 'E', 'E'};
-inline constexpr std::uint32_t kFormatVersion = 1;
+inline constexpr std::uint32_t kFormatVersion = 2;     // written; version 1 (no context, no method) still loads
+inline constexpr std::uint32_t kFormatVersionV1 = 1;
 
 struct FileHeader {
   char magic[8];
@@ -41,9 +42,29 @@ struct FileHeader {
 static_assert(sizeof(FileHeader) == 176);
 
 enum class SectionId : std::uint32_t {
-  clip_names = 1, features, cf, clip_rank, frame, arm, hand, has_keypoints, keypoints, index
+  clip_names = 1, features, cf, clip_rank, frame, arm, hand, has_keypoints, keypoints, index,
+  context,  // version 2: 3 doubles a tag (TagContext: distance, approach, object size), or empty
+  method,   // version 2: MethodRecord, the method and parameters the tree was built for
+  clip_order  // version 2: the tag indices in (clip, frame) order, so a clip can be followed forward
 };
-inline constexpr std::uint32_t kSectionCount = 10;
+inline constexpr std::uint32_t kSectionCount = 13;
+inline constexpr std::uint32_t kSectionCountV1 = 10;
+inline constexpr int kContextValues = 3;
+
+// The method section: which method graspd serves from this tree unless told otherwise, and its parameters.
+struct MethodRecord {
+  std::uint32_t method;          // MatchMethod
+  std::uint32_t arm_candidates;
+  std::uint32_t neighbours;
+  std::uint32_t reserved;
+  double distance_scale_m;
+  double approach_scale_mps;
+  double size_scale_m;
+  double distance_cap_m;
+  double softening;
+  double follow_margin;
+};
+static_assert(sizeof(MethodRecord) == 64);
 
 struct SectionEntry {
   std::uint32_t id;
@@ -79,6 +100,8 @@ struct TreeContent {
   std::vector<std::uint32_t> clip_rank;
   std::vector<std::int64_t> frame;
   std::vector<std::uint8_t> has_keypoints;
+  std::vector<double> context;          // kContextValues a tag, or empty when some tag has no context
+  std::vector<std::uint32_t> clip_order;  // tag indices by (clip rank, frame)
   std::uint32_t hand_angles = 0;
   std::vector<IndexPart> parts;
 };
@@ -111,6 +134,10 @@ struct MoveTree::Impl {
   std::span<const std::uint32_t> clip_offsets;  // clips + 1
   std::span<const char> clip_chars;
   std::span<const double> features, cf, arm, hand, kp;
+  std::span<const double> context;              // kContextValues a tag, or empty (a version 1 tree, or tags without)
+  std::uint32_t format_version = 0;
+  std::span<const std::uint32_t> clip_order;    // tag indices by (clip rank, frame); empty in a version 1 tree
+  std::vector<std::uint32_t> clip_position;     // inverse of clip_order (built at load when clip_order exists)
   std::span<const std::uint32_t> clip_rank;
   std::span<const std::int64_t> frame;
   std::span<const std::uint8_t> has_kp;

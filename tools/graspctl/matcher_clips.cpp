@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "matcher/tagger.hpp"
+#include "recorder/clip_object.hpp"
 #include "recorder/clip_reader.hpp"
 #include "tools/graspctl/matcher_cli.hpp"
 
@@ -29,6 +30,7 @@ core::Result<std::vector<matcher::Tag>> tags_of_clip(const TakeFile& file, std::
   recorder::ScanVisitors visit;
   visit.on_frame = [&frames](const v1::ClipFrame& f, std::uint64_t) {
     matcher::ClipFrame c;
+    c.t_ns = f.t_ns();
     bool ok = !f.stale() && vec3_at(f.shoulder(), 0, c.arm.shoulder_m) && vec3_at(f.elbow(), 0, c.arm.elbow_m) &&
               vec3_at(f.wrist(), 0, c.arm.wrist_m);
     c.cf = f.cf();
@@ -45,7 +47,9 @@ core::Result<std::vector<matcher::Tag>> tags_of_clip(const TakeFile& file, std::
   if (!usable) return usable.error();
   if (!*usable) return std::vector<matcher::Tag>{};
   if (auto st = identities.add(*scan.header, path); !st) return st.error();
-  return matcher::tag_frames(file.name, frames, interval);
+  auto object = recorder::clip_object(*scan.header, path.string());
+  if (!object) return object.error();
+  return matcher::tag_frames(file.name, frames, interval, &*object);
 }
 
 }  // namespace

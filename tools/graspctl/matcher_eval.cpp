@@ -12,6 +12,7 @@
 #include <set>
 
 #include "tools/graspctl/commands.hpp"
+#include "tools/graspctl/matcher_cli.hpp"
 #include "tools/graspctl/matcher_eval.hpp"
 
 namespace graspd::tools {
@@ -39,6 +40,7 @@ struct EvalArgs {
   std::vector<std::string> object_margins;  // --object-margin NAME=METRES
   std::string json;
   std::string takes = "final";
+  matcher::BlendParams blend;  // the blend method's parameters (as `tree build`)
 };
 
 matcher::ProgressFn progress_line(const char* what) {
@@ -114,7 +116,7 @@ void check_json_path(const std::string& path) {
 
 void run_eval(const EvalArgs& a) {
   const auto holdout = matcher::holdout_from_name(a.holdout);
-  if (!holdout) fail("--holdout: expected trial or subject, got '" + a.holdout + "'", 2);
+  if (!holdout) fail("--holdout: expected trial, subject, sequence or object, got '" + a.holdout + "'", 2);
   const auto takes = takes_from_name(a.takes);
   if (!takes) fail("--takes: expected final or all, got '" + a.takes + "'", 2);
   check_json_path(a.json);
@@ -133,6 +135,8 @@ void run_eval(const EvalArgs& a) {
   o.live.blend_time_ns = static_cast<core::Nanos>(a.blend_ms * 1e6);
   o.live.switch_margin = a.switch_margin;
   o.baseline_fraction = a.fraction;
+  o.tree.blend = a.blend;
+  if (auto st = matcher::check_blend(a.blend); !st) fail(st.error().message, 2);
   const auto t0 = std::chrono::steady_clock::now();
   auto data = load_eval_data(a.clips, *takes, progress_line("reading clips"));
   if (!data) fail(data.error().message);
@@ -200,6 +204,7 @@ void add_tree_options(CLI::App& cmd, EvalArgs& a) {
   cmd.add_option("--inside-max", a.bands.inside.hi, "cf band of the inside zone: cf <= this")->capture_default_str();
   cmd.add_option("--near-scale", a.near_scale, "Box scale about its centre that counts as near (of the box "
                  "grown by its grasp margin)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  add_blend_options(cmd, a.blend);
 }
 
 }  // namespace
@@ -211,7 +216,7 @@ void add_eval(CLI::App& app) {
       ->required();
   cmd->add_option("--holdout", a->holdout, "trial: a fold holds out every take of one trial (subject, object, "
                   "trial id), the tree from every other clip; subject: the tree from the other subjects' clips "
-                  "only")->required()->check(CLI::IsMember({"trial", "subject"}));
+                  "only")->required()->check(CLI::IsMember({"trial", "subject", "sequence", "object"}));
   cmd->add_option("--takes", a->takes, "final: each trial's final take only (its session.json's clip for a "
                   "complete trial, else its latest <trial>-rN.clip); all: every .clip (a trial's takes are still "
                   "held out together)")->capture_default_str()->check(CLI::IsMember({"final", "all"}));

@@ -6,6 +6,7 @@
 
 #include "core/subject.hpp"
 #include "matcher/zones.hpp"
+#include "recorder/clip_object.hpp"
 #include "recorder/clip_reader.hpp"
 #include "tools/graspctl/matcher_eval.hpp"
 
@@ -61,9 +62,8 @@ core::Status read_clip(const TakeFile& file, TakeIdentities& identities, EvalDat
   if (!usable) return usable.error();
   if (!*usable) return core::Ok{};
   const v1::ClipHeader& h = *scan.header;
-  if (h.object_center_m_size() != 3 || h.object_size_m_size() != 3) {
-    return core::make_error(path.string() + ": header: object_center_m and object_size_m need 3 values each");
-  }
+  auto object = recorder::clip_object(h, path.string());
+  if (!object) return object.error();
   if (h.subject_id().empty()) return core::make_error(path.string() + ": header: subject_id is empty");
   if (auto st = add_subject(path, h, data); !st) return st;
   if (auto st = identities.add(h, path); !st) return st;
@@ -71,12 +71,7 @@ core::Status read_clip(const TakeFile& file, TakeIdentities& identities, EvalDat
   data.trials.push_back(trial_key(h, file.name));
   clip.subject = h.subject_id();
   clip.object_name = h.object_name();
-  clip.object.center_m = {h.object_center_m(0), h.object_center_m(1), h.object_center_m(2)};
-  clip.object.size_m = {h.object_size_m(0), h.object_size_m(1), h.object_size_m(2)};
-  clip.object.margin_m = h.object_margin_m();  // absent in clips written before margins: 0
-  if (auto why = matcher::margin_problem(clip.object.margin_m)) {
-    return core::make_error(path.string() + ": header: object_margin_m " + std::string(*why));
-  }
+  clip.object = *object;
   for (const matcher::EvalFrame& f : clip.frames) data.stale_frames += f.stale ? 1 : 0;
   data.clips.push_back(std::move(clip));
   return core::Ok{};

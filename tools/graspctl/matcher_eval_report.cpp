@@ -18,20 +18,24 @@ std::string fmt(const char* format, double v) {
 
 // `width`: of the first column (7 for zones, 17 for paths and objects).
 std::string row(std::string_view zone, std::string_view method, const Metrics& m, int width = 7) {
-  char buf[200];
+  char buf[240];
   const bool any = m.frames > 0;
-  std::snprintf(buf, sizeof buf, "%-*s %-18s %8zu %14s %13s %9s %11s\n", width, std::string(zone).c_str(),
+  std::snprintf(buf, sizeof buf, "%-*s %-18s %8zu %14s %13s %9s %11s %11s %10s\n", width, std::string(zone).c_str(),
                 std::string(method).c_str(), m.frames, any ? fmt("%.2f", m.joint_angle_deg).c_str() : "-",
-                any ? fmt("%.1f", m.fingertip_mm).c_str() : "-", any ? fmt("%.3f", m.cf_error).c_str() : "-",
-                m.flicker_per_s ? fmt("%.2f", *m.flicker_per_s).c_str() : "-");
+                m.fingertip_frames ? fmt("%.1f", m.fingertip_mm).c_str() : "-",
+                any ? fmt("%.3f", m.cf_error).c_str() : "-",
+                m.flicker_per_s ? fmt("%.2f", *m.flicker_per_s).c_str() : "-",
+                m.clip_flicker_per_s ? fmt("%.2f", *m.clip_flicker_per_s).c_str() : "-",
+                m.jerk_frames && m.recorded_jerk_rad_s3 > 0
+                    ? fmt("%.2f", m.jerk_rad_s3 / m.recorded_jerk_rad_s3).c_str() : "-");
   return buf;
 }
 
 // The column names under a table whose first column is `first`, `width` wide.
 std::string columns(const char* first, int width) {
-  char cols[200];
-  std::snprintf(cols, sizeof cols, "%-*s %-18s %8s %14s %13s %9s %11s\n", width, first, "method", "frames",
-                "joint-deg", "fingertip-mm", "cf-error", "flicker/s");
+  char cols[240];
+  std::snprintf(cols, sizeof cols, "%-*s %-18s %8s %14s %13s %9s %11s %11s %10s\n", width, first, "method", "frames",
+                "joint-deg", "fingertip-mm", "cf-error", "flicker/s", "clip-chg/s", "jerk-x");
   return cols;
 }
 
@@ -49,13 +53,18 @@ nlohmann::json metrics_json(const Metrics& m) {
   nlohmann::json j = {{"frames", m.frames}, {"seconds", m.seconds}, {"changes", m.changes}};
   const bool any = m.frames > 0;
   j["joint_angle_deg"] = any ? nlohmann::json(m.joint_angle_deg) : nlohmann::json(nullptr);
-  j["fingertip_mm"] = any ? nlohmann::json(m.fingertip_mm) : nlohmann::json(nullptr);
+  j["fingertip_mm"] = m.fingertip_frames ? nlohmann::json(m.fingertip_mm) : nlohmann::json(nullptr);
   j["cf_error"] = any ? nlohmann::json(m.cf_error) : nlohmann::json(nullptr);
   j["flicker_per_s"] = m.flicker_per_s ? nlohmann::json(*m.flicker_per_s) : nlohmann::json(nullptr);
   j["clip_changes"] = m.clip_changes;
   j["clip_flicker_per_s"] = m.clip_flicker_per_s ? nlohmann::json(*m.clip_flicker_per_s) : nlohmann::json(nullptr);
   j["fallback_frames"] = m.fallback_frames;
   j["no_tag_within_tau_frames"] = m.no_tag_within_tau_frames;
+  j["jerk_frames"] = m.jerk_frames;
+  j["jerk_rad_s3"] = m.jerk_frames ? nlohmann::json(m.jerk_rad_s3) : nlohmann::json(nullptr);
+  j["recorded_jerk_rad_s3"] = m.jerk_frames ? nlohmann::json(m.recorded_jerk_rad_s3) : nlohmann::json(nullptr);
+  j["jerk_ratio"] = m.jerk_frames && m.recorded_jerk_rad_s3 > 0 ? nlohmann::json(m.jerk_rad_s3 / m.recorded_jerk_rad_s3)
+                                                                : nlohmann::json(nullptr);
   return j;
 }
 
@@ -70,7 +79,7 @@ std::string summary_table(const EvalReport& r) {
   std::snprintf(buf, sizeof buf, "%-18s %9s %18s %16s\n", "method", "fallback", "no-tag-within-tau", "clip-flicker/s");
   out += buf;
   for (const auto& m : r.methods) {
-    if (m.method == matcher::Method::distance) continue;
+    if (!matcher::has_choice(m.method)) continue;
     std::snprintf(buf, sizeof buf, "%-18s %9s %18s %16s\n", std::string(matcher::method_name(m.method)).c_str(),
                   share(m.all.fallback_frames, m.all.frames).c_str(),
                   share(m.all.no_tag_within_tau_frames, m.all.frames).c_str(),

@@ -28,6 +28,13 @@ void print_info(const std::string& path, const MoveTree& t, double load_ms) {
               s.keypoints ? "yes" : "no");
   std::printf("parameters: interval %u, default threshold %g, weights velocity %g pole %g forearm %g, leaf size %u\n",
               p.interval, p.default_threshold, p.weights.velocity, p.weights.pole, p.weights.forearm, p.leaf_max_size);
+  const BlendParams& b = p.blend;
+  std::printf("format version %u, method %s (served by graspd unless its configuration names another)%s\n",
+              t.format_version(), std::string(match_method_name(p.method)).c_str(),
+              t.has_context() ? ", tags with context" : ", tags without context (blend unavailable)");
+  std::printf("blend: arm candidates %u, neighbours %u, scales distance %g m approach %g m/s size %g m, distance cap "
+              "%g m, softening %g, follow margin %g\n", b.arm_candidates, b.neighbours, b.distance_scale_m,
+              b.approach_scale_mps, b.size_scale_m, b.distance_cap_m, b.softening, b.follow_margin);
   std::printf("zones: inside = box x%g, near = box x%g about its centre, else far\n", p.zones.inside_scale,
               p.zones.near_scale);
   std::printf("bands:\n");
@@ -51,6 +58,24 @@ void print_info(const std::string& path, const MoveTree& t, double load_ms) {
 }
 
 }  // namespace
+
+void add_blend_options(CLI::App& cmd, BlendParams& b) {
+  cmd.add_option("--arm-candidates", b.arm_candidates, "blend: C1, the tags nearest on the arm feature")
+      ->capture_default_str();
+  cmd.add_option("--neighbours", b.neighbours, "blend: C2, the best of C1 by arm and context, blended")
+      ->capture_default_str();
+  cmd.add_option("--distance-scale", b.distance_scale_m, "blend: a wrist-to-object distance difference (m) that "
+                 "counts as 1 of arm distance")->capture_default_str();
+  cmd.add_option("--approach-scale", b.approach_scale_mps, "blend: an approach speed difference (m/s) that counts "
+                 "as 1")->capture_default_str();
+  cmd.add_option("--size-scale", b.size_scale_m, "blend: an object size difference (m, smallest edge) that counts "
+                 "as 1")->capture_default_str();
+  cmd.add_option("--distance-cap", b.distance_cap_m, "blend: distances beyond this (m) compare as this")
+      ->capture_default_str();
+  cmd.add_option("--softening", b.softening, "blend: a tag's weight is 1 / (score + this)")->capture_default_str();
+  cmd.add_option("--follow-margin", b.follow_margin, "blend: the chosen clip is followed forward while its tag scores "
+                 "within this of the best")->capture_default_str();
+}
 
 void add_tree_info(CLI::App& tree) {
   auto path = std::make_shared<std::string>();
