@@ -64,7 +64,7 @@ struct Tag {
   ArmComponents arm;
   double cf = 0.0;      // convergence factor: 0 = fist, 1 = flat hand
   Handshape hand;
-  std::optional<TagContext> context;  // known when the tag came from a clip with its object and times
+  std::optional<TagContext> context = std::nullopt;  // known when the tag came from a clip with its object and times
   friend bool operator==(const Tag&, const Tag&) = default;
 };
 

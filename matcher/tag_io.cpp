@@ -90,6 +90,16 @@ Tag tag_from(const json& j) {
     for (int i = 0; i < kKeypoints; ++i) k[i] = vec3((*it)[i], "keypoints[" + std::to_string(i) + "]");
     t.hand.keypoints_m = k;
   }
+  if (auto it = j.find("context"); it != j.end() && !it->is_null()) {
+    if (!it->is_object()) throw FieldError{"context", "expected {\"distance\":m,\"approach\":m/s,\"object_size\":m}"};
+    TagContext c;
+    c.distance_m = number(need(*it, "distance", "context"), "context.distance");
+    c.approach_mps = number(need(*it, "approach", "context"), "context.approach");
+    c.object_size_m = number(need(*it, "object_size", "context"), "context.object_size");
+    if (!(c.distance_m >= 0.0)) throw FieldError{"context.distance", "expected metres >= 0"};
+    if (!(c.object_size_m >= 0.0)) throw FieldError{"context.object_size", "expected metres >= 0"};
+    t.context = c;
+  }
   return t;
 }
 
@@ -107,6 +117,10 @@ std::string format_tag_line(const Tag& t) {
     json k = json::array();
     for (const core::Vec3& p : *t.hand.keypoints_m) k.push_back(vec_json(p));
     j["keypoints"] = k;
+  }
+  if (t.context) {
+    j["context"] = {{"distance", t.context->distance_m}, {"approach", t.context->approach_mps},
+                    {"object_size", t.context->object_size_m}};
   }
   return j.dump();
 }

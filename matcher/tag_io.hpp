@@ -18,7 +18,9 @@
 namespace graspd::matcher {
 
 // One tag line: {"clip":…,"frame":…,"arm":{"velocity":[…],"pole":[…],"forearm":[…]},"cf":…,"hand":[…]}
-// plus the optional "keypoints":[[x,y,z] × 8] (metres). Unknown keys are ignored.
+// plus the optional "keypoints":[[x,y,z] × 8] (metres) and the optional
+// "context":{"distance":m,"approach":m/s,"object_size":m} (TagContext; the blend method needs it). Unknown keys are
+// ignored.
 core::Result<Tag> parse_tag_line(std::string_view line);
 std::string format_tag_line(const Tag& t);
 

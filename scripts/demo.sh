@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's demo: set-up, build, then graspd on emulated devices driven by the simulated subject (a CyberGlove
 # and a Gypsy exoskeleton on ptys), with a move tree built from the bundled sessions (data/sessions.tar.gz, unpacked
-# once into the build directory; `graspctl tree build --tags` over their tag lines), the tree loaded and the object
+# once into the build directory; `graspctl tree build` over their clips, so the tree serves the blend method), the
+# tree loaded and the object
 # set over graspd's socket, and live predictions in `graspctl watch` for DEMO_SECONDS (default 20); then everything
 # stops cleanly.
 # Usage: bash scripts/demo.sh      (as root on a fresh Debian 12; DEMO_BUILD_DIR overrides build/demo)
@@ -40,7 +41,7 @@ if [ "$(cat "$data/.unpacked" 2>/dev/null)" != "$sum" ]; then
   echo "$sum" >"$data/.unpacked"
 fi
 echo "demo: building a move tree from the bundled sessions ($(ls -d "$data"/sessions/*/ | wc -l) subjects)"
-"$graspctl" tree build --tags "$data/sessions/tags.jsonl" -o "$work/tree.gmt" >/dev/null
+"$graspctl" tree build "$data/sessions" -o "$work/tree.gmt" >/dev/null
 
 "$graspctl" emulate subject --subject "$subject" --loop >"$work/ptys" 2>"$work/emulator.log" &
 pids+=($!)

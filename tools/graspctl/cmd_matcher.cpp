@@ -1,11 +1,13 @@
 // graspctl's move-tree commands: `tree build`, `tree info`, `match`, `eval` (matcher_info.cpp prints `tree info`;
 // matcher_eval*.cpp is `eval`).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
 
+#include "matcher/live_matcher.hpp"
 #include "matcher/move_tree.hpp"
 #include "matcher/tag_io.hpp"
 #include "tools/graspctl/commands.hpp"
@@ -31,6 +33,7 @@ struct BuildArgs {
   std::string takes = "final";
   TreeParams params;
   std::vector<double> weights{1.0, 1.0, 1.0};
+  std::string method;  // empty: blend when every tag has a context, else paper
 };
 
 // A one-line progress bar on stderr when it is a terminal; nothing otherwise.
@@ -61,6 +64,16 @@ void run_build(BuildArgs& a) {
     const std::size_t read = selection.files.size() - selection.damaged.size();
     std::fprintf(stderr, "tree build: %s: %zu %s read, %s\n", a.clips_dir.c_str(), read, read == 1 ? "clip" : "clips",
                  skipped.c_str());
+  }
+  const bool context = !tags->empty() && std::all_of(tags->begin(), tags->end(), [](const Tag& t) { return t.context.has_value(); });
+  if (a.method.empty()) {
+    a.params.method = context ? MatchMethod::blend : MatchMethod::paper;
+    if (!context) {
+      std::fprintf(stderr, "tree build: %s: not every tag has a context (distance, approach, object size), so the "
+                   "tree serves the paper's method; tags from clips or --frames have one\n", source.c_str());
+    }
+  } else {
+    a.params.method = *match_method_from_name(a.method);
   }
   const std::size_t n = tags->size();
   const auto t0 = std::chrono::steady_clock::now();
@@ -103,6 +116,10 @@ void add_tree_build(CLI::App& tree) {
       ->capture_default_str();
   cmd->add_option("--near-scale", a->params.zones.near_scale, "Box scale about its centre that counts as near")
       ->capture_default_str();
+  cmd->add_option("--method", a->method, "What graspd serves from the tree (recorded in it): blend or paper "
+                  "(matcher/PARAMETERS.md); default blend when every tag has a context, else paper")
+      ->check(CLI::IsMember({"paper", "blend"}));
+  add_blend_options(*cmd, a->params.blend);
   cmd->callback([a] { run_build(*a); });
 }
 
@@ -110,6 +127,7 @@ struct MatchArgs {
   std::string tree;
   std::string input = "-";
   double threshold = -1.0;
+  std::string method = "paper";
 };
 
 void run_match(const MatchArgs& a) {
@@ -124,6 +142,16 @@ void run_match(const MatchArgs& a) {
   std::istream& in = a.input == "-" ? std::cin : file;
   const std::string source = a.input == "-" ? "<stdin>" : a.input;
   const bool flush_each = a.input == "-";
+  const bool blend = a.method == "blend";
+  if (blend && !tree->has_context()) fail("match", a.tree + ": --method blend needs a tree whose tags have a context");
+  std::shared_ptr<const MoveTree> shared;
+  std::unique_ptr<LiveMatcher> matcher;
+  if (blend) {
+    shared = std::make_shared<const MoveTree>(std::move(tree.value()));
+    LiveParams lp;
+    lp.method = MatchMethod::blend;
+    matcher = std::make_unique<LiveMatcher>(shared, lp);
+  }
   std::string line;
   for (std::size_t n = 1; std::getline(in, line); ++n) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -132,8 +160,16 @@ void run_match(const MatchArgs& a) {
       std::cout.flush();
       fail("match", at_line(source, n, q.error()).message);
     }
-    const MatchAnswer ans = tree->match(q.value(), a.threshold);
-    std::cout << format_answer_line(answer_line(tree.value(), ans)) << '\n';
+    if (blend) {
+      // One query alone: no previous frame, so its approach speed is 0; the answer is the best-scoring tag.
+      matcher->reset();
+      const Prediction p = matcher->update({q->arm, q->effector_m, q->object, 0});
+      if (!p.valid) fail("match", at_line(source, n, core::make_error(p.error)).message);
+      std::cout << format_answer_line({p.clip, p.frame, p.distance, p.zone, false}) << '\n';
+    } else {
+      const MatchAnswer ans = tree->match(q.value(), a.threshold);
+      std::cout << format_answer_line(answer_line(tree.value(), ans)) << '\n';
+    }
     if (flush_each) std::cout.flush();
   }
   std::cout.flush();
@@ -145,6 +181,9 @@ void add_match(CLI::App& app) {
   cmd->add_option("--tree", a->tree, "Tree file (graspctl tree build)")->required();
   cmd->add_option("--threshold", a->threshold, "Arm threshold τ (default: the tree's)")->check(CLI::NonNegativeNumber);
   cmd->add_option("input", a->input, "Query lines file, - for stdin")->capture_default_str();
+  cmd->add_option("--method", a->method, "paper: DESIGN.md's query exactly (the contract); blend: the best-scoring "
+                  "tag of the blend method for each query alone (approach speed 0)")
+      ->capture_default_str()->check(CLI::IsMember({"paper", "blend"}));
   cmd->callback([a] { run_match(*a); });
 }
 

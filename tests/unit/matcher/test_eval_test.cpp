@@ -92,7 +92,7 @@ TEST(EvalMetrics, JointAngleErrorIsTheMeanAbsoluteDifferenceInDegrees) {
   const EvalSubject subject = fixture_subject();
   EvalFrame rec;
   rec.angles_rad.assign(22, 0.0);
-  rec.keypoints_m = keypoints_at(rec.angles_rad, subject.model.hand_m(), turned_frame({0.2, -0.3, 1.0}));
+  rec.keypoints_m = keypoints_at(rec.angles_rad, subject.model->hand_m(), turned_frame({0.2, -0.3, 1.0}));
   std::vector<double> pred(22, 0.1);
   pred[4] = -0.2;
   pred[7] = -0.2;
@@ -104,7 +104,7 @@ TEST(EvalMetrics, FingertipErrorOfAWristPitchIsTheChordOfEachTipsSwing) {
   // Wrist pitch turns the whole hand about the wrist's radial axis: each tip moves along a chord 2·r·sin(θ/2),
   // r its distance from that axis. The recorded hand is placed at a turned frame; the fit must find it.
   const EvalSubject subject = fixture_subject();
-  const double h = subject.model.hand_m();
+  const double h = subject.model->hand_m();
   const core::WristFrame frame = turned_frame({0.2, -0.3, 1.0});
   EvalFrame rec;
   rec.angles_rad.assign(22, 0.0);
@@ -117,7 +117,7 @@ TEST(EvalMetrics, FingertipErrorOfAWristPitchIsTheChordOfEachTipsSwing) {
   const core::HandKeypoints local = core::hand_keypoints_local(core::expand_to_22(rec.angles_rad), h);
   double expected = 0.0;
   for (const core::Vec3& tip : local.fingertips) expected += 2.0 * std::hypot(tip.y, tip.z) * std::sin(theta / 2);
-  EXPECT_NEAR(e.fingertip_mm, 1000.0 * expected / 5.0, 1e-6);
+  EXPECT_NEAR(*e.fingertip_mm, 1000.0 * expected / 5.0, 1e-6);
   EXPECT_GT(e.fingertip_mm, 10.0);
 }
 
@@ -125,18 +125,18 @@ TEST(EvalMetrics, CfErrorComparesTheModelsCfOfThePredictionWithTheRecordedCf) {
   auto s = core::load_subject(std::string(GRASPD_SOURCE_DIR) + "/tests/fixtures/subjects/S01.toml");
   ASSERT_TRUE(s.ok());
   const EvalSubject subject = fixture_subject();
-  const core::Handshape fist = subject.model.handshape(std::span<const double>(s->glove.fist_raw));
-  const core::Handshape flat = subject.model.handshape(std::span<const double>(s->glove.flat_raw));
+  const core::Handshape fist = subject.model->handshape(std::span<const double>(s->glove.fist_raw));
+  const core::Handshape flat = subject.model->handshape(std::span<const double>(s->glove.flat_raw));
   EvalFrame rec;
   rec.angles_rad.assign(flat.begin(), flat.end());
   rec.cf = 0.75;
-  rec.keypoints_m = keypoints_at(rec.angles_rad, subject.model.hand_m(), turned_frame({0, 0, 1}));
+  rec.keypoints_m = keypoints_at(rec.angles_rad, subject.model->hand_m(), turned_frame({0, 0, 1}));
   EXPECT_NEAR(frame_error(std::vector<double>(fist.begin(), fist.end()), rec, subject, {}).cf_error, 0.75, 1e-9);
   EXPECT_NEAR(frame_error(std::vector<double>(flat.begin(), flat.end()), rec, subject, {}).cf_error, 0.25, 1e-9);
 }
 
 TEST(EvalFolds, TrialHoldoutTrainsOnEveryOtherClipAndSubjectHoldoutOnOtherSubjectsOnly) {
-  const double h = fixture_subject().model.hand_m();
+  const double h = fixture_subject().model->hand_m();
   std::vector<EvalClip> clips = {make_clip("S1-a", "S1", 30, 0.0, 0.8, reach_x, h),
                                  make_clip("S1-b", "S1", 30, 0.0, 0.8, reach_x, h),
                                  make_clip("S2-a", "S2", 30, 0.0, 0.8, reach_x, h)};
@@ -162,7 +162,7 @@ TEST(EvalLeaveOneOut, TheHeldOutClipNeverAnswersItself) {
   // Two clips with the same arm motion and different hands. If the held-out clip were in its tree, it would tie
   // with the other clip and win the tie for "A" (lowest clip id): A's error would be 0 and the mean half of this.
   const EvalSubjects subjects = {{"S1", fixture_subject()}};
-  const double h = subjects.at("S1").model.hand_m();
+  const double h = subjects.at("S1").model->hand_m();
   std::vector<EvalClip> clips = {make_clip("A", "S1", 40, 0.5, 0.8, reach_x, h),
                                  make_clip("B", "S1", 40, 0.0, 0.8, reach_x, h)};
   auto r = evaluate(clips, subjects, EvalOptions{});
@@ -183,7 +183,7 @@ TEST(EvalLeaveOneOut, SubjectHoldoutNeverTrainsOnTheHeldOutSubjectsOtherTrials) 
   // answer: every frame is 0.5 rad off. With trial holdout S1-a's tree holds S1-b, which wins the tie by clip id
   // (error 0), and S2's trees hold S1's clips, which win too (0.5 rad): half of that on average.
   const EvalSubjects subjects = {{"S1", fixture_subject()}, {"S2", fixture_subject()}};
-  const double h = subjects.at("S1").model.hand_m();
+  const double h = subjects.at("S1").model->hand_m();
   std::vector<EvalClip> clips = {make_clip("S1-a", "S1", 30, 0.5, 0.8, reach_x, h),
                                  make_clip("S1-b", "S1", 30, 0.5, 0.8, reach_x, h),
                                  make_clip("S2-a", "S2", 30, 0.0, 0.8, reach_x, h),
@@ -204,7 +204,7 @@ TEST(EvalLeaveOneOut, FlickerCountsChangesOfTheChosenTagPerSecond) {
   // Both clips reach along +x then turn to +y at frame 10: tags at frames 0 and 10; the live matcher holds tag 0
   // through frame 10 and switches once at frame 11. 20 frames 10 ms apart: 0.19 s a clip, one change each.
   const EvalSubjects subjects = {{"S1", fixture_subject()}};
-  const double h = subjects.at("S1").model.hand_m();
+  const double h = subjects.at("S1").model->hand_m();
   std::vector<EvalClip> clips = {make_clip("A", "S1", 20, 0.2, 0.8, reach_then_turn, h),
                                  make_clip("B", "S1", 20, 0.2, 0.8, reach_then_turn, h)};
   auto r = evaluate(clips, subjects, EvalOptions{});
@@ -220,7 +220,7 @@ TEST(EvalLeaveOneOut, FlickerCountsChangesOfTheChosenTagPerSecond) {
 
 TEST(EvalLeaveOneOut, StaleFramesAreNeitherTaggedNorScored) {
   const EvalSubjects subjects = {{"S1", fixture_subject()}};
-  const double h = subjects.at("S1").model.hand_m();
+  const double h = subjects.at("S1").model->hand_m();
   std::vector<EvalClip> clips = {make_clip("A", "S1", 30, 0.0, 0.8, reach_x, h),
                                  make_clip("B", "S1", 30, 0.0, 0.8, reach_x, h)};
   clips[0].frames[5].stale = true;
@@ -235,7 +235,7 @@ TEST(EvalLeaveOneOut, StaleFramesAreNeitherTaggedNorScored) {
 
 TEST(EvalLeaveOneOut, RefusesTooFewClipsSubjectsOrAMissingHandModel) {
   const EvalSubjects subjects = {{"S1", fixture_subject()}};
-  const double h = subjects.at("S1").model.hand_m();
+  const double h = subjects.at("S1").model->hand_m();
   std::vector<EvalClip> one = {make_clip("A", "S1", 20, 0.0, 0.8, reach_x, h)};
   EXPECT_FALSE(evaluate(one, subjects, EvalOptions{}).ok());
   std::vector<EvalClip> two = {one[0], make_clip("B", "S1", 20, 0.0, 0.8, reach_x, h)};
