@@ -63,32 +63,37 @@ TEST_F(GraspctlEval, PrintsARowPerZoneAndMethodAndWritesTheSameAsJson) {
                               &rc);
   ASSERT_EQ(rc, 0) << out;
   const std::vector<std::string> lines = split(out, '\n');
-  // The zone table (2 + 12 lines), the fallback summary (1 + 2), the paths (1 + 9), the band calls (1 + 6), the
-  // objects (1 + 3 per object: P01 and P02 grasp different objects).
-  ASSERT_EQ(lines.size(), 14u + 3u + 10u + 7u + 7u) << out;
+  // The zone table (2 + 4 zones x 6 methods), the fallback summary (1 + the 3 methods that choose tags), the paths
+  // (1 + 3 x 6), the band calls (1 + 2 x 6), the objects (1 + 6 per object: P01 and P02 grasp different objects).
+  ASSERT_EQ(lines.size(), 26u + 4u + 19u + 13u + 13u) << out;
   EXPECT_EQ(lines[0].rfind("eval ", 0), 0u) << lines[0];
   EXPECT_NE(lines[0].find("holdout trial, 8 clips of 2 subjects, 8 folds"), std::string::npos) << lines[0];
   EXPECT_EQ(split(lines[1], ' '),
-            (std::vector<std::string>{"zone", "method", "frames", "joint-deg", "fingertip-mm", "cf-error", "flicker/s"}));
+            (std::vector<std::string>{"zone", "method", "frames", "joint-deg", "fingertip-mm", "cf-error", "flicker/s",
+                                      "clip-chg/s", "jerk-x"}));
   const std::vector<std::string> zones = {"all", "far", "near", "inside"};
-  const std::vector<std::string> methods = {"move-tree", "nearest-neighbour", "distance-only"};
+  const std::vector<std::string> methods = {"move-tree", "nearest-neighbour", "distance-only", "blend", "mean-hand",
+                                            "oracle"};
   std::ifstream in(json);
   const nlohmann::json j = nlohmann::json::parse(in);
-  ASSERT_EQ(j["methods"].size(), 3u);
+  ASSERT_EQ(j["methods"].size(), methods.size());
   for (std::size_t z = 0; z < zones.size(); ++z) {
     for (std::size_t m = 0; m < methods.size(); ++m) {
-      const std::vector<std::string> cells = split(lines[2 + 3 * z + m], ' ');
-      ASSERT_EQ(cells.size(), 7u) << lines[2 + 3 * z + m];
+      const std::size_t at = 2 + methods.size() * z + m;
+      const std::vector<std::string> cells = split(lines[at], ' ');
+      ASSERT_EQ(cells.size(), 9u) << lines[at];
       EXPECT_EQ(cells[0], zones[z]);
       EXPECT_EQ(cells[1], methods[m]);
       const nlohmann::json& metrics = z == 0 ? j["methods"][m]["all"] : j["methods"][m]["zones"][zones[z]];
       EXPECT_EQ(j["methods"][m]["method"], methods[m]);
-      EXPECT_EQ(std::stoul(cells[2]), metrics["frames"].get<std::size_t>()) << lines[2 + 3 * z + m];
+      EXPECT_EQ(std::stoul(cells[2]), metrics["frames"].get<std::size_t>()) << lines[at];
       if (metrics["frames"].get<std::size_t>() > 0) {
         EXPECT_NEAR(std::stod(cells[3]), metrics["joint_angle_deg"].get<double>(), 0.006);
         EXPECT_NEAR(std::stod(cells[4]), metrics["fingertip_mm"].get<double>(), 0.06);
       }
-      EXPECT_EQ(cells[6] == "-", metrics["flicker_per_s"].is_null()) << lines[2 + 3 * z + m];
+      EXPECT_EQ(cells[6] == "-", metrics["flicker_per_s"].is_null()) << lines[at];
+      EXPECT_EQ(cells[7] == "-", metrics["clip_flicker_per_s"].is_null()) << lines[at];
+      EXPECT_EQ(cells[8] == "-", metrics["jerk_ratio"].is_null()) << lines[at];
     }
   }
   EXPECT_GT(j["frames"].get<std::size_t>(), 8u * 100u) << "8 clips of some seconds at 100 Hz";
@@ -104,8 +109,12 @@ TEST_F(GraspctlEval, PrintsARowPerZoneAndMethodAndWritesTheSameAsJson) {
     EXPECT_EQ(by_path, j["frames"].get<std::size_t>()) << methods[m];
     EXPECT_EQ(by_object, j["frames"].get<std::size_t>()) << methods[m];
   }
-  // The move tree's blended hand is nearer the recorded one than the distance-only hand.
-  EXPECT_LT(j["methods"][0]["all"]["joint_angle_deg"].get<double>(), j["methods"][2]["all"]["joint_angle_deg"].get<double>());
+  // The move tree's blended hand is nearer the recorded one than the distance-only hand; the blend method's is nearer
+  // than every baseline's; no method passes the oracle.
+  auto joint = [&](std::size_t m) { return j["methods"][m]["all"]["joint_angle_deg"].get<double>(); };
+  EXPECT_LT(joint(0), joint(2));
+  for (std::size_t baseline : {1u, 2u, 4u}) EXPECT_LT(joint(3), joint(baseline)) << methods[baseline];
+  for (std::size_t m = 0; m + 1 < methods.size(); ++m) EXPECT_LE(joint(5), joint(m)) << methods[m];
 }
 
 TEST_F(GraspctlEval, SubjectHoldoutHasOneFoldASubject) {
