@@ -97,7 +97,7 @@ std::vector<Tag> fold_tags(std::span<const EvalClip> clips, const Fold& fold, st
       const EvalFrame& f = clip.frames[i];
       if (f.stale || clip.frames[i + 1].stale) continue;
       const EvalFrame& next = clip.frames[i + 1];
-      Tag t{clip.id, static_cast<std::int64_t>(i), arm_components(f.arm, next.arm), f.cf,
+      Tag t{clip.id, static_cast<std::int64_t>(i), f.components ? *f.components : arm_components(f.arm, next.arm), f.cf,
             Handshape{f.angles_rad, std::nullopt},
             context_between(f.arm.wrist_m, next.arm.wrist_m, next.t_ns - f.t_ns, clip.object)};
       tags.push_back(std::move(t));
@@ -299,7 +299,8 @@ void run_clip(const EvalClip& clip, const EvalSubject& subject, const FoldModels
       continue;
     }
     LiveInput in;
-    in.arm = arm_components_live(previous && !previous->stale ? previous->arm : f.arm, f.arm);
+    in.arm = f.components ? *f.components
+                          : arm_components_live(previous && !previous->stale ? previous->arm : f.arm, f.arm);
     in.effector_m = f.arm.wrist_m;
     in.object = clip.object;
     in.time_ns = f.t_ns;

@@ -26,7 +26,8 @@ namespace graspd::matcher {
 struct EvalFrame {
   core::Nanos t_ns = 0;
   bool stale = false;  // no arm state: neither tagged nor scored (the daemon predicts nothing for it)
-  ArmPositions arm;    // lab-frame shoulder, elbow, wrist
+  ArmPositions arm;    // lab-frame shoulder, elbow, wrist (the wrist is the effector)
+  std::optional<ArmComponents> components;  // given directly by a source without positions (then used instead)
   std::array<core::Vec3, kKeypoints> keypoints_m{};  // recorded 5 fingertips then 3 palm points, lab frame
   std::vector<double> angles_rad;                    // the glove's joint angles, sensor order
   double cf = 0.0;

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 
+#include "matcher/frames_data.hpp"
 #include "matcher/live_matcher.hpp"
 #include "matcher/move_tree.hpp"
 #include "matcher/tag_io.hpp"
@@ -28,6 +29,7 @@ using namespace graspd::matcher;
 struct BuildArgs {
   std::string clips_dir;
   std::string tags;
+  std::string frames;
   std::string output;
   std::uint32_t interval = 10;
   std::string takes = "final";
@@ -46,19 +48,26 @@ ProgressFn terminal_progress(const std::string& what) {
   };
 }
 
+core::Result<std::vector<Tag>> tags_of_frames(const std::string& path, std::uint32_t interval) {
+  auto seqs = read_frames(path);
+  if (!seqs) return seqs.error();
+  return tags_from_frames(*seqs, interval);
+}
+
 void run_build(BuildArgs& a) {
-  if (!a.clips_dir.empty() && !a.tags.empty()) fail("tree build", "give either CLIPS_DIR or --tags, not both", 2);
-  if (a.clips_dir.empty() && a.tags.empty()) fail("tree build", "give CLIPS_DIR or --tags FILE", 2);
+  const int sources = !a.clips_dir.empty() + !a.tags.empty() + !a.frames.empty();
+  if (sources != 1) fail("tree build", "give one of CLIPS_DIR, --tags FILE or --frames FILE", 2);
   if (a.weights.size() != 3) fail("tree build", "--weights takes three numbers: velocity,pole,forearm", 2);
   a.params.interval = a.interval;
   a.params.weights = {a.weights[0], a.weights[1], a.weights[2]};
-  const std::string& source = a.clips_dir.empty() ? a.tags : a.clips_dir;
+  const std::string& source = !a.clips_dir.empty() ? a.clips_dir : (!a.tags.empty() ? a.tags : a.frames);
   if (stderr_is_terminal()) std::fprintf(stderr, "reading %s\n", source.c_str());
   const auto takes = takes_from_name(a.takes);
   if (!takes) fail("tree build", "--takes: expected final or all, got '" + a.takes + "'", 2);
   TakeSelection selection;
-  auto tags = a.clips_dir.empty() ? read_tags_file(a.tags)
-                                  : tags_from_clips(a.clips_dir, a.interval, *takes, &selection);
+  auto tags = !a.clips_dir.empty() ? tags_from_clips(a.clips_dir, a.interval, *takes, &selection)
+              : !a.tags.empty()    ? read_tags_file(a.tags)
+                                   : tags_of_frames(a.frames, a.interval);
   if (!tags) fail("tree build", tags.error().message);
   if (const std::string skipped = selection.summary(); !skipped.empty()) {
     const std::size_t read = selection.files.size() - selection.damaged.size();
@@ -102,6 +111,8 @@ void add_tree_build(CLI::App& tree) {
                   "skipped and counted on stderr); all: every .clip")->capture_default_str()
       ->check(CLI::IsMember({"final", "all"}));
   cmd->add_option("--tags", a->tags, "Tag interchange file (JSON lines, one tag a line)");
+  cmd->add_option("--frames", a->frames, "Frames interchange file (docs/frames-interchange.md, e.g. from `graspctl "
+                  "import`): tagged every --interval frames of each sequence, with context");
   cmd->add_option("-o,--output", a->output, "Tree file to write")->required();
   cmd->add_option("--interval", a->interval, "Frames between tags when tagging clips (recorded in the tree)")
       ->capture_default_str()->check(CLI::PositiveNumber);

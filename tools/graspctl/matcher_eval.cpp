@@ -11,6 +11,7 @@
 #include <memory>
 #include <set>
 
+#include "matcher/frames_data.hpp"
 #include "tools/graspctl/commands.hpp"
 #include "tools/graspctl/matcher_cli.hpp"
 #include "tools/graspctl/matcher_eval.hpp"
@@ -26,6 +27,7 @@ namespace {
 
 struct EvalArgs {
   std::string clips;
+  std::string frames;  // --frames FILE: imported frames (docs/frames-interchange.md) instead of clips
   std::string holdout;
   std::uint32_t interval = 10;
   double threshold = 0.6;
@@ -114,6 +116,20 @@ void check_json_path(const std::string& path) {
   if (!existed) std::filesystem::remove(path, ec);
 }
 
+// --frames FILE as eval's data: one clip a sequence, no hand models (matcher/frames_data.hpp).
+core::Result<EvalData> frames_data(const std::string& path) {
+  auto seqs = matcher::read_frames(path);
+  if (!seqs) return seqs.error();
+  if (seqs->empty()) return core::make_error(path + ": no frames");
+  auto d = matcher::eval_data_from_frames(*seqs);
+  if (!d) return core::make_error(path + ": " + d.error().message);
+  EvalData data;
+  data.clips = std::move(d->clips);
+  data.subjects = std::move(d->subjects);
+  for (const matcher::EvalClip& c : data.clips) data.trials.push_back(c.id);
+  return data;
+}
+
 void run_eval(const EvalArgs& a) {
   const auto holdout = matcher::holdout_from_name(a.holdout);
   if (!holdout) fail("--holdout: expected trial, subject, sequence or object, got '" + a.holdout + "'", 2);
@@ -121,7 +137,7 @@ void run_eval(const EvalArgs& a) {
   if (!takes) fail("--takes: expected final or all, got '" + a.takes + "'", 2);
   check_json_path(a.json);
   EvalRun run;
-  run.clips_dir = a.clips;
+  run.clips_dir = a.frames.empty() ? a.clips : a.frames;
   run.takes = a.takes;
   matcher::EvalOptions& o = run.options;
   o.holdout = *holdout;
@@ -137,8 +153,9 @@ void run_eval(const EvalArgs& a) {
   o.baseline_fraction = a.fraction;
   o.tree.blend = a.blend;
   if (auto st = matcher::check_blend(a.blend); !st) fail(st.error().message, 2);
+  if (a.clips.empty() == a.frames.empty()) fail("give --clips DIR or --frames FILE (one of them)", 2);
   const auto t0 = std::chrono::steady_clock::now();
-  auto data = load_eval_data(a.clips, *takes, progress_line("reading clips"));
+  auto data = a.frames.empty() ? load_eval_data(a.clips, *takes, progress_line("reading clips")) : frames_data(a.frames);
   if (!data) fail(data.error().message);
   apply_margins(a, run, data->clips);
   run.trials = std::set<std::string>(data->trials.begin(), data->trials.end()).size();
@@ -146,10 +163,11 @@ void run_eval(const EvalArgs& a) {
   run.not_final = data->not_final;
   run.damaged = data->damaged;
   run.skipped = data->skipped;
+  if (!a.frames.empty() && o.holdout == matcher::Holdout::trial) o.holdout = matcher::Holdout::sequence;
   auto report = o.holdout == matcher::Holdout::trial
                     ? evaluate_by_trial(*data, o, progress_line("folds"))
                     : matcher::evaluate(data->clips, data->subjects, o, progress_line("folds"));
-  if (!report) fail(a.clips + ": " + report.error().message);
+  if (!report) fail(run.clips_dir + ": " + report.error().message);
   run.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << eval_table(*report, run) << std::flush;
   if (!a.json.empty()) {
@@ -212,11 +230,13 @@ void add_tree_options(CLI::App& cmd, EvalArgs& a) {
 void add_eval(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   auto* cmd = app.add_subcommand("eval", kEvalHelp);
-  cmd->add_option("--clips", a->clips, "Directory of sessions (DIR/*.clip and DIR/*/*.clip, as `tree build`)")
-      ->required();
+  cmd->add_option("--clips", a->clips, "Directory of sessions (DIR/*.clip and DIR/*/*.clip, as `tree build`)");
+  cmd->add_option("--frames", a->frames, "Imported frames (docs/frames-interchange.md, e.g. from `graspctl import`) "
+                  "instead of --clips: one clip a sequence; no hand model, so fingertips are not scored and cf error "
+                  "is that of each method's predicted cf; --holdout trial or sequence holds out one sequence");
   cmd->add_option("--holdout", a->holdout, "trial: a fold holds out every take of one trial (subject, object, "
-                  "trial id), the tree from every other clip; subject: the tree from the other subjects' clips "
-                  "only")->required()->check(CLI::IsMember({"trial", "subject", "sequence", "object"}));
+                  "trial id), the tree from every other clip; sequence: one clip (an imported sequence) out; "
+                  "subject: the tree from the other subjects' clips only; object: from the other objects' clips only")->required()->check(CLI::IsMember({"trial", "subject", "sequence", "object"}));
   cmd->add_option("--takes", a->takes, "final: each trial's final take only (its session.json's clip for a "
                   "complete trial, else its latest <trial>-rN.clip); all: every .clip (a trial's takes are still "
                   "held out together)")->capture_default_str()->check(CLI::IsMember({"final", "all"}));
