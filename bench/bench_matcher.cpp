@@ -1,5 +1,5 @@
 // Move-tree benchmarks: query latency p50/p99 against tree size (KD-tree and brute force side by side, one
-// thread), build time, load time and memory, on synthetic clustered tags (random-walk arms, see synthetic.hpp).
+// thread; the blend method's live update), build time, load time and memory, on synthetic clustered tags (random-walk arms, see synthetic.hpp).
 // Run: build-matcher/bench/bench_matcher (configure with -DGRASPD_BENCH=ON); figures in bench/RESULTS.md.
 #include <benchmark/benchmark.h>
 
@@ -15,6 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "matcher/live_matcher.hpp"
 #include "matcher/move_tree.hpp"
 #include "matcher/synthetic.hpp"
 
@@ -127,6 +128,54 @@ void BM_QueryBruteForce(benchmark::State& state) {
   });
 }
 
+// The blend method as graspd runs it: a LiveMatcher on a tree loaded from its file (handshapes read with pread),
+// fed the tracking queries as consecutive frames 10 ms apart; each update timed on its own.
+void BM_QueryBlend(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  static std::map<std::size_t, std::shared_ptr<const MoveTree>> trees;
+  static std::map<std::size_t, std::vector<MatchQuery>> queries;
+  if (!trees.count(n)) {
+    SyntheticParams sp;
+    sp.object = kBox;
+    std::vector<Tag> tags = synthetic_tags(n, 42 + n, sp);
+    queries[n] = make_queries(tags, 4000, 7, true);
+    TreeParams tp;
+    tp.method = MatchMethod::blend;
+    auto built = MoveTree::build(std::move(tags), tp);
+    const std::string path = (std::filesystem::temp_directory_path() /
+                              ("graspd-bench-blend-" + std::to_string(::getpid()) + "-" + std::to_string(n) + ".tree")).string();
+    if (!built || !built->save(path)) std::abort();
+    auto loaded = MoveTree::load(path, Verify::full);
+    std::filesystem::remove(path);
+    if (!loaded) std::abort();
+    trees[n] = std::make_shared<const MoveTree>(std::move(loaded.value()));
+  }
+  LiveMatcher live(trees[n]);
+  const std::vector<MatchQuery>& qs = queries[n];
+  std::vector<double> us, cpu;
+  std::int64_t t_ns = 0;
+  for (auto _ : state) {
+    us.clear();
+    cpu.clear();
+    for (std::size_t i = 0; i < 20000; ++i) {
+      const MatchQuery& q = qs[i % qs.size()];
+      const double c0 = thread_cpu_us();
+      const auto t0 = Clock::now();
+      const Prediction p = live.update({q.arm, q.effector_m, q.object, t_ns += 10'000'000});
+      const auto t1 = Clock::now();
+      const double c1 = thread_cpu_us();
+      benchmark::DoNotOptimize(p);
+      us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      cpu.push_back(c1 - c0);
+    }
+  }
+  state.counters["tags"] = static_cast<double>(trees[n]->size());
+  state.counters["p50_us"] = percentile(us, 0.50);
+  state.counters["p99_us"] = percentile(us, 0.99);
+  state.counters["cpu_p50_us"] = percentile(cpu, 0.50);
+  state.counters["cpu_p99_us"] = percentile(cpu, 0.99);
+}
+
 void BM_Build(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   Fixture& f = fixture(n);
@@ -166,6 +215,7 @@ BENCHMARK(BM_Build)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Iteration
 // Second argument: 0 = tracking queries, 1 = mixed zones.
 BENCHMARK(BM_QueryKdTree)->ArgsProduct({{1000, 10000, 100000, 1000000}, {0, 1}})->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_QueryBruteForce)->ArgsProduct({{1000, 10000, 100000, 1000000}, {0, 1}})->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_QueryBlend)->Arg(10000)->Arg(100000)->Arg(1000000)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Load)->Args({100000, 0})->Args({1000000, 0})->Args({1000000, 1})->Iterations(5)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

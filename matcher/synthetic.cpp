@@ -43,6 +43,7 @@ ClipFrames synthetic_clip(std::mt19937_64& rng, const std::string& id, int angle
     fa_az.step(rng, -0.1 + 0.8 * goal * reach, 0.002, 0.002);
     fa_el.step(rng, -1.2 + 1.2 * reach, 0.002, 0.002);
     ClipFrame f;
+    f.t_ns = static_cast<core::Nanos>(i) * 8'333'333;  // 120 Hz
     f.arm.shoulder_m = shoulder;
     f.arm.elbow_m = shoulder + direction(ua_az.angle, ua_el.angle) * 0.30;
     f.arm.wrist_m = f.arm.elbow_m + direction(fa_az.angle, fa_el.angle) * 0.25;
@@ -74,7 +75,7 @@ std::vector<Tag> synthetic_tags(std::size_t count, std::uint64_t seed, const Syn
     const int angle = static_cast<int>(c % 4) * 30;
     char id[64];
     std::snprintf(id, sizeof id, "S%02zu-a%02d-t%02zu-c%05zu", (c / 40) % 100, angle, (c / 4) % 10, c);
-    for (Tag& t : tag_clip(synthetic_clip(rng, id, angle, p), p.interval)) {
+    for (Tag& t : tag_clip(synthetic_clip(rng, id, angle, p), p.interval, p.object ? &*p.object : nullptr)) {
       if (tags.size() == count) break;
       tags.push_back(std::move(t));
     }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@ struct SyntheticParams {
   std::uint32_t interval = 10;
   std::size_t hand_angles = 22;
   bool keypoints = false;
+  std::optional<ObjectBox> object;  // given: every tag gets its context against this object
 };
 
 // One clip: `frames` fused frames of a reach toward one of four object angles (attempt-dependent noise).
