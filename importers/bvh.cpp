@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <utility>
 
 namespace graspd::importers {
 namespace {
@@ -77,17 +78,17 @@ core::Vec3 offset(Tokens& t) {
 }
 
 BvhChannel channel(Tokens& t) {
-  const std::string_view c = t.peek().text;
-  BvhChannel out;
-  if (c == "Xposition") out = BvhChannel::x_position;
-  else if (c == "Yposition") out = BvhChannel::y_position;
-  else if (c == "Zposition") out = BvhChannel::z_position;
-  else if (c == "Xrotation") out = BvhChannel::x_rotation;
-  else if (c == "Yrotation") out = BvhChannel::y_rotation;
-  else if (c == "Zrotation") out = BvhChannel::z_rotation;
-  else throw Fail{t.error("unknown channel \"" + std::string(c) + "\"")};
-  t.next();
-  return out;
+  static constexpr std::pair<std::string_view, BvhChannel> kNames[] = {
+      {"Xposition", BvhChannel::x_position}, {"Yposition", BvhChannel::y_position},
+      {"Zposition", BvhChannel::z_position}, {"Xrotation", BvhChannel::x_rotation},
+      {"Yrotation", BvhChannel::y_rotation}, {"Zrotation", BvhChannel::z_rotation}};
+  for (const auto& [name, c] : kNames) {
+    if (t.peek().text == name) {
+      t.next();
+      return c;
+    }
+  }
+  throw Fail{t.error("unknown channel \"" + std::string(t.peek().text) + "\"")};
 }
 
 // JOINT/ROOT name { OFFSET, CHANNELS, then JOINT or End Site blocks } — the keyword already read.

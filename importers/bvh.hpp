@@ -21,17 +21,17 @@ enum class BvhChannel { x_position, y_position, z_position, x_rotation, y_rotati
 
 struct BvhJoint {
   std::string name;
-  int parent = -1;                       // index into BvhSkeleton::joints, −1 for the root
-  core::Vec3 offset;                     // from the parent, file units
+  int parent = -1;    // index into BvhSkeleton::joints, −1 for the root
+  core::Vec3 offset;  // from the parent, file units
   std::vector<BvhChannel> channels;
-  std::size_t first_channel = 0;         // where its values start in a motion row
-  std::optional<core::Vec3> end_site;    // offset of its End Site, file units
+  std::size_t first_channel = 0;       // where its values start in a motion row
+  std::optional<core::Vec3> end_site;  // offset of its End Site, file units
   std::vector<int> children;
 };
 
 struct BvhSkeleton {
   std::string source;
-  std::vector<BvhJoint> joints;          // parents before children (file order)
+  std::vector<BvhJoint> joints;  // parents before children (file order)
   std::size_t channel_count = 0;
   double frame_time_s = 0.0;
   std::vector<std::vector<double>> motion;  // one row of channel_count values per frame
@@ -40,9 +40,9 @@ struct BvhSkeleton {
 
 // World transform of every joint in one frame, in file units and axes.
 struct BvhPose {
-  std::vector<core::Mat3> rotation;      // world rotation of each joint's frame
-  std::vector<core::Vec3> position;      // world position of each joint
-  std::vector<core::Mat3> local;         // each joint's own rotation channels, relative to its parent
+  std::vector<core::Mat3> rotation;  // world rotation of each joint's frame
+  std::vector<core::Vec3> position;  // world position of each joint
+  std::vector<core::Mat3> local;     // each joint's own rotation channels, relative to its parent
   core::Vec3 end_site(const BvhSkeleton& s, std::size_t joint) const;  // world; the joint itself when it has none
 };
 

@@ -8,24 +8,14 @@
 namespace graspd::importers {
 namespace {
 
-constexpr std::array<const char*, 5> kFingerKeys = {"hand.thumb", "hand.index", "hand.middle", "hand.ring", "hand.little"};
-
-std::string file_stem(const std::string& path) {
-  std::size_t slash = path.rfind('/');
-  std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-  std::size_t dot = base.rfind('.');
-  return dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
-}
+constexpr std::array<const char*, 5> kFingerKeys = {"hand.thumb", "hand.index", "hand.middle", "hand.ring",
+                                                    "hand.little"};
 
 core::Vec3 axis_from(const MapReader& r, const std::string& a) {
-  const bool neg = !a.empty() && a[0] == '-';
-  const std::string k = neg ? a.substr(1) : a;
-  core::Vec3 v;
-  if (k == "x") v = {1, 0, 0};
-  else if (k == "y") v = {0, 1, 0};
-  else if (k == "z") v = {0, 0, 1};
-  else r.fail("hand.flexion_axis", "expected \"x\", \"y\", \"z\", \"-x\", \"-y\" or \"-z\"");
-  return neg ? -v : v;
+  if (a == "x" || a == "-x") return core::Vec3{1, 0, 0} * (a[0] == '-' ? -1.0 : 1.0);
+  if (a == "y" || a == "-y") return core::Vec3{0, 1, 0} * (a[0] == '-' ? -1.0 : 1.0);
+  if (a == "z" || a == "-z") return core::Vec3{0, 0, 1} * (a[0] == '-' ? -1.0 : 1.0);
+  r.fail("hand.flexion_axis", "expected \"x\", \"y\", \"z\", \"-x\", \"-y\" or \"-z\"");
 }
 
 // The joints of the wrist's subtree, for the message when the map's fingers are not in the file.
@@ -58,15 +48,7 @@ core::Result<JointMap> read_joint_map(const std::string& path) {
     m.palm = palm ? std::array<std::string, 3>{(*palm)[0], (*palm)[1], (*palm)[2]}
                   : std::array<std::string, 3>{m.fingers[1][0], m.fingers[4][0], m.wrist};
     m.flexion_axis = axis_from(r, r.opt_string("hand.flexion_axis").value_or("x"));
-    const auto flat = r.opt_number("hand.flat_spread_m");
-    const auto fist = r.opt_number("hand.fist_spread_m");
-    if (flat.has_value() != fist.has_value()) {
-      r.fail(flat ? "hand.fist_spread_m" : "hand.flat_spread_m", "missing (give both spreads or neither)");
-    }
-    if (flat) {
-      if (!(*flat > *fist && *fist >= 0.0)) r.fail("hand.fist_spread_m", "must be >= 0 and smaller than hand.flat_spread_m");
-      m.spread = SpreadCalibration{*flat, *fist, false};
-    }
+    m.spread = read_spread(r);
     m.object_name = r.string("object.name");
     const auto centre = r.opt_vec3("object.center_m");
     if (!centre) r.fail("object.center_m", "missing key (the object's centre, lab frame, metres)");
@@ -75,10 +57,7 @@ core::Result<JointMap> read_joint_map(const std::string& path) {
     if (size->x < 0 || size->y < 0 || size->z < 0) r.fail("object.size_m", "sizes must be >= 0");
     m.object = {*centre, *size, r.opt_number("object.margin_m").value_or(0.0)};
     if (auto why = matcher::margin_problem(m.object.margin_m)) r.fail("object.margin_m", std::string(*why));
-    if (auto v = r.opt_number("segment.rest_speed_m_s")) {
-      if (!(*v > 0)) r.fail("segment.rest_speed_m_s", "must be > 0");
-      m.segment.rest_speed_m_s = *v;
-    }
+    m.segment = read_segment(r);
     return m;
   } catch (const MapError& e) {
     return core::make_error(e.message);
@@ -90,63 +69,85 @@ core::Vec3 bvh_to_lab(const core::Vec3& p, const JointMap& map) {
   return q * map.unit_m;
 }
 
-core::Result<ImportResult> import_bvh(const BvhSkeleton& s, const JointMap& map) {
-  const auto joint = [&](const std::string& name, const char* key) -> core::Result<std::size_t> {
+namespace {
+
+// The map's names as joint indices of the file.
+struct JointIndices {
+  std::size_t shoulder = 0, elbow = 0, wrist = 0;
+  std::array<std::vector<std::size_t>, 5> fingers;
+  std::array<std::size_t, 3> palm{};
+  std::vector<std::string> names;  // the finger joints in hand-angle order
+};
+
+core::Result<JointIndices> resolve(const BvhSkeleton& s, const JointMap& map) {
+  JointIndices ix;
+  const auto joint = [&](const std::string& name, const char* key, std::size_t& out) -> core::Status {
     auto i = s.index_of(name);
     if (!i) return core::make_error(s.source + ": joint map " + key + ": \"" + name + "\" is not a joint of the file");
-    return *i;
+    out = *i;
+    return core::ok_status();
   };
-  auto sh = joint(map.shoulder, "arm.shoulder"), el = joint(map.elbow, "arm.elbow"), wr = joint(map.wrist, "arm.wrist");
-  for (const auto* r : {&sh, &el, &wr}) {
-    if (!*r) return r->error();
+  for (core::Status st : {joint(map.shoulder, "arm.shoulder", ix.shoulder), joint(map.elbow, "arm.elbow", ix.elbow),
+                          joint(map.wrist, "arm.wrist", ix.wrist)}) {
+    if (!st) return st.error();
   }
-  std::array<std::vector<std::size_t>, 5> fingers;
-  std::vector<std::string> names;
   for (std::size_t f = 0; f < 5; ++f) {
     for (const std::string& name : map.fingers[f]) {
       auto i = s.index_of(name);
       if (!i) {
         return core::make_error(s.source + ": joint map " + kFingerKeys[f] + ": \"" + name +
                                 "\" is not a joint of the file. graspd imports hands with per-finger joints only; the "
-                                "joints under " + map.wrist + " are: " + hand_children(s, map.wrist) +
+                                "joints under " +
+                                map.wrist + " are: " + hand_children(s, map.wrist) +
                                 " (a file without finger joints has no hand to import)");
       }
-      fingers[f].push_back(*i);
-      names.push_back(name);
+      ix.fingers[f].push_back(*i);
+      ix.names.push_back(name);
     }
   }
-  std::array<std::size_t, 3> palm{};
   for (std::size_t k = 0; k < 3; ++k) {
-    auto i = joint(map.palm[k], "hand.palm");
-    if (!i) return i.error();
-    palm[k] = *i;
+    if (auto st = joint(map.palm[k], "hand.palm", ix.palm[k]); !st) return st.error();
   }
+  return ix;
+}
+
+// Frame i by forward kinematics: every joint is known in every BVH frame, so every frame is usable.
+TakeFrame take_frame(const BvhSkeleton& s, const JointIndices& ix, const JointMap& map, std::size_t i) {
+  const BvhPose p = bvh_pose(s, i);
+  TakeFrame f;
+  f.t_s = static_cast<double>(i) * s.frame_time_s;
+  f.usable = true;
+  f.arm = {bvh_to_lab(p.position[ix.shoulder], map), bvh_to_lab(p.position[ix.elbow], map),
+           bvh_to_lab(p.position[ix.wrist], map)};
+  f.wrist_m = f.arm.wrist_m;
+  f.object = map.object;
+  std::array<core::Vec3, matcher::kKeypoints> k;
+  for (std::size_t g = 0; g < 5; ++g) {
+    for (std::size_t j : ix.fingers[g]) f.hand_rad.push_back(twist_angle(p.local[j], map.flexion_axis));
+    k[g] = bvh_to_lab(p.end_site(s, ix.fingers[g].back()), map);
+  }
+  for (std::size_t q = 0; q < 3; ++q) k[5 + q] = bvh_to_lab(p.position[ix.palm[q]], map);
+  f.keypoints_m = k;
+  return f;
+}
+
+}  // namespace
+
+core::Result<ImportResult> import_bvh(const BvhSkeleton& s, const JointMap& map) {
+  auto ix = resolve(s, map);
+  if (!ix) return ix.error();
   ImportReport report;
   report.source = s.source;
   for (std::size_t f = 0; f < 5; ++f) {
-    if (!s.joints[fingers[f].back()].end_site) {
-      report.notes.push_back(std::string(kFingerKeys[f]) + ": " + s.joints[fingers[f].back()].name +
+    if (!s.joints[ix->fingers[f].back()].end_site) {
+      report.notes.push_back(std::string(kFingerKeys[f]) + ": " + s.joints[ix->fingers[f].back()].name +
                              " has no End Site: its fingertip keypoint is that joint");
     }
   }
+  std::vector<TakeFrame> frames;
+  frames.reserve(s.motion.size());
+  for (std::size_t i = 0; i < s.motion.size(); ++i) frames.push_back(take_frame(s, *ix, map, i));
 
-  std::vector<TakeFrame> frames(s.motion.size());
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    const BvhPose p = bvh_pose(s, i);
-    TakeFrame& f = frames[i];
-    f.t_s = static_cast<double>(i) * s.frame_time_s;
-    f.usable = true;
-    f.arm = {bvh_to_lab(p.position[*sh], map), bvh_to_lab(p.position[*el], map), bvh_to_lab(p.position[*wr], map)};
-    f.wrist_m = f.arm.wrist_m;
-    f.object = map.object;
-    std::array<core::Vec3, matcher::kKeypoints> k;
-    for (std::size_t g = 0; g < 5; ++g) {
-      for (std::size_t j : fingers[g]) f.hand_rad.push_back(twist_angle(p.local[j], map.flexion_axis));
-      k[g] = bvh_to_lab(p.end_site(s, fingers[g].back()), map);
-    }
-    for (std::size_t q = 0; q < 3; ++q) k[5 + q] = bvh_to_lab(p.position[palm[q]], map);
-    f.keypoints_m = k;
-  }
   ImportOptions options;
   options.take = map.take.empty() ? file_stem(s.source) : map.take;
   options.subject = map.subject;
@@ -154,7 +155,7 @@ core::Result<ImportResult> import_bvh(const BvhSkeleton& s, const JointMap& map)
   options.margin_m = map.object.margin_m;
   options.segment = map.segment;
   options.spread = map.spread;
-  options.joint_names = names;
+  options.joint_names = ix->names;
   return assemble_sequences(frames, 1.0 / s.frame_time_s, options, std::move(report));
 }
 

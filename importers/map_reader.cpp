@@ -8,9 +8,7 @@
 namespace graspd::importers {
 namespace {
 
-const toml::node* lookup(const toml::table& root, std::string_view key) {
-  return root.at_path(key).node();
-}
+const toml::node* lookup(const toml::table& root, std::string_view key) { return root.at_path(key).node(); }
 
 }  // namespace
 
@@ -119,6 +117,36 @@ std::vector<std::string> MapReader::strings(std::string_view key, std::size_t co
   auto v = opt_strings(key, count);
   if (!v) fail(key, "missing key");
   return *v;
+}
+
+std::optional<SpreadCalibration> read_spread(const MapReader& r) {
+  const auto flat = r.opt_number("hand.flat_spread_m");
+  const auto fist = r.opt_number("hand.fist_spread_m");
+  if (flat.has_value() != fist.has_value()) {
+    r.fail(flat ? "hand.fist_spread_m" : "hand.flat_spread_m", "missing (give both spreads or neither)");
+  }
+  if (!flat) return std::nullopt;
+  if (!(*flat > *fist && *fist >= 0.0))
+    r.fail("hand.fist_spread_m", "must be >= 0 and smaller than hand.flat_spread_m");
+  return SpreadCalibration{*flat, *fist, false};
+}
+
+SegmentParams read_segment(const MapReader& r) {
+  SegmentParams p;
+  if (auto v = r.opt_number("segment.rest_speed_m_s")) {
+    if (!(*v > 0)) r.fail("segment.rest_speed_m_s", "must be > 0");
+    p.rest_speed_m_s = *v;
+  }
+  const auto fraction = [&](const char* key, double& out) {
+    out = r.opt_number(key).value_or(out);
+    if (!(out > 0.0 && out < 1.0)) r.fail(key, "expected a number between 0 and 1");
+  };
+  fraction("segment.enter_fraction", p.enter_fraction);
+  fraction("segment.leave_fraction", p.leave_fraction);
+  if (!(p.leave_fraction > p.enter_fraction)) {
+    r.fail("segment.leave_fraction", "must be larger than segment.enter_fraction");
+  }
+  return p;
 }
 
 }  // namespace graspd::importers

@@ -12,6 +12,8 @@
 
 #include "core/geometry.hpp"
 #include "core/result.hpp"
+#include "importers/segment.hpp"
+#include "importers/spread.hpp"
 
 namespace graspd::importers {
 
@@ -46,5 +48,10 @@ class MapReader {
   std::string path_;
   std::unique_ptr<Doc> doc_;
 };
+
+// hand.flat_spread_m and hand.fist_spread_m, both or neither.
+std::optional<SpreadCalibration> read_spread(const MapReader& r);
+// [segment] rest_speed_m_s, enter_fraction, leave_fraction (each optional; defaults in SegmentParams).
+SegmentParams read_segment(const MapReader& r);
 
 }  // namespace graspd::importers

@@ -8,8 +8,8 @@ namespace graspd::importers {
 
 const std::array<std::string, kMarkerHandAngles>& marker_hand_joint_names() {
   static const std::array<std::string, kMarkerHandAngles> names = {
-      "thumb_flexion", "thumb_bend", "index_flexion",  "index_bend",  "middle_flexion",
-      "middle_bend",   "ring_flexion", "ring_bend",    "little_flexion", "little_bend"};
+      "thumb_flexion", "thumb_bend",   "index_flexion", "index_bend",     "middle_flexion",
+      "middle_bend",   "ring_flexion", "ring_bend",     "little_flexion", "little_bend"};
   return names;
 }
 

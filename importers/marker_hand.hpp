@@ -22,7 +22,7 @@ inline constexpr std::size_t kMarkerFingers = 5;  // thumb, index, middle, ring,
 inline constexpr std::size_t kMarkerHandAngles = 2 * kMarkerFingers;
 
 struct MarkerHand {
-  std::array<core::Vec3, 3> back;                 // b0, b1, b2: (b1 − b0) × (b2 − b0) points out of the palm
+  std::array<core::Vec3, 3> back;                  // b0, b1, b2: (b1 − b0) × (b2 − b0) points out of the palm
   std::array<core::Vec3, kMarkerFingers> middles;  // thumb → little
   std::array<core::Vec3, kMarkerFingers> tips;
 };

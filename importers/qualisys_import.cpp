@@ -9,22 +9,7 @@
 #include "importers/marker_hand.hpp"
 
 namespace graspd::importers {
-namespace {
-
-std::string file_stem(const std::string& path) {
-  std::size_t slash = path.rfind('/');
-  std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-  std::size_t dot = base.rfind('.');
-  return dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
-}
-
-double positive_fraction(const MapReader& r, const char* key, double fallback) {
-  const double v = r.opt_number(key).value_or(fallback);
-  if (!(v > 0.0 && v < 1.0)) r.fail(key, "expected a number between 0 and 1");
-  return v;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 core::Result<MarkerMap> read_marker_map(const std::string& path) {
   try {
@@ -42,15 +27,7 @@ core::Result<MarkerMap> read_marker_map(const std::string& path) {
     m.wrist = r.opt_strings("arm.wrist").value_or(m.back);
     m.tips = r.strings("hand.tips", kMarkerFingers);
     m.middles = r.strings("hand.middles", kMarkerFingers);
-    const auto flat = r.opt_number("hand.flat_spread_m");
-    const auto fist = r.opt_number("hand.fist_spread_m");
-    if (flat.has_value() != fist.has_value()) {
-      r.fail(flat ? "hand.fist_spread_m" : "hand.flat_spread_m", "missing (give both spreads or neither)");
-    }
-    if (flat) {
-      if (!(*flat > *fist && *fist >= 0.0)) r.fail("hand.fist_spread_m", "must be >= 0 and smaller than hand.flat_spread_m");
-      m.spread = SpreadCalibration{*flat, *fist, false};
-    }
+    m.spread = read_spread(r);
     m.object_name = r.string("object.name");
     m.object_markers = r.strings("object.markers");
     const std::string layout = r.opt_string("object.layout").value_or("centroid");
@@ -68,15 +45,7 @@ core::Result<MarkerMap> read_marker_map(const std::string& path) {
     if (m.thickness_m < 0) r.fail("object.thickness_m", "must be >= 0");
     m.margin_m = r.opt_number("object.margin_m").value_or(0.0);
     if (auto why = matcher::margin_problem(m.margin_m)) r.fail("object.margin_m", std::string(*why));
-    if (auto v = r.opt_number("segment.rest_speed_m_s")) {
-      if (!(*v > 0)) r.fail("segment.rest_speed_m_s", "must be > 0");
-      m.segment.rest_speed_m_s = *v;
-    }
-    m.segment.enter_fraction = positive_fraction(r, "segment.enter_fraction", m.segment.enter_fraction);
-    m.segment.leave_fraction = positive_fraction(r, "segment.leave_fraction", m.segment.leave_fraction);
-    if (!(m.segment.leave_fraction > m.segment.enter_fraction)) {
-      r.fail("segment.leave_fraction", "must be larger than segment.enter_fraction");
-    }
+    m.segment = read_segment(r);
     return m;
   } catch (const MapError& e) {
     return core::make_error(e.message);
@@ -116,14 +85,22 @@ matcher::ObjectBox object_box_from_markers(const std::vector<core::Vec3>& p, con
   return b;
 }
 
-core::Result<ImportResult> import_qualisys(MarkerTake take, const MarkerMap& map) {
-  // Every mapped name must be a marker of the take; each used marker's gaps are filled once.
+namespace {
+
+// The map's names as marker indices of the take; `used` lists each marker once, for gap filling.
+struct MarkerIndices {
+  std::size_t shoulder = 0, elbow = 0;
+  std::vector<std::size_t> wrist, back, tips, middles, object;
   std::vector<std::size_t> used;
+};
+
+core::Result<MarkerIndices> resolve(const MarkerTake& take, const MarkerMap& map) {
+  MarkerIndices ix;
   const auto index = [&](const std::string& name, const char* key, std::size_t& out) -> core::Status {
     auto i = take.index_of(name);
     if (!i) return core::make_error(take.source + ": marker map " + key + ": \"" + name + "\" is not in MARKER_NAMES");
     out = *i;
-    if (std::find(used.begin(), used.end(), *i) == used.end()) used.push_back(*i);
+    if (std::find(ix.used.begin(), ix.used.end(), *i) == ix.used.end()) ix.used.push_back(*i);
     return core::ok_status();
   };
   const auto indices = [&](const std::vector<std::string>& names, const char* key, std::vector<std::size_t>& out) {
@@ -133,61 +110,78 @@ core::Result<ImportResult> import_qualisys(MarkerTake take, const MarkerMap& map
     }
     return core::ok_status();
   };
-  std::size_t shoulder = 0, elbow = 0;
-  std::vector<std::size_t> wrist, back, tips, middles, object;
-  for (core::Status st : {index(map.shoulder, "arm.shoulder", shoulder), index(map.elbow, "arm.elbow", elbow),
-                          indices(map.wrist, "arm.wrist", wrist), indices(map.back, "hand.back", back),
-                          indices(map.tips, "hand.tips", tips), indices(map.middles, "hand.middles", middles),
-                          indices(map.object_markers, "object.markers", object)}) {
+  for (core::Status st : {index(map.shoulder, "arm.shoulder", ix.shoulder), index(map.elbow, "arm.elbow", ix.elbow),
+                          indices(map.wrist, "arm.wrist", ix.wrist), indices(map.back, "hand.back", ix.back),
+                          indices(map.tips, "hand.tips", ix.tips), indices(map.middles, "hand.middles", ix.middles),
+                          indices(map.object_markers, "object.markers", ix.object)}) {
     if (!st) return st.error();
   }
+  return ix;
+}
 
-  ImportReport report;
-  report.source = take.source;
-  for (std::size_t m : used) {
-    const GapStats g = fill_short_gaps(take.tracks[m], map.max_gap_frames);
+// Fills each used marker's short gaps, counting them per marker and in total.
+void fill_gaps(MarkerTake& take, const MarkerIndices& ix, std::size_t max_gap_frames, ImportReport& report) {
+  for (std::size_t m : ix.used) {
+    const GapStats g = fill_short_gaps(take.tracks[m], max_gap_frames);
     report.gaps += g;
     if (g.gaps_filled + g.gaps_left == 0) continue;
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%s: %zu gaps interpolated (%zu frames); %zu gaps left (%zu frames): longer than %zu "
-                  "frames or at an end of the take", take.names[m].c_str(), g.gaps_filled, g.frames_filled, g.gaps_left,
-                  g.frames_left, map.max_gap_frames);
+    std::snprintf(buf, sizeof buf,
+                  "%s: %zu gaps interpolated (%zu frames); %zu gaps left (%zu frames): longer than %zu "
+                  "frames or at an end of the take",
+                  take.names[m].c_str(), g.gaps_filled, g.frames_filled, g.gaps_left, g.frames_left, max_gap_frames);
     report.gap_lines.push_back(buf);
   }
+}
 
-  std::vector<TakeFrame> frames(take.frames());
-  const auto at = [&](std::size_t m, std::size_t i) { return take.tracks[m][i]; };
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    TakeFrame& f = frames[i];
-    f.t_s = take.time_s[i];
-    bool known = true;
-    core::Vec3 w;
-    for (std::size_t m : wrist) {
-      if (!at(m, i)) known = false; else w += *at(m, i);
-    }
-    if (known) f.wrist_m = w * (1.0 / static_cast<double>(wrist.size()));
-    std::vector<core::Vec3> obj;
-    for (std::size_t m : object) {
-      if (at(m, i)) obj.push_back(*at(m, i));
-    }
-    if (obj.size() == object.size()) f.object = object_box_from_markers(obj, map);
-    bool all = f.wrist_m && f.object && at(shoulder, i) && at(elbow, i);
-    MarkerHand h;
-    for (std::size_t k = 0; k < 3 && all; ++k) {
-      all = at(back[k], i).has_value();
-      if (all) h.back[k] = *at(back[k], i);
-    }
-    for (std::size_t k = 0; k < kMarkerFingers && all; ++k) {
-      all = at(tips[k], i) && at(middles[k], i);
-      if (all) h.tips[k] = *at(tips[k], i), h.middles[k] = *at(middles[k], i);
-    }
-    if (!all) continue;
-    f.usable = true;
-    f.arm = {*at(shoulder, i), *at(elbow, i), *f.wrist_m};
-    const auto angles = marker_hand_angles(h);
-    f.hand_rad.assign(angles.begin(), angles.end());
-    f.keypoints_m = marker_hand_keypoints(h);
+// Frame i: the wrist and the object whenever their markers are there; arm and hand only when every mapped
+// marker is.
+TakeFrame take_frame(const MarkerTake& take, const MarkerIndices& ix, const MarkerMap& map, std::size_t i) {
+  const auto at = [&](std::size_t m) { return take.tracks[m][i]; };
+  TakeFrame f;
+  f.t_s = take.time_s[i];
+  core::Vec3 w;
+  bool known = true;
+  for (std::size_t m : ix.wrist) {
+    known = known && at(m).has_value();
+    if (known) w += *at(m);
   }
+  if (known) f.wrist_m = w * (1.0 / static_cast<double>(ix.wrist.size()));
+  std::vector<core::Vec3> obj;
+  for (std::size_t m : ix.object) {
+    if (at(m)) obj.push_back(*at(m));
+  }
+  if (obj.size() == ix.object.size()) f.object = object_box_from_markers(obj, map);
+  if (!f.wrist_m || !f.object || !at(ix.shoulder) || !at(ix.elbow)) return f;
+  MarkerHand h;
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (!at(ix.back[k])) return f;
+    h.back[k] = *at(ix.back[k]);
+  }
+  for (std::size_t k = 0; k < kMarkerFingers; ++k) {
+    if (!at(ix.tips[k]) || !at(ix.middles[k])) return f;
+    h.tips[k] = *at(ix.tips[k]);
+    h.middles[k] = *at(ix.middles[k]);
+  }
+  f.usable = true;
+  f.arm = {*at(ix.shoulder), *at(ix.elbow), *f.wrist_m};
+  const auto angles = marker_hand_angles(h);
+  f.hand_rad.assign(angles.begin(), angles.end());
+  f.keypoints_m = marker_hand_keypoints(h);
+  return f;
+}
+
+}  // namespace
+
+core::Result<ImportResult> import_qualisys(MarkerTake take, const MarkerMap& map) {
+  auto ix = resolve(take, map);
+  if (!ix) return ix.error();
+  ImportReport report;
+  report.source = take.source;
+  fill_gaps(take, *ix, map.max_gap_frames, report);
+  std::vector<TakeFrame> frames;
+  frames.reserve(take.frames());
+  for (std::size_t i = 0; i < take.frames(); ++i) frames.push_back(take_frame(take, *ix, map, i));
 
   ImportOptions options;
   options.take = map.take.empty() ? file_stem(take.source) : map.take;

@@ -18,21 +18,21 @@ enum class ObjectLayout {
 };
 
 struct MarkerMap {
-  std::string take;                        // [take] name (default: the TSV file's stem)
-  std::string subject;                     // [take] subject
+  std::string take;     // [take] name (default: the TSV file's stem)
+  std::string subject;  // [take] subject
   std::size_t max_gap_frames = kDefaultMaxGapFrames;
-  std::string shoulder, elbow;             // [arm]
-  std::vector<std::string> wrist;          // [arm] wrist: the wrist is these markers' centroid
-  std::vector<std::string> back;           // [hand] back: 3 back-of-hand markers, palmar-normal order
-  std::vector<std::string> tips, middles;  // [hand] 5 each, thumb → little
+  std::string shoulder, elbow;              // [arm]
+  std::vector<std::string> wrist;           // [arm] wrist: the wrist is these markers' centroid
+  std::vector<std::string> back;            // [hand] back: 3 back-of-hand markers, palmar-normal order
+  std::vector<std::string> tips, middles;   // [hand] 5 each, thumb → little
   std::optional<SpreadCalibration> spread;  // [hand] flat_spread_m and fist_spread_m, both or neither
-  std::string object_name;                 // [object]
+  std::string object_name;                  // [object]
   std::vector<std::string> object_markers;
   ObjectLayout layout = ObjectLayout::centroid;
   std::optional<core::Vec3> object_size_m;  // else the markers' extent, each axis at least thickness_m
   double thickness_m = 0.0;
   double margin_m = 0.0;
-  SegmentParams segment;                   // [segment] rest_speed_m_s, enter_fraction, leave_fraction
+  SegmentParams segment;  // [segment] rest_speed_m_s, enter_fraction, leave_fraction
 };
 
 core::Result<MarkerMap> read_marker_map(const std::string& path);

@@ -19,12 +19,12 @@ namespace graspd::importers {
 using MarkerTrack = std::vector<std::optional<core::Vec3>>;
 
 struct MarkerTake {
-  std::string source;                          // the file, for messages
+  std::string source;  // the file, for messages
   double frequency_hz = 0.0;
-  std::vector<std::string> names;              // MARKER_NAMES, in column order
-  std::vector<std::string> trajectory_types;   // TRAJECTORY_TYPES when given (Measured, Mixed, ...)
-  std::vector<double> time_s;                  // the Time column, per frame
-  std::vector<MarkerTrack> tracks;             // tracks[marker][frame]
+  std::vector<std::string> names;             // MARKER_NAMES, in column order
+  std::vector<std::string> trajectory_types;  // TRAJECTORY_TYPES when given (Measured, Mixed, ...)
+  std::vector<double> time_s;                 // the Time column, per frame
+  std::vector<MarkerTrack> tracks;            // tracks[marker][frame]
   std::size_t frames() const { return time_s.size(); }
   std::optional<std::size_t> index_of(std::string_view name) const;
 };

@@ -31,46 +31,37 @@ struct Approach {
   bool left;
 };
 
-}  // namespace
+// Smoothed wrist-to-object distance and wrist speed per frame (NaN where unknown).
+struct Signals {
+  std::vector<double> distance_m, speed_m_s;
+};
 
-Segmentation segment_reaches(std::span<const std::optional<core::Vec3>> wrist,
-                             std::span<const std::optional<core::Vec3>> object_center, double frequency_hz,
-                             const SegmentParams& params) {
-  Segmentation out;
-  const std::size_t n = std::min(wrist.size(), object_center.size());
+Signals signals(std::span<const std::optional<core::Vec3>> wrist, std::span<const std::optional<core::Vec3>> object,
+                double frequency_hz, std::size_t smooth_frames) {
+  const std::size_t n = std::min(wrist.size(), object.size());
   std::vector<double> d(n, kNaN), speed(n, kNaN);
   for (std::size_t i = 0; i < n; ++i) {
-    if (wrist[i] && object_center[i]) d[i] = core::distance(*wrist[i], *object_center[i]);
+    if (wrist[i] && object[i]) d[i] = core::distance(*wrist[i], *object[i]);
     if (i > 0 && i + 1 < n && wrist[i - 1] && wrist[i + 1]) {
       speed[i] = core::distance(*wrist[i + 1], *wrist[i - 1]) * frequency_hz / 2.0;
     }
   }
-  const std::vector<double> ds = moving_average(d, params.smooth_frames);
-  const std::vector<double> vs = moving_average(speed, params.smooth_frames);
-  std::vector<double> known;
-  for (double v : ds) {
-    if (!std::isnan(v)) known.push_back(v);
-  }
-  if (known.size() < 3) return out;
-  out.near_m = percentile(known, 0.05);
-  out.rest_m = percentile(known, 0.95);
-  const double range = out.rest_m - out.near_m;
-  if (!(range >= params.min_range_m)) return out;
-  const double enter = out.near_m + params.enter_fraction * range;
-  const double leave = out.near_m + params.leave_fraction * range;
+  return {moving_average(d, smooth_frames), moving_average(speed, smooth_frames)};
+}
 
+// Hysteresis on d: below `enter` starts an approach, above `leave` ends it. One under way at the first known frame
+// is counted in left_out_at_start instead.
+std::vector<Approach> find_approaches(const std::vector<double>& ds, double enter, double leave, Segmentation& out) {
   std::vector<Approach> approaches;
   bool inside = false, started_inside = false, seen = false;
   std::size_t entry = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < ds.size(); ++i) {
     if (std::isnan(ds[i])) continue;
     if (!seen) {
       seen = true;
       started_inside = inside = ds[i] < enter;
       entry = i;
-      continue;
-    }
-    if (!inside && ds[i] < enter) {
+    } else if (!inside && ds[i] < enter) {
       inside = true;
       entry = i;
     } else if (inside && ds[i] > leave) {
@@ -83,9 +74,16 @@ Segmentation segment_reaches(std::span<const std::optional<core::Vec3>> wrist,
       }
     }
   }
-  if (inside && !started_inside) approaches.push_back({entry, n - 1, false});
+  if (inside && !started_inside) approaches.push_back({entry, ds.size() - 1, false});
+  return approaches;
+}
 
-  const auto is_rest = [&](std::size_t i) { return !std::isnan(vs[i]) && vs[i] < params.rest_speed_m_s; };
+// Onset, grasp and end of each approach (segment.hpp, steps 3 to 5).
+std::vector<Segment> bound(const std::vector<Approach>& approaches, const Signals& sig, double rest_speed_m_s) {
+  const std::vector<double>& ds = sig.distance_m;
+  const auto is_rest = [&](std::size_t i) {
+    return !std::isnan(sig.speed_m_s[i]) && sig.speed_m_s[i] < rest_speed_m_s;
+  };
   const auto farthest = [&](std::size_t lo, std::size_t hi) {  // frame of largest d in [lo, hi]
     std::size_t best = lo;
     for (std::size_t i = lo; i <= hi; ++i) {
@@ -93,6 +91,7 @@ Segmentation segment_reaches(std::span<const std::optional<core::Vec3>> wrist,
     }
     return best;
   };
+  std::vector<Segment> out;
   std::size_t lo = 0;  // the first frame after the previous sequence
   for (std::size_t a = 0; a < approaches.size(); ++a) {
     const Approach& ap = approaches[a];
@@ -107,13 +106,35 @@ Segmentation segment_reaches(std::span<const std::optional<core::Vec3>> wrist,
     }
     s.closest_m = ds[s.grasp];
     const bool last = a + 1 == approaches.size();
-    const std::size_t next = last ? n - 1 : approaches[a + 1].entry;
+    const std::size_t next = last ? ds.size() - 1 : approaches[a + 1].entry;
     s.end = ap.exit;
     while (s.end < next && !is_rest(s.end)) ++s.end;
     if (!last && s.end == next) s.end = farthest(ap.exit, next);  // never at rest before the next: split at the turn
     lo = s.end + 1;
-    out.segments.push_back(s);
+    out.push_back(s);
   }
+  return out;
+}
+
+}  // namespace
+
+Segmentation segment_reaches(std::span<const std::optional<core::Vec3>> wrist,
+                             std::span<const std::optional<core::Vec3>> object_center, double frequency_hz,
+                             const SegmentParams& params) {
+  Segmentation out;
+  const Signals sig = signals(wrist, object_center, frequency_hz, params.smooth_frames);
+  std::vector<double> known;
+  for (double v : sig.distance_m) {
+    if (!std::isnan(v)) known.push_back(v);
+  }
+  if (known.size() < 3) return out;
+  out.near_m = percentile(known, 0.05);
+  out.rest_m = percentile(known, 0.95);
+  const double range = out.rest_m - out.near_m;
+  if (!(range >= params.min_range_m)) return out;
+  const std::vector<Approach> approaches = find_approaches(sig.distance_m, out.near_m + params.enter_fraction * range,
+                                                           out.near_m + params.leave_fraction * range, out);
+  out.segments = bound(approaches, sig, params.rest_speed_m_s);
   return out;
 }
 

@@ -34,8 +34,9 @@ core::Result<SpreadCalibration> estimate_spread(std::span<const double> spreads_
   }
   SpreadCalibration c{percentile(spreads_m, kFlatPercentile), percentile(spreads_m, kFistPercentile), true};
   if (!(c.flat_m - c.fist_m > 1e-4)) {
-    return core::make_error("the hand's fingertip spread hardly changes in this take (5th to 95th percentile within 0.1 mm); "
-                            "give hand.flat_spread_m and hand.fist_spread_m");
+    return core::make_error(
+        "the hand's fingertip spread hardly changes in this take (5th to 95th percentile within 0.1 mm); "
+        "give hand.flat_spread_m and hand.fist_spread_m");
   }
   return c;
 }

@@ -101,8 +101,8 @@ FrameRecord frame_from(const json& j, std::vector<std::string>* joints_out) {
   const json* e = find(j, "elbow");
   const json* w = find(j, "wrist");
   if (s != nullptr || e != nullptr || w != nullptr) {
-    f.positions = ArmPositions{vec3(need(j, "shoulder", "shoulder"), "shoulder"), vec3(need(j, "elbow", "elbow"), "elbow"),
-                               vec3(need(j, "wrist", "wrist"), "wrist")};
+    f.positions = ArmPositions{vec3(need(j, "shoulder", "shoulder"), "shoulder"),
+                               vec3(need(j, "elbow", "elbow"), "elbow"), vec3(need(j, "wrist", "wrist"), "wrist")};
   }
   if (const json* a = find(j, "arm")) {
     if (!a->is_object()) throw FieldError{"arm", "expected {\"velocity\",\"pole\",\"forearm\"}"};
@@ -122,7 +122,8 @@ FrameRecord frame_from(const json& j, std::vector<std::string>* joints_out) {
   }
   const json& hand = need(j, "hand", "hand");
   if (!hand.is_array() || hand.empty()) throw FieldError{"hand", "expected an array of joint angles (radians)"};
-  for (std::size_t i = 0; i < hand.size(); ++i) f.hand_rad.push_back(number(hand[i], "hand[" + std::to_string(i) + "]"));
+  for (std::size_t i = 0; i < hand.size(); ++i)
+    f.hand_rad.push_back(number(hand[i], "hand[" + std::to_string(i) + "]"));
   if (const json* k = find(j, "keypoints")) f.keypoints_m = keypoints(*k);
   if (const json* cf = find(j, "cf")) {
     f.cf = number(*cf, "cf");
@@ -134,7 +135,8 @@ FrameRecord frame_from(const json& j, std::vector<std::string>* joints_out) {
       throw FieldError{"joints", "expected " + std::to_string(hand.size()) + " names (one per hand angle)"};
     }
     joints_out->clear();
-    for (std::size_t i = 0; i < names->size(); ++i) joints_out->push_back(text((*names)[i], "joints[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < names->size(); ++i)
+      joints_out->push_back(text((*names)[i], "joints[" + std::to_string(i) + "]"));
   }
   return f;
 }
@@ -169,15 +171,16 @@ core::Result<FrameRecord> parse_frame_line(std::string_view line, std::vector<st
 std::string format_frame_line(const FrameRecord& f, std::span<const std::string> joints) {
   json object = {{"name", f.object_name}, {"center", vec_json(f.object.center_m)}, {"size", vec_json(f.object.size_m)}};
   if (f.object.margin_m != 0.0) object["margin"] = f.object.margin_m;
-  json j = {{"sequence", f.sequence}, {"subject", f.subject}, {"object", object},
-            {"t", static_cast<double>(f.t_ns) / 1e9}};
+  json j = {
+      {"sequence", f.sequence}, {"subject", f.subject}, {"object", object}, {"t", static_cast<double>(f.t_ns) / 1e9}};
   if (f.positions) {
     j["shoulder"] = vec_json(f.positions->shoulder_m);
     j["elbow"] = vec_json(f.positions->elbow_m);
     j["wrist"] = vec_json(f.positions->wrist_m);
   }
   if (f.components) {
-    j["arm"] = {{"velocity", vec_json(f.components->velocity)}, {"pole", vec_json(f.components->pole)},
+    j["arm"] = {{"velocity", vec_json(f.components->velocity)},
+                {"pole", vec_json(f.components->pole)},
                 {"forearm", vec_json(f.components->forearm)}};
   }
   if (!f.positions || !(f.effector_m == f.positions->wrist_m)) j["effector"] = vec_json(f.effector_m);
@@ -204,8 +207,9 @@ core::Result<std::vector<FrameSequence>> read_frames(std::istream& in, const std
     if (!f) return line_error(source, n, f.error().message);
     FrameRecord& r = f.value();
     if (hand_count && r.hand_rad.size() != *hand_count) {
-      return line_error(source, n, "field \"hand\": " + std::to_string(r.hand_rad.size()) + " angles, earlier lines have " +
-                                       std::to_string(*hand_count));
+      return line_error(source, n,
+                        "field \"hand\": " + std::to_string(r.hand_rad.size()) + " angles, earlier lines have " +
+                            std::to_string(*hand_count));
     }
     hand_count = r.hand_rad.size();
     if (!line_joints.empty()) {
@@ -217,14 +221,17 @@ core::Result<std::vector<FrameSequence>> read_frames(std::istream& in, const std
     if (seqs.empty() || seqs.back().id != r.sequence) {
       for (const FrameSequence& s : seqs) {
         if (s.id == r.sequence) {
-          return line_error(source, n, "field \"sequence\": \"" + r.sequence +
-                                           "\" again after other sequences (a sequence's lines must be consecutive)");
+          return line_error(source, n,
+                            "field \"sequence\": \"" + r.sequence +
+                                "\" again after other sequences (a sequence's lines must be consecutive)");
         }
       }
       seqs.push_back(FrameSequence{r.sequence, r.subject, r.object_name, r.object, {}, {}});
     } else {
       FrameSequence& s = seqs.back();
-      if (r.subject != s.subject) return line_error(source, n, "field \"subject\": differs within sequence \"" + s.id + "\"");
+      if (r.subject != s.subject) {
+        return line_error(source, n, "field \"subject\": differs within sequence \"" + s.id + "\"");
+      }
       if (r.object_name != s.object_name) {
         return line_error(source, n, "field \"object.name\": differs within sequence \"" + s.id + "\"");
       }

@@ -21,21 +21,21 @@ namespace graspd::matcher {
 
 struct FrameRecord {
   std::string sequence, subject, object_name;
-  ObjectBox object;                                   // lab frame, metres
-  core::Nanos t_ns = 0;                               // from the sequence's source clock ("t", seconds, in the file)
-  std::optional<ArmPositions> positions;              // shoulder, elbow, wrist when known
-  std::optional<ArmComponents> components;            // given directly when positions are not
-  core::Vec3 effector_m;                              // the wrist unless given
-  std::vector<double> hand_rad;                       // the same count on every line of a file
+  ObjectBox object;                         // lab frame, metres
+  core::Nanos t_ns = 0;                     // from the sequence's source clock ("t", seconds, in the file)
+  std::optional<ArmPositions> positions;    // shoulder, elbow, wrist when known
+  std::optional<ArmComponents> components;  // given directly when positions are not
+  core::Vec3 effector_m;                    // the wrist unless given
+  std::vector<double> hand_rad;             // the same count on every line of a file
   std::optional<std::array<core::Vec3, kKeypoints>> keypoints_m;  // 5 fingertips thumb → little, 3 palm points
-  double cf = 0.0;                                    // convergence factor: 0 = fist, 1 = flat hand
+  double cf = 0.0;                                                // convergence factor: 0 = fist, 1 = flat hand
 };
 
 // Consecutive lines of one sequence id, in time order. Its subject, object name and object are its first line's.
 struct FrameSequence {
   std::string id, subject, object_name;
   ObjectBox object;
-  std::vector<std::string> joint_names;               // the file's "joints" (may be empty)
+  std::vector<std::string> joint_names;  // the file's "joints" (may be empty)
   std::vector<FrameRecord> frames;
 };
 

@@ -44,9 +44,10 @@ CLI::App* add_format(CLI::App& import, const char* name, const char* help, const
 }  // namespace
 
 void add_import_commands(CLI::App& app) {
-  auto* import = app.add_subcommand(
-      "import", "Import a lab recording into the frames interchange, split into its reach-to-grasp sequences; "
-                "the summary (sequences, frames, gaps interpolated, frames dropped) goes to stderr");
+  auto* import =
+      app.add_subcommand("import",
+                         "Import a lab recording into the frames interchange, split into its reach-to-grasp sequences; "
+                         "the summary (sequences, frames, gaps interpolated, frames dropped) goes to stderr");
   import->require_subcommand(1);
 
   auto q = std::make_shared<ImportArgs>();
@@ -61,8 +62,9 @@ void add_import_commands(CLI::App& app) {
   auto b = std::make_shared<ImportArgs>();
   add_format(*import, "bvh",
              "BVH with per-finger joints (Vicon, Rokoko, Manus exports) with a TOML joint map (importers/README.md); "
-             "a file without finger joints is refused", b,
-             "The .bvh file", "TOML joint map: which joints are shoulder, elbow, wrist and each finger, and the object")
+             "a file without finger joints is refused",
+             b, "The .bvh file",
+             "TOML joint map: which joints are shoulder, elbow, wrist and each finger, and the object")
       ->callback([b] {
         if (stderr_is_terminal()) std::fprintf(stderr, "importing %s\n", b->input.c_str());
         finish("import bvh", importers::import_bvh_files(b->input, b->map), b->output);

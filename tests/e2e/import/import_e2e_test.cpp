@@ -37,7 +37,8 @@ Outcome graspctl(const std::string& args) {
 
 TEST(ImportQualisys, ThePillowTakeBecomesAFramesFileThatReadsBack) {
   const std::string out = scratch("pillow.jsonl");
-  const Outcome r = graspctl("import qualisys " + kFixture + "recording.tsv --map " + kFixture + "pillow.toml -o " + out);
+  const Outcome r =
+      graspctl("import qualisys " + kFixture + "recording.tsv --map " + kFixture + "pillow.toml -o " + out);
   ASSERT_EQ(r.rc, 0) << r.err;
   auto seqs = matcher::read_frames(out);
   ASSERT_TRUE(seqs) << seqs.error().message;
@@ -46,7 +47,8 @@ TEST(ImportQualisys, ThePillowTakeBecomesAFramesFileThatReadsBack) {
   std::size_t frames = 0;
   for (const matcher::FrameSequence& s : *seqs) frames += s.frames.size();
   EXPECT_NE(r.err.find(std::to_string(seqs->size()) + " sequences, " + std::to_string(frames) + " frames written"),
-            std::string::npos) << "the summary counts what the file holds: " << r.err;
+            std::string::npos)
+      << "the summary counts what the file holds: " << r.err;
   EXPECT_NE(r.err.find("gaps interpolated"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("dropped"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("pillow-r01"), std::string::npos) << "each sequence's time range is listed: " << r.err;
@@ -63,7 +65,8 @@ TEST(ImportQualisys, BadInputExitsOneNamingTheFileAndWritesNothing) {
   const std::string out = scratch("never.jsonl");
   Outcome r = graspctl("import qualisys " + bad + " --map " + kFixture + "pillow.toml -o " + out);
   EXPECT_EQ(r.rc, 1);
-  EXPECT_NE(r.err.find("graspctl import qualisys: " + bad + " line 5: column 4 (hand_top Y)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("graspctl import qualisys: " + bad + " line 5: column 4 (hand_top Y)"), std::string::npos)
+      << r.err;
   EXPECT_FALSE(std::ifstream(out)) << "no output on failure";
   r = graspctl("import qualisys " + kFixture + "recording.tsv --map " + bad + " -o " + out);
   EXPECT_EQ(r.rc, 1);
@@ -84,8 +87,10 @@ TEST(ImportBvh, AFileWithoutFingerJointsIsRefusedSayingWhichJointsItHas) {
   const Outcome r = graspctl("import bvh /usr/share/assimp/models/BVH/01_01.bvh --map " + map + " -o " + out);
   std::remove(map.c_str());
   EXPECT_EQ(r.rc, 1);
-  EXPECT_NE(r.err.find("graspctl import bvh: /usr/share/assimp/models/BVH/01_01.bvh: joint map hand.thumb: \"RThumb1\""),
-            std::string::npos) << r.err;
+  EXPECT_NE(
+      r.err.find("graspctl import bvh: /usr/share/assimp/models/BVH/01_01.bvh: joint map hand.thumb: \"RThumb1\""),
+      std::string::npos)
+      << r.err;
   EXPECT_NE(r.err.find("RightFingerBase, RThumb"), std::string::npos) << r.err;
   EXPECT_FALSE(std::ifstream(out));
 }

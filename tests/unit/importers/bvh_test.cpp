@@ -34,7 +34,9 @@ struct Motion {
 Motion motion(int reaches) {
   Motion m;
   m.reaches = static_cast<std::size_t>(reaches);
-  const auto hold = [&](int n, double v) { for (int i = 0; i < n; ++i) m.closure.push_back(v); };
+  const auto hold = [&](int n, double v) {
+    for (int i = 0; i < n; ++i) m.closure.push_back(v);
+  };
   const auto ramp = [&](int n, double from, double to) {
     for (int i = 0; i < n; ++i) m.closure.push_back(from + (to - from) * (1 - std::cos(std::numbers::pi * i / n)) / 2);
   };
@@ -53,13 +55,15 @@ double finger_deg(std::size_t f, std::size_t j, double c) { return (10.0 + 15.0 
 
 std::string synthetic_bvh(const Motion& m) {
   std::ostringstream o;
-  o << "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+  o << "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation "
+       "Xrotation\n"
        " JOINT RightArm\n {\n  OFFSET -20 140 0\n  CHANNELS 3 Zrotation Yrotation Xrotation\n"
        "  JOINT RightForeArm\n  {\n   OFFSET 0 -30 0\n   CHANNELS 3 Zrotation Yrotation Xrotation\n"
        "   JOINT RightHand\n   {\n    OFFSET 0 -25 0\n    CHANNELS 3 Zrotation Yrotation Xrotation\n";
   for (int f = 0; f < 5; ++f) {
     o << "    JOINT R" << kFingers[f] << "1\n    {\n     OFFSET " << kFingerX[f] << " -8 0\n"
-      << "     CHANNELS 3 Zrotation Yrotation Xrotation\n     JOINT R" << kFingers[f] << "2\n     {\n      OFFSET 0 -4 0\n"
+      << "     CHANNELS 3 Zrotation Yrotation Xrotation\n     JOINT R" << kFingers[f]
+      << "2\n     {\n      OFFSET 0 -4 0\n"
       << "      CHANNELS 3 Zrotation Yrotation Xrotation\n      JOINT R" << kFingers[f] << "3\n      {\n"
       << "       OFFSET 0 -3 0\n       CHANNELS 3 Zrotation Yrotation Xrotation\n"
       << "       End Site\n       {\n        OFFSET 0 -2 0\n       }\n      }\n     }\n    }\n";
@@ -77,11 +81,13 @@ std::string synthetic_bvh(const Motion& m) {
 }
 
 std::string synthetic_map() {
-  std::string s = "[take]\nname = \"syn\"\nsubject = \"S01\"\nunit_m = 0.01\nup = \"y\"\n"
-                  "[arm]\nshoulder = \"RightArm\"\nelbow = \"RightForeArm\"\nwrist = \"RightHand\"\n[hand]\n";
+  std::string s =
+      "[take]\nname = \"syn\"\nsubject = \"S01\"\nunit_m = 0.01\nup = \"y\"\n"
+      "[arm]\nshoulder = \"RightArm\"\nelbow = \"RightForeArm\"\nwrist = \"RightHand\"\n[hand]\n";
   const char* keys[5] = {"thumb", "index", "middle", "ring", "little"};
   for (int f = 0; f < 5; ++f) {
-    s += std::string(keys[f]) + " = [\"R" + kFingers[f] + "1\", \"R" + kFingers[f] + "2\", \"R" + kFingers[f] + "3\"]\n";
+    s +=
+        std::string(keys[f]) + " = [\"R" + kFingers[f] + "1\", \"R" + kFingers[f] + "2\", \"R" + kFingers[f] + "3\"]\n";
   }
   s += "flexion_axis = \"x\"\n[object]\nname = \"box\"\ncenter_m = [-0.2, 0.45, 0.85]\nsize_m = [0.06, 0.06, 0.06]\n";
   return s;
@@ -118,6 +124,37 @@ TEST(Bvh, TwistAngleReadsARotationAboutItsAxis) {
     EXPECT_NEAR(twist_angle(core::rot_y(a), {0, -1, 0}), -a, 1e-12) << a;
     EXPECT_NEAR(twist_angle(core::rot_x(a) * core::rot_y(0.2), {1, 0, 0}), a, 0.02) << "a small swing barely moves it";
   }
+}
+
+TEST(BvhImport, JointMapErrorsNameTheKey) {
+  const std::string path = scratch("bad.toml");
+  const auto error_of = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    auto r = read_joint_map(path);
+    std::remove(path.c_str());
+    return r ? std::string("(no error)") : r.error().message;
+  };
+  std::string no_centre = synthetic_map();
+  no_centre.erase(no_centre.find("center_m"), no_centre.find("size_m") - no_centre.find("center_m"));
+  EXPECT_NE(error_of(no_centre).find(": object.center_m: missing key"), std::string::npos) << error_of(no_centre);
+  EXPECT_NE(error_of(synthetic_map() + "[segment]\nenter_fraction = 1.5\n").find("segment.enter_fraction: expected"),
+            std::string::npos);
+  std::string axis = synthetic_map();
+  axis.replace(axis.find("flexion_axis = \"x\""), 18, "flexion_axis = \"w\"");
+  EXPECT_NE(error_of(axis).find("hand.flexion_axis: expected"), std::string::npos) << error_of(axis);
+  std::string up = synthetic_map();
+  up.replace(up.find("up = \"y\""), 8, "up = \"x\"");
+  EXPECT_NE(error_of(up).find("take.up: expected \"y\" or \"z\""), std::string::npos) << error_of(up);
+  auto good = [&] {
+    std::ofstream(path) << synthetic_map();
+    auto r = read_joint_map(path);
+    std::remove(path.c_str());
+    return r;
+  }();
+  ASSERT_TRUE(good) << good.error().message;
+  EXPECT_EQ(good->palm[0], "RIndex1") << "palm defaults to the index and little knuckles and the wrist";
+  EXPECT_EQ(good->palm[1], "RLittle1");
+  EXPECT_EQ(good->palm[2], "RightHand");
 }
 
 TEST(BvhImport, ASyntheticHandComesBackWithItsKnownAnglesPathTipsAndReaches) {
@@ -180,7 +217,8 @@ TEST(BvhImport, CmuFilesGiveRealArmMotionButNoHandSoImportRefusesThem) {
   for (const char* name : {"01_01.bvh", "01_03.bvh"}) {
     auto s = read_bvh(kCmu + name);
     ASSERT_TRUE(s) << s.error().message;
-    const std::size_t arm = *s->index_of("RightArm"), fore = *s->index_of("RightForeArm"), hand = *s->index_of("RightHand");
+    const std::size_t arm = *s->index_of("RightArm"), fore = *s->index_of("RightForeArm"),
+                      hand = *s->index_of("RightHand");
     const double upper = core::norm(s->joints[fore].offset), lower = core::norm(s->joints[hand].offset);
     double travel = 0.0;
     core::Vec3 previous = bvh_pose(*s, 0).position[hand];

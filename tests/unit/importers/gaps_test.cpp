@@ -9,8 +9,8 @@ namespace {
 MarkerTrack track(const std::string& pattern) {  // 'x' = seen at (i, 2i, 0), '.' = missing
   MarkerTrack t;
   for (std::size_t i = 0; i < pattern.size(); ++i) {
-    if (pattern[i] == 'x') t.push_back(core::Vec3{static_cast<double>(i), 2.0 * static_cast<double>(i), 0.0});
-    else t.push_back(std::nullopt);
+    const auto x = static_cast<double>(i);
+    t.push_back(pattern[i] == 'x' ? std::optional(core::Vec3{x, 2.0 * x, 0.0}) : std::nullopt);
   }
   return t;
 }
@@ -31,9 +31,9 @@ TEST(Gaps, AShortGapIsInterpolatedOnTheLineBetweenItsEnds) {
 TEST(Gaps, LongGapsAndGapsAtAnEndStayMissingAndAreCounted) {
   MarkerTrack t = track("..xx....x.xx.");
   const GapStats st = fill_short_gaps(t, 3);
-  EXPECT_EQ(st.gaps_filled, 1u);   // the single frame at 9
+  EXPECT_EQ(st.gaps_filled, 1u);  // the single frame at 9
   EXPECT_EQ(st.frames_filled, 1u);
-  EXPECT_EQ(st.gaps_left, 3u);     // the start (2), the 4-frame gap, the end (1)
+  EXPECT_EQ(st.gaps_left, 3u);  // the start (2), the 4-frame gap, the end (1)
   EXPECT_EQ(st.frames_left, 7u);
   EXPECT_FALSE(t[0]);
   EXPECT_FALSE(t[5]);

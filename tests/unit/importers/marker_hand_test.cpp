@@ -14,7 +14,8 @@ namespace {
 // A hand in its own frame: the palm plane z = 0, palmar = +z, fingers along +y. Finger f starts from the
 // centroid's direction d_f in the plane; its middle marker is at flexion a out of the plane, the tip bends by b
 // further toward the palm in the same plane.
-MarkerHand synthetic_hand(const std::array<double, kMarkerHandAngles>& angles, const core::Mat3& r, const core::Vec3& at) {
+MarkerHand synthetic_hand(const std::array<double, kMarkerHandAngles>& angles, const core::Mat3& r,
+                          const core::Vec3& at) {
   MarkerHand h;
   // Back markers: b0, b1, b2 with (b1 − b0) × (b2 − b0) along +z; centroid at the origin.
   h.back = {core::Vec3{0.0, 0.04, 0.0}, core::Vec3{-0.03, -0.02, 0.0}, core::Vec3{0.03, -0.02, 0.0}};
@@ -37,7 +38,8 @@ MarkerHand synthetic_hand(const std::array<double, kMarkerHandAngles>& angles, c
 
 TEST(MarkerHand, ReadsBackTheFlexionAndBendOfEveryFingerInAnyPose) {
   const std::array<double, kMarkerHandAngles> truth = {0.3, 0.2, 0.0, 0.0, 0.5, 0.7, -0.2, 1.1, 0.9, 1.4};
-  for (const core::Mat3& r : {core::Mat3{}, core::rot_x(0.7) * core::rot_z(-1.9), core::rot_y(2.5) * core::rot_x(-0.4)}) {
+  for (const core::Mat3& r :
+       {core::Mat3{}, core::rot_x(0.7) * core::rot_z(-1.9), core::rot_y(2.5) * core::rot_x(-0.4)}) {
     const MarkerHand h = synthetic_hand(truth, r, {0.4, -0.2, 1.1});
     const auto got = marker_hand_angles(h);
     for (std::size_t i = 0; i < kMarkerHandAngles; ++i) {

@@ -34,7 +34,8 @@ TEST(PillowImport, FindsAboutTwentyOneReachesEachWithACloseApproach) {
     EXPECT_GT(s.frames.front().t_ns, previous_end) << s.id << " starts after the previous one ends";
     previous_end = s.frames.back().t_ns;
     double closest = 1e9;
-    for (const matcher::FrameRecord& f : s.frames) closest = std::min(closest, core::distance(f.effector_m, s.object.center_m));
+    for (const matcher::FrameRecord& f : s.frames)
+      closest = std::min(closest, core::distance(f.effector_m, s.object.center_m));
     const double first = core::distance(s.frames.front().effector_m, s.object.center_m);
     EXPECT_LT(closest, 0.30) << s.id << ": the wrist comes within 0.30 m of the pillow's centre";
     EXPECT_GT(first - closest, 0.10) << s.id << ": it starts at least 0.10 m farther away than its closest approach";

@@ -60,15 +60,18 @@ TEST(QualisysTsv, ABadHeaderIsRefusedNamingTheKey) {
 
 TEST(QualisysTsv, ABadColumnNameIsRefusedNamingTheLineAndColumn) {
   const std::string cols = "Frame\tTime\ta X\ta Y\ta Z\tc X\tb Y\tb Z\n";
-  EXPECT_NE(error_of(kHeader + cols).find("take.tsv line 8: column 6: expected \"b X\", got \"c X\""), std::string::npos)
+  EXPECT_NE(error_of(kHeader + cols).find("take.tsv line 8: column 6: expected \"b X\", got \"c X\""),
+            std::string::npos)
       << error_of(kHeader + cols);
-  EXPECT_NE(error_of(kHeader + "Frame\tTime\ta X\ta Y\ta Z\n").find("line 8: 5 columns, expected 8"), std::string::npos);
+  EXPECT_NE(error_of(kHeader + "Frame\tTime\ta X\ta Y\ta Z\n").find("line 8: 5 columns, expected 8"),
+            std::string::npos);
 }
 
 TEST(QualisysTsv, ABadCellIsRefusedNamingTheLineColumnAndMarker) {
   const std::string e = error_of(kHeader + kColumns + "1\t0.0\t1\t2\t3\t4\t5\t6\n2\t0.01\t1\t2\t3\t4\t5x\t6\n");
   EXPECT_NE(e.find("take.tsv line 10: column 7 (b Y): expected a number in mm, empty or NaN, got \"5x\""),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
   EXPECT_NE(error_of(kHeader + kColumns + "1\t0.0\t1\t2\t3\t4\t5\n").find("line 9: 7 columns, expected 8"),
             std::string::npos);
   EXPECT_NE(error_of(kHeader + kColumns + "1\t0.0\t1\t2\t3\t4\t5\t6\n2\t0.0\t1\t2\t3\t4\t5\t6\n")

@@ -96,7 +96,8 @@ TEST(FramesIo, CfComesFromTheKeypointsAndTheSubjectsSpreadsWhenNotGiven) {
 TEST(FramesIo, ErrorsNameTheLineAndTheField) {
   const std::string good = format_frame_line(sample_frame("a", 0.0)) + "\n";
   const std::string second = format_frame_line(sample_frame("a", 0.01));
-  EXPECT_NE(error_of(good + "\n" + with(second, "\"wrist\":[0.2", "\"wrist\":[\"x\"")).find("f.jsonl line 3: field \"wrist[0]\""),
+  EXPECT_NE(error_of(good + "\n" + with(second, "\"wrist\":[0.2", "\"wrist\":[\"x\""))
+                .find("f.jsonl line 3: field \"wrist[0]\""),
             std::string::npos);
   EXPECT_NE(error_of(good + with(second, "\"size\":[0.08", "\"size\":[-0.08")).find("line 2: field \"object.size\""),
             std::string::npos);
