@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <utility>
@@ -53,6 +54,8 @@ struct Fail {
   core::Error e;
 };
 
+constexpr int kMaxDepth = 256;  // a hierarchy deeper than any skeleton: refused, not recursed into
+
 void expect(Tokens& t, std::string_view word) {
   if (t.peek().text != word) {
     throw Fail{t.error("expected \"" + std::string(word) + "\", got \"" + std::string(t.peek().text) + "\"")};
@@ -92,7 +95,8 @@ BvhChannel channel(Tokens& t) {
 }
 
 // JOINT/ROOT name { OFFSET, CHANNELS, then JOINT or End Site blocks } — the keyword already read.
-void joint(Tokens& t, BvhSkeleton& s, int parent) {
+void joint(Tokens& t, BvhSkeleton& s, int parent, int depth) {
+  if (depth > kMaxDepth) throw Fail{t.error("joints nested deeper than " + std::to_string(kMaxDepth))};
   BvhJoint j;
   if (t.peek().text.empty() || t.peek().text == "{") throw Fail{t.error("expected a joint name")};
   j.name = std::string(t.next().text);
@@ -114,7 +118,7 @@ void joint(Tokens& t, BvhSkeleton& s, int parent) {
     if (t.done()) throw Fail{t.error("unexpected end of file inside joint \"" + s.joints[self].name + "\"")};
     if (t.peek().text == "JOINT") {
       t.next();
-      joint(t, s, self);
+      joint(t, s, self, depth + 1);
     } else if (t.peek().text == "End") {
       t.next();
       expect(t, "Site");
@@ -126,6 +130,12 @@ void joint(Tokens& t, BvhSkeleton& s, int parent) {
     }
   }
   t.next();
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f", v);
+  return buf;
 }
 
 core::Mat3 axis_rotation(BvhChannel c, double deg) {
@@ -153,7 +163,7 @@ core::Result<BvhSkeleton> parse_bvh(std::istream& in, const std::string& source)
   try {
     expect(t, "HIERARCHY");
     expect(t, "ROOT");
-    joint(t, s, -1);
+    joint(t, s, -1, 0);
     if (t.peek().text == "ROOT") throw Fail{t.error("a second ROOT: one skeleton per file is read")};
     expect(t, "MOTION");
     expect(t, "Frames:");
@@ -163,12 +173,14 @@ core::Result<BvhSkeleton> parse_bvh(std::istream& in, const std::string& source)
     expect(t, "Time:");
     s.frame_time_s = number(t, "frame time");
     if (!(s.frame_time_s > 0)) throw Fail{t.error("Frame Time: expected a positive number of seconds")};
-    const auto n = static_cast<std::size_t>(frames);
-    if (t.remaining() < n * s.channel_count) {
-      return core::make_error(source + ": MOTION: Frames says " + std::to_string(n) + " frames of " +
+    if (s.channel_count == 0) return core::make_error(source + ": HIERARCHY: no joint has CHANNELS");
+    const double values = static_cast<double>(t.remaining());
+    if (frames * static_cast<double>(s.channel_count) > values) {
+      return core::make_error(source + ": MOTION: Frames says " + number_text(frames) + " frames of " +
                               std::to_string(s.channel_count) + " channels, the file holds " +
                               std::to_string(t.remaining()) + " values");
     }
+    const auto n = static_cast<std::size_t>(frames);
     s.motion.assign(n, std::vector<double>(s.channel_count));
     for (std::size_t f = 0; f < n; ++f) {
       for (std::size_t c = 0; c < s.channel_count; ++c) s.motion[f][c] = number(t, "motion value");

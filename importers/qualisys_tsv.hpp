@@ -1,6 +1,8 @@
 // Qualisys Track Manager TSV export (3D data): the header lines (NO_OF_FRAMES, FREQUENCY, MARKER_NAMES, ...),
-// then the `Frame Time <marker> X <marker> Y <marker> Z ...` table in millimetres. Positions come out in metres;
-// an empty or NaN cell is a dropout. Errors name the source, the line, and for a cell its column and marker.
+// then the `Frame Time <marker> X <marker> Y <marker> Z ...` table in millimetres. The column naming line and the
+// Frame and Time columns are optional, as QTM's export options make them (without Time, a row's time is its index
+// over FREQUENCY). Positions come out in metres; an empty or NaN cell is a dropout. Errors name the source, the
+// line, and for a cell its column and marker.
 #pragma once
 
 #include <cstddef>

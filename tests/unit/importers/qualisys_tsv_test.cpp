@@ -45,6 +45,41 @@ TEST(QualisysTsv, ReadsMarkersInMetresWithDropoutsAsMissing) {
   EXPECT_FALSE(r->index_of("c"));
 }
 
+TEST(QualisysTsv, ExportsWithoutTheNamingLineOrTheFrameAndTimeColumnsAreRead) {
+  const std::string rows = "1\t0.00\t1\t2\t3\t4\t5\t6\n2\t0.01\t1\t2\t3\t4\t5\t6\n3\t0.02\t7\t8\t9\t\t\t\n";
+  auto no_naming = parse(kHeader + rows);
+  ASSERT_TRUE(no_naming) << no_naming.error().message;
+  EXPECT_EQ(no_naming->frames(), 3u);
+  EXPECT_NEAR(no_naming->time_s[1], 0.01, 1e-12);
+  EXPECT_NEAR(no_naming->tracks[0][2]->z, 0.009, 1e-12);
+  EXPECT_FALSE(no_naming->tracks[1][2]);
+  // X Y Z only: the times come from FREQUENCY (100 Hz).
+  const std::string xyz = "1\t2\t3\t4\t5\t6\n1\t2\t3\t4\t5\t6\n7\t8\t9\tNaN\tNaN\tNaN\n";
+  for (const std::string& text : {kHeader + xyz, kHeader + "a X\ta Y\ta Z\tb X\tb Y\tb Z\n" + xyz}) {
+    auto r = parse(text);
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_EQ(r->frames(), 3u);
+    EXPECT_NEAR(r->time_s[2], 0.02, 1e-12);
+    EXPECT_NEAR(r->tracks[0][2]->x, 0.007, 1e-12);
+    EXPECT_FALSE(r->tracks[1][2]);
+  }
+  EXPECT_NE(error_of(kHeader + "1\t2\t3\t4\t5\n")
+                .find("line 8: 5 columns, expected 8 (Frame, Time and X Y Z for each "
+                      "of the 2 markers) or 6 (X Y Z only)"),
+            std::string::npos)
+      << error_of(kHeader + "1\t2\t3\t4\t5\n");
+}
+
+TEST(QualisysTsv, TheLastMarkersDropoutIsEmptyCellsAtTheRowsEndWithOrWithoutQtmsTrailingTab) {
+  auto r =
+      parse(kHeader + kColumns + "1\t0.00\t1\t2\t3\t\t\t\t\n2\t0.01\t1\t2\t3\t4\t5\t6\t\n3\t0.02\t1\t2\t3\t\t\t\n");
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_FALSE(r->tracks[1][0]);
+  EXPECT_TRUE(r->tracks[1][1]);
+  EXPECT_FALSE(r->tracks[1][2]);
+  EXPECT_TRUE(r->tracks[0][2]);
+}
+
 TEST(QualisysTsv, ABadHeaderIsRefusedNamingTheKey) {
   EXPECT_NE(error_of("NO_OF_FRAMES\t3\nMARKER_NAMES\ta\tb\n" + kColumns).find("take.tsv: header: FREQUENCY missing"),
             std::string::npos);
