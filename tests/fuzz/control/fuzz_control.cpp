@@ -58,6 +58,7 @@ World& world() {
     char d[] = "/tmp/graspd-fuzz-control-XXXXXX";
     require(mkdtemp(d) != nullptr);
     x->dir = d;
+    std::atexit([] { std::filesystem::remove_all(world().dir); });  // the FIFO, the links and the clips made
     x->fifo = x->dir + "/fifo";
     require(mkfifo(x->fifo.c_str(), 0600) == 0);
     x->subdir = x->dir + "/dir";
