@@ -1,6 +1,6 @@
 // graspctl import as a lab runs it: the dfki-pillow take becomes a frames file that read_frames accepts, with the
-// summary on stderr; bad input, and a BVH file without finger joints, exit 1 naming the file; --help lists the
-// formats.
+// summary on stderr, and so does a BVH hand with finger joints; bad input, and a BVH file without finger joints,
+// exit 1 naming the file; --help lists the formats.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -12,6 +12,7 @@
 #include "matcher/frames_io.hpp"
 #include "tests/support/read_text.hpp"
 #include "tests/support/run_command.hpp"
+#include "tests/support/synthetic_bvh.hpp"
 
 namespace graspd::e2e {
 namespace {
@@ -75,6 +76,24 @@ TEST(ImportQualisys, BadInputExitsOneNamingTheFileAndWritesNothing) {
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("/nonexistent.tsv: cannot open for reading"), std::string::npos) << r.err;
   std::remove(bad.c_str());
+}
+
+TEST(ImportBvh, AHandWithFingerJointsBecomesOneSequencePerReach) {
+  const std::string bvh = scratch("syn.bvh"), map = scratch("syn.toml"), out = scratch("syn.jsonl");
+  std::ofstream(bvh) << graspd::testing::synthetic_bvh(graspd::testing::motion(4));
+  std::ofstream(map) << graspd::testing::synthetic_map();
+  const Outcome r = graspctl("import bvh " + bvh + " --map " + map + " -o " + out);
+  std::remove(bvh.c_str());
+  std::remove(map.c_str());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  auto seqs = matcher::read_frames(out);
+  ASSERT_TRUE(seqs) << seqs.error().message;
+  ASSERT_EQ(seqs->size(), 4u) << r.err;
+  EXPECT_EQ((*seqs)[3].id, "syn-r04");
+  EXPECT_EQ((*seqs)[0].joint_names.size(), 15u);
+  EXPECT_NE(r.err.find("4 sequences, "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("0 frames dropped"), std::string::npos) << "a BVH frame is never missing a joint: " << r.err;
+  std::remove(out.c_str());
 }
 
 TEST(ImportBvh, AFileWithoutFingerJointsIsRefusedSayingWhichJointsItHas) {
