@@ -27,6 +27,7 @@ grow by more than 10 MiB. The long cases run at once, on threads of their own; t
 """
 import argparse
 import os
+import resource
 import shutil
 import socket
 import subprocess
@@ -41,6 +42,12 @@ FRAME_TIMEOUT_MS = 500     # server.frame_timeout_ms for this run: the pipelined
 GRACE_MS = 4000            # server.slow_client_grace_ms for this run
 MAX_GAP_S = 0.100
 MAX_RSS_GROWTH_KIB = 10 * 1024
+# graspd's address space in this run: a graspd that reads a device without bound fails here, not on the host.
+ADDRESS_SPACE_BYTES = 2 << 30
+
+
+def bounded_address_space():
+    resource.setrlimit(resource.RLIMIT_AS, (ADDRESS_SPACE_BYTES, ADDRESS_SPACE_BYTES))
 
 
 def varint(value):
@@ -199,7 +206,8 @@ path = "%s"
 """ % (GRACE_MS, FRAME_TIMEOUT_MS, self.sock_path, self.tcp_port, os.path.join(src, "tests/fixtures/subjects/S01.toml"),
                 self.clips, found["glove"], found["exo"]))
         self.log = os.path.join(self.work, "graspd.log")
-        self.graspd = subprocess.Popen([a.graspd, "--config", config], stdout=open(self.log, "w"), stderr=subprocess.STDOUT)
+        self.graspd = subprocess.Popen([a.graspd, "--config", config], stdout=open(self.log, "w"), stderr=subprocess.STDOUT,
+                                       preexec_fn=bounded_address_space)
         self.children.append(self.graspd)
         wait_for(lambda: os.path.exists(self.sock_path), 10, bool)
         c = self.unix()
