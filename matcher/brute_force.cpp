@@ -1,5 +1,5 @@
-// The query by scanning every tag: the literal definition of DESIGN.md, kept as the reference for the tests
-// and benchmarks of the KD-tree path.
+// The query by scanning every tag: the literal definition of docs/tags-and-queries.md, kept as the reference for
+// the tests and benchmarks of the KD-tree path.
 #include <cmath>
 #include <limits>
 

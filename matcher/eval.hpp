@@ -72,7 +72,7 @@ inline constexpr int kMethodCount = 6;
 std::string_view method_name(Method m);  // move-tree | nearest-neighbour | distance-only | blend | mean-hand | oracle
 bool has_choice(Method m);               // it chooses a tag through the live matcher (flicker applies)
 
-// How the move tree's query reached its answer at a frame (DESIGN.md's query): the main path (C1 = the tags within
+// How the move tree's query reached its answer at a frame (the paper query): the main path (C1 = the tags within
 // τ, C2 = those in the zone's band), or a fallback. No tag within τ is the same event for both trees, as C1 does not
 // depend on the bands: it is nearest-neighbour's fallback.
 enum class Path { main = 0, no_tag_within_tau = 1, band_empty = 2 };

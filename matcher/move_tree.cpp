@@ -1,4 +1,5 @@
-// Building the move tree from tags, its accessors, and the query of DESIGN.md on the per-band KD-trees.
+// Building the move tree from tags, its accessors, and the paper query (docs/tags-and-queries.md) on the per-band
+// KD-trees.
 #include "matcher/move_tree.hpp"
 
 #include <algorithm>

@@ -20,7 +20,8 @@
 namespace graspd::matcher {
 
 // What graspd serves from a tree (matcher/PARAMETERS.md measures both):
-// - paper: DESIGN.md's query exactly (the zone's cf band over the arm-nearest tags, one tag's hand).
+// - paper: the query of docs/tags-and-queries.md exactly (the zone's cf band over the arm-nearest tags, one tag's
+//   hand).
 // - blend: C1 = the `arm_candidates` tags nearest on the arm feature; each is scored by its arm distance and by how
 //   far its context (TagContext: distance to the object, approach speed, object size) is from the query's, each
 //   difference divided by its scale; C2 = the `neighbours` best; the served hand is their mean weighted by
@@ -157,7 +158,7 @@ class MoveTree {
   ArmFeature feature_of(const ArmComponents& arm) const { return arm_feature(arm, params().weights); }
   Zone zone_of(const MatchQuery& q) const { return classify_zone(q.effector_m, q.object, params().zones); }
 
-  // The query of DESIGN.md. threshold < 0 means params().default_threshold.
+  // The query of docs/tags-and-queries.md. threshold < 0 means params().default_threshold.
   MatchAnswer match(const MatchQuery& q, double threshold = -1.0) const;
   MatchAnswer match(const ArmFeature& f, Zone zone, double threshold) const;
   // The same answer by scanning every tag (the reference the tests and benchmarks compare against).

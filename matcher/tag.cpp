@@ -1,4 +1,4 @@
-// Arm components and the arm feature (DESIGN.md "The matcher, exactly").
+// Arm components and the arm feature (docs/tags-and-queries.md "Arm components").
 #include "matcher/tag.hpp"
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Tags of the move tree (paper §3.2–3.3, DESIGN.md "The matcher, exactly"): arm components, the 9-D arm
+// Tags of the move tree (paper §3.2–3.3, docs/tags-and-queries.md): arm components, the 9-D arm
 // feature they are compared by, the handshape and convergence factor a tag carries.
 #pragma once
 

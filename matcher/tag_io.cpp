@@ -8,7 +8,7 @@
 
 namespace graspd::matcher {
 
-using json = nlohmann::ordered_json;  // keeps the key order of DESIGN.md in output
+using json = nlohmann::ordered_json;  // keeps the key order of docs/tags-and-queries.md in output
 
 namespace {
 

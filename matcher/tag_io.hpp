@@ -1,4 +1,4 @@
-// JSON-lines interchange (DESIGN.md "Formats and contracts"): tags, match queries and match answers.
+// JSON-lines interchange (docs/tags-and-queries.md): tags, match queries and match answers.
 // Parse errors name the source, the line and the field, e.g. `tags.jsonl line 3: field "arm.pole": ...`.
 #pragma once
 

@@ -96,9 +96,9 @@ std::vector<Range> band_ranges(const std::vector<double>& cf, const CfBand& band
 
 // Drops from `order` (cf, then clip, then frame) every tag whose feature and cf equal those of a tag before it.
 // Such a tag can never be an answer: for every query the two have the same distance, the same C1 and C2
-// membership and the same band gap, and the tie rule picks the one earlier in that order. Every answer stays the
-// same, and a search no longer visits each of a run of identical tags (an arm held still, its 12-bit counts
-// unchanged: thousands of tags at distance 0 from a rest query, all of which the tie rule had to compare).
+// membership and the same band gap, and the tie rule picks the one earlier in that order. Every answer is the one
+// the full tag set gives, and a search does not visit each of a run of identical tags (an arm held still, its
+// 12-bit counts unchanged: thousands of tags at distance 0 from a rest query, which the tie rule would compare).
 // With context, tags that differ only in it are all kept (the blend method tells them apart).
 void drop_shadowed(std::vector<std::uint32_t>& order, const std::vector<Tag>& tags, const FeatureWeights& weights) {
   using Key = std::array<std::uint64_t, kFeatureDims + 4>;

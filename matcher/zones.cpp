@@ -1,4 +1,4 @@
-// Zone classification (DESIGN.md "The matcher, exactly").
+// Zone classification (docs/tags-and-queries.md "The answer").
 #include "matcher/zones.hpp"
 
 #include <cmath>

@@ -1,5 +1,5 @@
 // Zones from the end effector and the object's box, and the convergence-factor band of each zone
-// (paper §3.4, DESIGN.md). Band edges are inclusive: a cf exactly on an edge is in the band.
+// (paper §3.4, docs/tags-and-queries.md). Band edges are inclusive: a cf exactly on an edge is in the band.
 #pragma once
 
 #include <array>

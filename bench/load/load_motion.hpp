@@ -33,7 +33,8 @@ class LoadMotion {
                         core::Nanos session_ns) = 0;
 };
 
-// Today's load: drivers::gypsy::ArmMotionSource on an 18-channel suit, the glove emulator's built-in cycle.
+// The synthetic load (--tree synthetic): drivers::gypsy::ArmMotionSource on an 18-channel suit, the glove
+// emulator's built-in cycle.
 std::unique_ptr<LoadMotion> synthetic_motion();
 
 // The simulated subject playing `sequence` (which should loop; it must outlive the motion) with device clocks

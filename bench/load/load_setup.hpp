@@ -1,5 +1,5 @@
 // What one graspd_load run serves: the motion its devices play, the session's one object and the move tree
-// file graspd loads, for --tree synthetic (today's worst case) or --tree sim (the simulated subject and a tree
+// file graspd loads, for --tree synthetic (the worst case) or --tree sim (the simulated subject and a tree
 // of its own clips).
 #pragma once
 
