@@ -1,10 +1,8 @@
 # daemon: graspd's library (config, server, sd_notify / socket activation) and the `graspd` executable.
 file(GLOB GRASPD_DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER GRASPD_DAEMON_SOURCES EXCLUDE REGEX "/main\\.cpp$")
-# The server's needs plus the pipeline's libraries (device manager: transport and both drivers; pipeline: fusion
-# and the matcher).
-set(GRASPD_DAEMON_DEPS graspd::core graspd::protocol graspd::asio spdlog::spdlog fmt::fmt
-  graspd::transport graspd::cyberglove graspd::gypsy graspd::fusion graspd::matcher graspd::recorder)
+# The server's needs plus the capture pipeline it runs (capture/).
+set(GRASPD_DAEMON_DEPS graspd::core graspd::protocol graspd::asio spdlog::spdlog fmt::fmt graspd::capture)
 graspd_library(daemon SOURCES ${GRASPD_DAEMON_SOURCES} DEPS ${GRASPD_DAEMON_DEPS}
   PRIVATE_DEPS tomlplusplus::tomlplusplus PkgConfig::LIBURING)
 

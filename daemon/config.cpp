@@ -275,14 +275,6 @@ DeviceConfig read_device(Section s) {
 
 }  // namespace
 
-std::string DeviceConfig::selector() const {
-  if (!path.empty()) return path;
-  if (!udev_symlink.empty()) return "/dev/" + udev_symlink;
-  if (!can_interface.empty()) return "can " + can_interface;
-  if (usb_vid && usb_pid) return fmt::format("usb {:04x}:{:04x} serial {}", *usb_vid, *usb_pid, usb_serial);
-  return "";
-}
-
 namespace {
 
 bool group_exists(const std::string& name) {

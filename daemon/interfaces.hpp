@@ -1,33 +1,15 @@
-// The server's two seams: EventSink, where the pipeline publishes what clients subscribe to, and ControlHandler,
-// which answers clients' control requests. The pipeline (devices -> fusion -> matcher, recorder) plugs in here.
+// The server's two seams, the capture pipeline's (capture/interfaces.hpp): EventSink, where the pipeline publishes
+// what clients subscribe to, and ControlHandler, which answers clients' control requests; and the handler of a
+// graspd with no pipeline.
 #pragma once
 
+#include "capture/interfaces.hpp"
 #include "graspd/v1/graspd.pb.h"
 
 namespace graspd::daemon {
 
-// Publishing is thread-safe and never blocks on clients: each call serialises the event once and hands it to
-// the server's thread, which queues it for every subscriber of its stream under that subscriber's policy.
-class EventSink {
- public:
-  virtual ~EventSink() = default;
-  virtual void publish(const graspd::v1::Prediction& prediction) = 0;
-  virtual void publish(const graspd::v1::FusedFrame& frame) = 0;
-  virtual void publish(const graspd::v1::DeviceStatus& status) = 0;  // also updates the device table in Hello
-  virtual void publish(const graspd::v1::SessionEvent& event) = 0;
-};
-
-// Called on the server's thread for every control request of a client allowed to control (Unix socket, or TCP
-// after Authenticate with the token): set_object, load_tree, the session requests. It must not block: a long
-// job (loading a tree) starts and its outcome follows as events. Fill `reply` with ok or an Error, and
-// reply.session for the session requests.
-class ControlHandler {
- public:
-  virtual ~ControlHandler() = default;
-  virtual void handle(const graspd::v1::ClientMessage& request, graspd::v1::Reply& reply) = 0;
-  // Adds the pipeline's part of GetStatus: tree_version, object_name, session, pipeline_running.
-  virtual void fill_status(graspd::v1::ServerStatus& status) = 0;
-};
+using capture::ControlHandler;
+using capture::EventSink;
 
 // The handler of a graspd with no pipeline attached: every control request is answered NOT_AVAILABLE, saying so.
 class NoPipelineControlHandler final : public ControlHandler {

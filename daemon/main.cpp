@@ -59,11 +59,11 @@ int serve(const daemon::Config& config, const PipelineFlags& flags) {
   std::unique_ptr<daemon::PipelineHost> pipeline;
   std::string mode = "no device pipeline (files.subject is not set)";
   if (!config.subject_path.empty()) {
-    daemon::PipelineOptions po;
+    capture::PipelineOptions po;
     po.live.switch_margin = flags.switch_margin;
     po.live.blend_time_ns = static_cast<core::Nanos>(flags.blend_ms * 1e6);
     po.live.threshold = flags.threshold;
-    po.fuser.max_delay_ns = static_cast<core::Nanos>(flags.fuse_delay_ms * 1e6);
+    po.fusion.fuser.max_delay_ns = static_cast<core::Nanos>(flags.fuse_delay_ms * 1e6);
     auto host = daemon::PipelineHost::start(config, server, control, po);
     if (!host) {
       spdlog::critical("{}", host.error().message);
@@ -123,7 +123,8 @@ int main(int argc, char** argv) {
   app.add_option("--threshold", flags.threshold, "arm threshold tau of the matcher (negative = the tree's default)")
       ->capture_default_str();
   app.add_option("--fuse-delay-ms", flags.fuse_delay_ms,
-                 "how long a glove sample may wait for the exoskeleton so the arm is interpolated, not extrapolated")
+                 "live frames and predictions: how long a glove sample may wait for the exoskeleton so the arm is "
+                 "interpolated, not extrapolated (recorded frames always wait, capture/fusion_policy.hpp)")
       ->capture_default_str()->check(CLI::Range(0.0, 100.0));
   app.set_version_flag("--version", std::string("graspd ") + graspd::core::kVersion);
   CLI11_PARSE(app, argc, argv);

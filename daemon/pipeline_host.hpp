@@ -1,17 +1,15 @@
-// PipelineHost: graspd's pipeline as main() runs it — the subject and the tree from graspd.toml, the Pipeline
-// behind the RecordingHost (the recording session) on the server's ControlRouter, the DeviceManager feeding both,
-// device status published to clients and given to the session.
+// PipelineHost: graspd's capture pipeline (capture/capture.hpp) as main() runs it — the subject, the tree, the
+// devices and the clips directory from graspd.toml, publishing to the server, and its control requests (the
+// recording session's, then the pipeline's) on the server's ControlRouter.
 #pragma once
 
 #include <memory>
 
+#include "capture/capture.hpp"
 #include "core/result.hpp"
 #include "daemon/config.hpp"
 #include "daemon/control.hpp"
-#include "daemon/device_manager.hpp"
-#include "daemon/pipeline.hpp"
 #include "daemon/server.hpp"
-#include "daemon/session_host.hpp"
 
 namespace graspd::daemon {
 
@@ -20,22 +18,20 @@ class PipelineHost {
   // Needs files.subject (the Fuser calibrates with it). files.tree, when set, is loaded now; a tree that does not
   // load is an error (at start-up). Devices are opened on their own threads: absent ones are retried.
   static core::Result<std::unique_ptr<PipelineHost>> start(const Config& config, Server& server, ControlRouter& router,
-                                                           PipelineOptions options = {},
-                                                           DeviceManagerOptions device_options = {});
+                                                           capture::PipelineOptions options = {},
+                                                           capture::DeviceManagerOptions device_options = {});
   ~PipelineHost();  // stops the devices and detaches from the router
   PipelineHost(const PipelineHost&) = delete;
   PipelineHost& operator=(const PipelineHost&) = delete;
 
-  Pipeline& pipeline() { return *pipeline_; }
-  DeviceManager& devices() { return *devices_; }
-  RecordingHost& session() { return *session_; }
+  capture::Pipeline& pipeline() { return capture_->pipeline(); }
+  capture::DeviceManager& devices() { return capture_->devices(); }
+  capture::RecordingHost& session() { return *capture_->recording(); }
 
  private:
   PipelineHost(ControlRouter& router) : router_(router) {}
   ControlRouter& router_;
-  std::unique_ptr<Pipeline> pipeline_;
-  std::unique_ptr<RecordingHost> session_;
-  std::unique_ptr<DeviceManager> devices_;
+  std::unique_ptr<capture::Capture> capture_;
 };
 
 }  // namespace graspd::daemon

@@ -76,6 +76,14 @@ core::Result<core::Subject> subject_from_header(const v1::ClipHeader& header) {
   return subject_from_calibration(header);
 }
 
+core::Nanos recorded_fuse_delay_ns(const v1::ClipHeader& header) {
+  if (header.has_fuse_delay_ns()) return header.fuse_delay_ns();
+  const bool graspd = std::any_of(header.devices().begin(), header.devices().end(), [](const v1::ClipDeviceInfo& d) {
+    return d.options().contains("config_name");
+  });
+  return graspd ? 0 : kRecordedFuseDelayNs;
+}
+
 core::Result<ClipReplay> replay_clip(std::span<const std::uint8_t> file, const ReplayOptions& options) {
   ClipReplay out;
   out.contents = walk_clip(file);
@@ -89,7 +97,13 @@ core::Result<ClipReplay> replay_clip(std::span<const std::uint8_t> file, const R
   note_devices(out);
   if (!decoded.glove_samples.empty() && !decoded.exo_samples.empty()) {
     fusion::FuserOptions fo;
-    fo.max_delay_ns = options.max_delay_ns;
+    const v1::ClipHeader& h = *out.contents.header;
+    out.max_delay_ns = options.max_delay_ns.value_or(recorded_fuse_delay_ns(h));
+    out.max_delay_from = options.max_delay_ns     ? "asked"
+                         : h.has_fuse_delay_ns()  ? "clip header"
+                         : out.max_delay_ns == 0 ? "graspd's clips without it"
+                                                 : "graspctl's clips without it";
+    fo.max_delay_ns = out.max_delay_ns;
     fo.exo_history.max_extrapolation_ns = options.max_extrapolation_ns;
     auto fused = fuse_take(out.contents, decoded, *subject, fo, options.warm_clocks);
     if (!fused) return fused.error();

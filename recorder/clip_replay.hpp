@@ -30,8 +30,18 @@ struct ReplayTolerance {
   std::size_t edge_frames = 3;
 };
 
+// Recorded frames' wait for the arm, in every front end (capture/fusion_policy.hpp): more than one 120 Hz
+// exoskeleton period plus a USB-serial adapter's 16 ms batching, so the arm is interpolated.
+inline constexpr core::Nanos kRecordedFuseDelayNs = 40 * core::kNsPerMs;
+
+// The wait the header's frames were fused with: ClipHeader.fuse_delay_ns when set; without it, 0 for a clip graspd
+// recorded (its devices carry the config_name option: it fused recorded frames at once) and kRecordedFuseDelayNs
+// for graspctl's sessions and `graspctl sim dataset`.
+core::Nanos recorded_fuse_delay_ns(const v1::ClipHeader& header);
+
 struct ReplayOptions {
-  core::Nanos max_delay_ns = 40 * core::kNsPerMs;        // the Fuser's wait for the arm (the recorder's value)
+  // The Fuser's wait for the arm; none: the clip's own (recorded_fuse_delay_ns).
+  std::optional<core::Nanos> max_delay_ns;
   core::Nanos max_extrapolation_ns = 20 * core::kNsPerMs;  // the Fuser's default
   ReplayTolerance tolerance;
   // Start each device's clock fit as warm as the recorder's was, from the take's own arrivals
@@ -74,6 +84,9 @@ struct ClipReplay {
   std::vector<fusion::FusedFrame> frames;  // re-fused
   fusion::FuserStats fuser_stats;          // the take's samples and frames (the clocks' prior observations not counted)
   ReplayClocks clocks;
+  core::Nanos max_delay_ns = 0;           // the wait the replay fused with, and where it is from: "clip header",
+  std::string max_delay_from;             // "graspd's clips without it", "graspctl's clips without it" or "asked"
+
   FrameComparison comparison;
   std::vector<std::string> notes;         // e.g. "no raw chunks for gypsy: nothing to re-fuse"
   bool re_fused = false;                   // both devices had samples and fusion ran

@@ -87,6 +87,7 @@ void fill_clip_calibration(const core::Subject& subject, v1::ClipCalibration& ca
 struct SessionRecorderOptions {
   ClipWriterOptions clip;
   std::vector<v1::ClipDeviceInfo> devices;  // written into every clip header
+  std::optional<core::Nanos> fuse_delay_ns; // the frames' wait for the arm, written into every clip header
   std::string software_version;             // "" = core::kVersion
 };
 

@@ -109,6 +109,7 @@ v1::ClipHeader make_clip_header(const SessionPlan& plan, const std::string& sess
   h.set_angle_deg(trial.angle_deg);
   h.set_attempt(trial.attempt);
   for (const auto& d : options.devices) *h.add_devices() = d;
+  if (options.fuse_delay_ns) h.set_fuse_delay_ns(*options.fuse_delay_ns);
   h.set_software_version(options.software_version.empty() ? core::kVersion : options.software_version);
   h.set_start_host_ns(start_ns);
   h.set_session_id(session_id);

@@ -1,4 +1,4 @@
-// For tests that drive a daemon::Pipeline directly: step i of a steady stream, one exoskeleton sample 1 ms before
+// For tests that drive a capture::Pipeline directly: step i of a steady stream, one exoskeleton sample 1 ms before
 // one glove sample, 10 ms a step, every channel at the given raw counts.
 #pragma once
 
@@ -7,11 +7,11 @@
 #include "core/samples.hpp"
 #include "core/subject.hpp"
 #include "core/time.hpp"
-#include "daemon/pipeline.hpp"
+#include "capture/pipeline.hpp"
 
 namespace graspd::testing {
 
-inline void feed_step(daemon::Pipeline& p, const core::Subject& subject, core::Nanos t0, int i, std::uint16_t exo_raw,
+inline void feed_step(capture::Pipeline& p, const core::Subject& subject, core::Nanos t0, int i, std::uint16_t exo_raw,
                       std::uint16_t glove_raw = 120) {
   const core::Nanos t = t0 + i * 10 * core::kNsPerMs;
   core::ExoSample exo;

@@ -23,6 +23,7 @@
 #include "drivers/sim/rig.hpp"
 #include "drivers/sim/subject_gen.hpp"
 #include "fusion/fuser.hpp"
+#include "recorder/clip_replay.hpp"
 #include "recorder/clip_writer.hpp"
 #include "recorder/file_sink.hpp"
 #include "recorder/session.hpp"
@@ -241,7 +242,7 @@ v1::ClipHeader clip_header(const sim::SimulatedSubject& s, const sim::TrialSpec&
 
 std::vector<fusion::FusedFrame> fuse_all(const core::Subject& subject, const sim::DecodedSamples& d) {
   fusion::FuserOptions fo;
-  fo.max_delay_ns = 40 * core::kNsPerMs;
+  fo.max_delay_ns = recorder::kRecordedFuseDelayNs;  // as every front end fuses recorded frames
   auto fuser = fusion::Fuser::create(subject, fo);
   if (!fuser) fail("sim dataset: subject " + subject.id + ": " + fuser.error().message);
   std::vector<fusion::FusedFrame> frames;

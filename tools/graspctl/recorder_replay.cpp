@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <CLI/CLI.hpp>
 
@@ -26,7 +27,7 @@ struct ReplayArgs {
   std::string file;
   bool json = false;
   std::string capture_out;
-  double max_delay_ms = 40.0;
+  std::optional<double> max_delay_ms;  // none: the clip's own (ClipHeader.fuse_delay_ns)
   double max_extrapolation_ms = 20.0;
   double tolerance_t_ms = 4.0;
   double tolerance_mm = 5.0;
@@ -85,7 +86,7 @@ int run_replay(const ReplayArgs& a) {
     return clip_replay::serve_clip(a.serve_args, clip);
   }
   rec::ReplayOptions o;
-  o.max_delay_ns = static_cast<core::Nanos>(a.max_delay_ms * 1e6);
+  if (a.max_delay_ms) o.max_delay_ns = static_cast<core::Nanos>(*a.max_delay_ms * 1e6);
   o.max_extrapolation_ns = static_cast<core::Nanos>(a.max_extrapolation_ms * 1e6);
   o.tolerance.t_ns = static_cast<core::Nanos>(a.tolerance_t_ms * 1e6);
   o.tolerance.position_m = a.tolerance_mm / 1000.0;
@@ -126,8 +127,8 @@ void add_clip_replay(CLI::App& clip) {
                   "Also write each device's raw stream to DIR/<clip>.<device>.cap (graspd capture, options header) "
                   "or .candump (CAN frames); the start-up exchange a take carries opens each capture")
       ->type_name("DIR");
-  cmd->add_option("--max-delay-ms", a->max_delay_ms, "Fuser: host time a glove record waits for the arm")
-      ->capture_default_str();
+  cmd->add_option("--max-delay-ms", a->max_delay_ms,
+                  "Fuser: host time a glove record waits for the arm (default: the wait the clip was recorded with)");
   cmd->add_option("--max-extrapolation-ms", a->max_extrapolation_ms, "Fuser: farthest arm extrapolation")
       ->capture_default_str();
   cmd->add_option("--tolerance-t-ms", a->tolerance_t_ms,

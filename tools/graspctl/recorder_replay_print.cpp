@@ -86,8 +86,9 @@ std::string report_text(const rec::ClipReplay& r, const rec::ReplayTolerance& to
   for (const std::string& n : r.notes) s += "note: " + n + "\n";
   if (r.re_fused) {
     s += clock_text("cyberglove", r.clocks.glove) + clock_text("gypsy", r.clocks.exo);
-    s += fmt::format("re-fused: {} frames ({} stale, {} extrapolated)\n", r.frames.size(), r.fuser_stats.stale_frames,
-                     r.fuser_stats.extrapolated_frames);
+    s += fmt::format("re-fused: {} frames ({} stale, {} extrapolated), waiting up to {:.0f} ms for the arm ({})\n",
+                     r.frames.size(), r.fuser_stats.stale_frames, r.fuser_stats.extrapolated_frames,
+                     static_cast<double>(r.max_delay_ns) / 1e6, r.max_delay_from);
     s += fmt::format("compare: {} paired, {} stored only, {} re-fused only ({} away from the clip's ends), {} stale "
                      "flags differ\n  max |d|:",
                      c.paired, c.stored_only, c.replayed_only, c.unpaired_inside, c.stale_mismatches);
@@ -125,6 +126,8 @@ std::string report_json(const rec::ClipReplay& r, const rec::ReplayTolerance& to
   j["bad_chunks"] = skipped;
   j["notes"] = r.notes;
   j["re_fused"] = r.re_fused;
+  j["max_delay_ns"] = r.max_delay_ns;
+  j["max_delay_from"] = r.max_delay_from;
   j["refused"] = r.re_fused;  // deprecated: the old name of re_fused (same value), kept for existing scripts
   j["clocks"] = {{"cyberglove", clock_json(r.clocks.glove)}, {"gypsy", clock_json(r.clocks.exo)}};
   nlohmann::json fields = nlohmann::json::object();

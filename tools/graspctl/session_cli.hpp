@@ -1,11 +1,13 @@
 // `graspctl session ...`: the arguments of each command and the functions that run them. cmd_session.cpp wires
-// them into CLI11; session_live.cpp runs a session in-process (devices, fusion, recorder, the operator's
-// prompt); session_remote.cpp sends the same commands to graspd; session_status.cpp prints a manifest offline.
+// them into CLI11; session_live.cpp runs a session in-process (the capture library's pipeline and recording host,
+// the operator's prompt); session_remote.cpp sends the same commands to graspd; session_status.cpp prints a manifest offline.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "graspd/v1/graspd.pb.h"
 
 namespace graspd::tools::session_cli {
 
@@ -61,6 +63,9 @@ int run_status_offline(const StatusArgs& args);  // session_status.cpp
 enum class RemoteCommand { next, redo, abort, status, start_trial, stop_trial, note };
 int run_remote(RemoteCommand command, const Remote& remote, bool json, const std::string& text = "");
 int run_remote_start(const StartArgs& args);
+// The SessionStart request of `session start`'s arguments: what graspd is sent, and what the in-process session
+// builds its plan from (capture::session_plan), so both check and name a session alike.
+graspd::v1::SessionStart start_request(const StartArgs& args);
 int run_remote_resume(const ResumeArgs& args);
 
 }  // namespace graspd::tools::session_cli

@@ -1,20 +1,18 @@
-// `graspctl session start|resume` in-process: the glove and the exoskeleton through daemon::DeviceManager, a
-// fusion::Fuser, and a recorder::SessionRecorder commanded from the operator's prompt (session_prompt.hpp).
+// `graspctl session start|resume` in-process: the capture library's pipeline (capture::Capture: the device
+// manager, fusion by the one policy, the recording host) with the operator's prompt (session_prompt.hpp) as its
+// event sink and the recorder commanded from that prompt.
 #include <csignal>
-#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <mutex>
 #include <thread>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "capture/capture.hpp"
+#include "capture/session_plan.hpp"
 #include "core/subject.hpp"
-#include "daemon/device_manager.hpp"
-#include "daemon/session_host.hpp"
-#include "fusion/fuser.hpp"
 #include "recorder/session.hpp"
 #include "recorder/session_manifest.hpp"
 #include "tools/graspctl/commands.hpp"
@@ -39,49 +37,50 @@ void install_signals() {
   ::sigaction(SIGHUP, &sa, nullptr);
 }
 
-std::vector<v1::ClipDeviceInfo> device_infos(const Devices& d) {
-  std::vector<v1::ClipDeviceInfo> out(2);
-  out[0].set_device(v1::CLIP_DEVICE_CYBERGLOVE);
-  out[0].set_name("cyberglove");
-  out[0].set_port(d.glove);
-  out[0].set_transport(d.glove.rfind("/dev/pts/", 0) == 0 ? "pty" : "serial");
-  out[1].set_device(v1::CLIP_DEVICE_GYPSY);
-  out[1].set_name("gypsy");
-  out[1].set_port(d.exo);
-  out[1].set_transport(d.exo.rfind("/dev/pts/", 0) == 0 ? "pty" : "serial");
-  return out;
+// The glove and the exoskeleton of --glove / --exo, as graspd.toml's [[device]] entries would name them.
+std::vector<capture::DeviceConfig> device_configs(const Devices& d) {
+  std::vector<capture::DeviceConfig> configs(2);
+  configs[0].name = "glove";
+  configs[0].kind = "cyberglove";
+  configs[0].path = d.glove;
+  configs[1].name = "exo";
+  configs[1].kind = "gypsy";
+  configs[1].path = d.exo;
+  return configs;
 }
 
 // Devices → fusion → recorder, and the operator's commands → recorder, until quit / abort / end of input.
-class LiveSession {
+class LiveSession final : public capture::EventSink {
  public:
   LiveSession(const Devices& devices, const core::Subject& subject, std::uint32_t attempts)
       : devices_(devices), prompt_(stdin_is_tty(), attempts) {
     if (prompt_.tty()) spdlog::set_level(spdlog::level::warn);  // device log lines would tear the prompt
-    recorder::SessionRecorderOptions o;
-    o.devices = device_infos(devices);
-    recorder_ = std::make_unique<recorder::SessionRecorder>(
-        recorder::PosixFileSystem::instance(), [this](const v1::SessionEvent& e) { on_event(e); }, o);
-    fusion::FuserOptions fo;
-    fo.max_delay_ns = 40 * core::kNsPerMs;  // frames wait for the arm: interpolated, not extrapolated
-    auto fuser = fusion::Fuser::create(subject, fo);
-    if (!fuser) throw std::runtime_error("subject " + subject.id + ": " + fuser.error().message);
-    fuser_.emplace(std::move(*fuser));
+    capture::CaptureOptions o;
+    o.subject = subject;
+    o.devices = device_configs(devices);
+    o.stop_reason = "graspctl stopped";
+    auto c = capture::Capture::start(std::move(o), *this);
+    if (!c) throw std::runtime_error(c.error().message);
+    capture_ = std::move(*c);
   }
+  ~LiveSession() override { capture_.reset(); }
 
-  recorder::SessionRecorder& recorder() { return *recorder_; }
-  Prompt& prompt() { return prompt_; }
+  capture::RecordingHost& host() { return *capture_->recording(); }
+  recorder::SessionRecorder& recorder() { return host().recorder(); }
   int run();
 
- private:
-  static bool stdin_is_tty() { return ::isatty(STDIN_FILENO) == 1 && stdout_is_terminal(); }
-  void on_event(const v1::SessionEvent& e) {
+  // EventSink: what the pipeline publishes, for the prompt (frames and predictions are not shown).
+  void publish(const v1::Prediction&) override {}
+  void publish(const v1::FusedFrame&) override {}
+  void publish(const v1::DeviceStatus& s) override { prompt_.device(s); }
+  void publish(const v1::SessionEvent& e) override {
     if (e.kind() == v1::SessionEvent::TRIAL_STARTED) trial_started_ns_ = e.t_ns();
     prompt_.event(e);
   }
-  void start_devices();
+
+ private:
+  static bool stdin_is_tty() { return ::isatty(STDIN_FILENO) == 1 && stdout_is_terminal(); }
   void wait_devices();
-  void feed(const std::function<void(fusion::Fuser&)>& add);
   bool dispatch(const Command& c);  // false: leave the loop
   void report(const core::Status& st) {
     if (!st) prompt_.error("session: " + st.error().message);
@@ -89,7 +88,7 @@ class LiveSession {
   // `next` with no take running skips the current trial (stop already moved on to it): say which, so a
   // `start, stop, next` that meant "go on" shows what it did.
   void skip_trial(Nanos now) {
-    recorder::SessionRecorder& r = *recorder_;
+    recorder::SessionRecorder& r = recorder();
     const bool running = r.trial_running();
     const std::string was = r.status().trial_id();
     const core::Status st = r.next(now);
@@ -102,44 +101,9 @@ class LiveSession {
 
   Devices devices_;
   Prompt prompt_;
-  std::unique_ptr<recorder::SessionRecorder> recorder_;
-  std::mutex fuse_mutex_;
-  std::optional<fusion::Fuser> fuser_;
-  std::vector<fusion::FusedFrame> ready_;
-  std::unique_ptr<daemon::DeviceManager> manager_;
   std::atomic<Nanos> trial_started_ns_{0};
+  std::unique_ptr<capture::Capture> capture_;  // last: its threads call the prompt until it is gone
 };
-
-void LiveSession::feed(const std::function<void(fusion::Fuser&)>& add) {
-  std::lock_guard lock(fuse_mutex_);  // held while feeding the recorder so frames reach it in order
-  add(*fuser_);
-  ready_.clear();
-  const Nanos now = core::monotonic_now_ns();
-  fuser_->poll(now, ready_);
-  for (const auto& f : ready_) recorder_->on_frame(f, now);
-}
-
-void LiveSession::start_devices() {
-  daemon::DeviceCallbacks cb;
-  cb.on_glove = [this](const core::GloveSample& s) { feed([&](fusion::Fuser& f) { f.add_glove(s); }); };
-  cb.on_exo = [this](const core::ExoSample& s) { feed([&](fusion::Fuser& f) { f.add_exo(s); }); };
-  cb.on_status = [this](const v1::DeviceStatus& s) {
-    recorder_->on_device_status(s, core::monotonic_now_ns());
-    prompt_.device(s);
-  };
-  // Raw chunks and state changes both go to the recorder, which keeps each device's start-up exchange for every
-  // take (it exists before the devices start; per device, both arrive on that device's thread in order).
-  cb.on_raw = [this](const daemon::RawChunk& c) { recorder_->on_raw(daemon::raw_chunk_record(c), core::monotonic_now_ns()); };
-  std::vector<daemon::DeviceConfig> configs(2);
-  configs[0].name = "glove";
-  configs[0].kind = "cyberglove";
-  configs[0].path = devices_.glove;
-  configs[1].name = "exo";
-  configs[1].kind = "gypsy";
-  configs[1].path = devices_.exo;
-  manager_ = std::make_unique<daemon::DeviceManager>(configs, cb);
-  if (auto st = manager_->start(); !st) throw std::runtime_error("devices: " + st.error().message);
-}
 
 void LiveSession::wait_devices() {
   const Nanos end = core::monotonic_now_ns() + static_cast<Nanos>(devices_.wait_devices_s * 1e9);
@@ -155,7 +119,7 @@ void LiveSession::wait_devices() {
 
 bool LiveSession::dispatch(const Command& c) {
   const Nanos now = core::monotonic_now_ns();
-  recorder::SessionRecorder& r = *recorder_;
+  recorder::SessionRecorder& r = recorder();
   switch (c.kind) {
     case Command::none: return true;
     case Command::toggle: report(r.trial_running() ? r.stop_trial(now) : r.start_trial(now)); return true;
@@ -187,7 +151,6 @@ bool LiveSession::dispatch(const Command& c) {
 }
 
 int LiveSession::run() {
-  start_devices();
   wait_devices();
   Nanos next_draw = 0;
   bool eof = false;
@@ -195,48 +158,21 @@ int LiveSession::run() {
     const Command c = prompt_.read(50 * core::kNsPerMs, eof);
     if (!dispatch(c)) break;
     const Nanos now = core::monotonic_now_ns();
-    recorder_->tick(now);
+    recorder().tick(now);
     if (now >= next_draw) {
-      prompt_.refresh(recorder_->status(), now, trial_started_ns_.load());
+      prompt_.refresh(recorder().status(), now, trial_started_ns_.load());
       next_draw = now + 250 * core::kNsPerMs;
     }
     if (eof) break;
   }
-  const bool aborted = recorder_->manifest().state == "aborted";
-  if (!aborted) (void)recorder_->suspend(core::monotonic_now_ns());
-  manager_->stop();
-  const auto m = recorder_->manifest();
+  const bool aborted = recorder().manifest().state == "aborted";
+  if (!aborted) (void)recorder().suspend(core::monotonic_now_ns());
+  capture_->stop_devices();
+  const auto m = recorder().manifest();
   if (m.state == "suspended") {
-    prompt_.message("session: quit; resume with `graspctl session resume " + recorder_->session_dir() + "`");
+    prompt_.message("session: quit; resume with `graspctl session resume " + recorder().session_dir() + "`");
   }
   return 0;
-}
-
-// SUBJECT-OBJECT-<UTC date and time>, as graspd names a session it starts without an id.
-std::string default_session_id(const std::string& subject, const std::string& object) {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
-  return subject + "-" + object + "-" + stamp;
-}
-
-recorder::SessionPlan make_plan(const StartArgs& a, const core::Subject& subject, const std::string& toml) {
-  recorder::SessionPlan plan;
-  plan.session_id = a.session_id.empty() ? default_session_id(subject.id, a.object) : a.session_id;
-  plan.subject = subject;
-  plan.subject_toml = toml;
-  plan.object = {a.object, {a.center[0], a.center[1], a.center[2]}, {a.size[0], a.size[1], a.size[2]},
-                 a.object_margin_m};
-  if (!a.angles.empty()) plan.angles_deg = a.angles;
-  plan.attempts = a.attempts;
-  plan.shuffle = a.shuffle;
-  plan.seed = a.seed;
-  plan.auto_trigger = a.auto_trigger;
-  plan.trigger.onset_speed_mps = a.onset_speed;
-  plan.trigger.offset_speed_mps = a.offset_speed;
-  return plan;
 }
 
 int fail_with(const std::string& text, int code) {
@@ -257,10 +193,10 @@ int run_start(const StartArgs& a) {
   const std::string toml = text ? std::string(text->begin(), text->end()) : "";
   try {
     install_signals();
+    auto plan = capture::session_plan(start_request(a), *subject, toml);
+    if (!plan) return fail_with("session start: " + plan.error().message, 1);
     LiveSession live(a.devices, *subject, a.attempts);
-    if (auto st = live.recorder().start(make_plan(a, *subject, toml), a.out, core::monotonic_now_ns()); !st) {
-      return fail_with(st.error().message, 1);
-    }
+    if (auto st = live.host().start(*plan, a.out); !st) return fail_with(st.error().message, 1);
     return live.run();
   } catch (const std::exception& e) {
     return fail_with(std::string("session start: ") + e.what(), 1);
@@ -280,9 +216,7 @@ int run_resume(const ResumeArgs& a) {
   try {
     install_signals();
     LiveSession live(a.devices, *subject, m->plan->attempts);
-    if (auto st = live.recorder().resume(a.dir, core::monotonic_now_ns()); !st) {
-      return fail_with(st.error().message, 1);
-    }
+    if (auto st = live.host().resume(a.dir); !st) return fail_with(st.error().message, 1);
     return live.run();
   } catch (const std::exception& e) {
     return fail_with(std::string("session resume: ") + e.what(), 1);

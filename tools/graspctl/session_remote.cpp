@@ -106,9 +106,8 @@ int run_remote(RemoteCommand command, const Remote& remote, bool json, const std
   return 0;
 }
 
-int run_remote_start(const StartArgs& a) {
-  v1::ClientMessage m;
-  v1::SessionStart& s = *m.mutable_session_start();
+v1::SessionStart start_request(const StartArgs& a) {
+  v1::SessionStart s;
   std::error_code ec;
   const auto subject = std::filesystem::absolute(a.subject, ec);
   s.set_subject(ec ? a.subject : subject.string());
@@ -124,6 +123,12 @@ int run_remote_start(const StartArgs& a) {
   s.set_auto_trigger(a.auto_trigger);
   s.set_onset_speed_mps(a.onset_speed);
   s.set_offset_speed_mps(a.offset_speed);
+  return s;
+}
+
+int run_remote_start(const StartArgs& a) {
+  v1::ClientMessage m;
+  *m.mutable_session_start() = start_request(a);
   auto reply = request("start --daemon", a.remote, m);
   if (!reply) return 1;
   print_status(reply->session(), false);

@@ -340,6 +340,8 @@ TEST(DaemonSession, TrialsRecordBothDevicesAndAGloveUnpluggedMidTrialMakesItInco
   for (std::size_t i = 0; i < contents.size(); ++i) {
     ClipContents& k = contents[i];
     ASSERT_TRUE(k.scan.complete()) << clips[i] << ": the clip does not verify";
+    // Recorded frames waited for the arm by the one fusion policy, and the header says how long (replay uses it).
+    EXPECT_EQ(k.scan.header->fuse_delay_ns(), 40 * core::kNsPerMs) << clips[i];
     EXPECT_GT(k.frames, 40u) << clips[i];
     EXPECT_GT((k.raw[{"glove", v1::RAW_DIRECTION_FROM_DEVICE}]), 20u) << clips[i];
     EXPECT_GT((k.raw[{"exo", v1::RAW_DIRECTION_FROM_DEVICE}]), 20u) << clips[i];

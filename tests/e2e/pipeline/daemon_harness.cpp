@@ -57,7 +57,7 @@ RunningRig::~RunningRig() {
   thread_.join();
 }
 
-Daemon::Daemon(const fs::path& dir, const core::Subject& subject, daemon::PipelineOptions options)
+Daemon::Daemon(const fs::path& dir, const core::Subject& subject, capture::PipelineOptions options)
     : dir_(dir), socket_(dir / "graspd.sock") {
   daemon::Config c;
   c.unix_listener.path = socket_.string();
@@ -70,18 +70,18 @@ Daemon::Daemon(const fs::path& dir, const core::Subject& subject, daemon::Pipeli
   server_ = std::make_unique<daemon::Server>(c, router_, so);
   if (auto st = server_->start(); !st) throw std::runtime_error("server: " + st.error().message);
   timing_.attach(server_.get());
-  auto p = daemon::Pipeline::create(timing_, subject, options);
+  auto p = capture::Pipeline::create(timing_, subject, options);
   if (!p) throw std::runtime_error(p.error().message);
   pipeline_ = std::move(*p);
   router_.attach(pipeline_.get());
   server_->start_thread();
-  daemon::DeviceManagerOptions dmo;
+  capture::DeviceManagerOptions dmo;
   dmo.dev_root = dir.string();
-  daemon::DeviceCallbacks cb;
+  capture::DeviceCallbacks cb;
   cb.on_glove = [this](const core::GloveSample& s) { pipeline_->on_glove(s); };
   cb.on_exo = [this](const core::ExoSample& s) { pipeline_->on_exo(s); };
   cb.on_status = [this](const v1::DeviceStatus& s) { server_->publish(s); };
-  devices_ = std::make_unique<daemon::DeviceManager>(c.devices, cb, dmo);
+  devices_ = std::make_unique<capture::DeviceManager>(c.devices, cb, dmo);
   if (auto st = devices_->start(); !st) throw std::runtime_error(st.error().message);
 }
 
@@ -101,12 +101,12 @@ void Daemon::unplug() {
   }
 }
 
-std::vector<daemon::DeviceConfig> rig_devices() {
-  daemon::DeviceConfig glove;
+std::vector<capture::DeviceConfig> rig_devices() {
+  capture::DeviceConfig glove;
   glove.name = "glove";
   glove.kind = "cyberglove";
   glove.udev_symlink = "glove";
-  daemon::DeviceConfig exo;
+  capture::DeviceConfig exo;
   exo.name = "exo";
   exo.kind = "gypsy";
   exo.udev_symlink = "exo";

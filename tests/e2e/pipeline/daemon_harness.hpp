@@ -16,8 +16,8 @@
 #include "core/subject.hpp"
 #include "daemon/client.hpp"
 #include "daemon/control.hpp"
-#include "daemon/device_manager.hpp"
-#include "daemon/pipeline.hpp"
+#include "capture/device_manager.hpp"
+#include "capture/pipeline.hpp"
 #include "daemon/server.hpp"
 #include "drivers/sim/rig.hpp"
 
@@ -58,20 +58,20 @@ class TimingSink final : public daemon::EventSink {
 
 // The two devices as graspd's configuration names them for a rig: "glove" (cyberglove) and "exo" (gypsy), each
 // found through a udev-style symlink of its own name under the dev root.
-std::vector<daemon::DeviceConfig> rig_devices();
+std::vector<capture::DeviceConfig> rig_devices();
 // Points <dir>/glove and <dir>/exo at the rig's ptys, each replaced atomically as udev replaces its links.
 void link_rig(const std::filesystem::path& dir, const RunningRig& rig);
 
 class Daemon {
  public:
-  Daemon(const std::filesystem::path& dir, const core::Subject& subject, daemon::PipelineOptions options);
+  Daemon(const std::filesystem::path& dir, const core::Subject& subject, capture::PipelineOptions options);
   ~Daemon();
   void plug(const RunningRig& rig);  // points the symlinks at the rig's ptys
   // Removes the symlinks, as udev does when a device goes away: call it before the rig's ptys close, or the
   // daemon's reconnect could open whatever pty the kernel gives those numbers to next (another test's).
   void unplug();
   std::string address() const { return "unix:" + socket_.string(); }
-  daemon::Pipeline& pipeline() { return *pipeline_; }
+  capture::Pipeline& pipeline() { return *pipeline_; }
   const TimingSink& timing() const { return timing_; }
 
  private:
@@ -79,8 +79,8 @@ class Daemon {
   daemon::ControlRouter router_;
   TimingSink timing_;
   std::unique_ptr<daemon::Server> server_;
-  std::unique_ptr<daemon::Pipeline> pipeline_;
-  std::unique_ptr<daemon::DeviceManager> devices_;
+  std::unique_ptr<capture::Pipeline> pipeline_;
+  std::unique_ptr<capture::DeviceManager> devices_;
 };
 
 core::Subject fixture_subject(const std::string& name);

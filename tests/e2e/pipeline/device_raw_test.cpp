@@ -34,17 +34,17 @@ TEST(DeviceManagerRaw, BothDevicesTrafficReachesOnRawWithDirectionAndArrivalTime
   std::mutex mutex;
   std::vector<Chunk> chunks;
   std::atomic<int> glove_samples{0}, exo_samples{0};
-  daemon::DeviceCallbacks cb;
+  capture::DeviceCallbacks cb;
   cb.on_glove = [&](const core::GloveSample&) { ++glove_samples; };
   cb.on_exo = [&](const core::ExoSample&) { ++exo_samples; };
-  cb.on_raw = [&](const daemon::RawChunk& c) {
+  cb.on_raw = [&](const capture::RawChunk& c) {
     std::lock_guard lock(mutex);
     chunks.push_back({std::string(c.device), std::string(c.kind), c.direction,
                       std::vector<std::uint8_t>(c.bytes.begin(), c.bytes.end()), c.host_ns, c.is_can});
   };
-  daemon::DeviceManagerOptions o;
+  capture::DeviceManagerOptions o;
   o.dev_root = dir.string();
-  daemon::DeviceManager manager(rig_devices(), cb, o);
+  capture::DeviceManager manager(rig_devices(), cb, o);
   ASSERT_TRUE(manager.start());
   const core::Nanos deadline = core::monotonic_now_ns() + 5 * core::kNsPerSec;
   while ((glove_samples < 50 || exo_samples < 50) && core::monotonic_now_ns() < deadline) {

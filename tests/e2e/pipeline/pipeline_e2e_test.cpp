@@ -89,7 +89,7 @@ struct Compared {
   std::vector<Nanos> published_ns;  // per received prediction
 };
 
-void run_against_match(const daemon::PipelineOptions& options, const std::string& name, Compared& out) {
+void run_against_match(const capture::PipelineOptions& options, const std::string& name, Compared& out) {
   const std::string tree = simulated_tree();
   ASSERT_FALSE(tree.empty());
   const auto dir = fresh_dir(name);
@@ -119,7 +119,7 @@ void run_against_match(const daemon::PipelineOptions& options, const std::string
     auto it = frame_at.find(p.t_ns());
     if (it == frame_at.end() || it->second == 0) continue;  // its frame came before the subscription
     const v1::FusedFrame& f = got.frames[it->second];
-    q << matcher::format_query_line(daemon::fused_frame_query(&got.frames[it->second - 1], f, box)) << "\n";
+    q << matcher::format_query_line(capture::fused_frame_query(&got.frames[it->second - 1], f, box)) << "\n";
     out.asked.push_back(&p);
   }
   q.close();
@@ -135,7 +135,7 @@ void run_against_match(const daemon::PipelineOptions& options, const std::string
 }
 
 TEST(PipelineE2E, PredictionsEqualGraspctlMatchOnThePublishedFrames) {
-  daemon::PipelineOptions options;
+  capture::PipelineOptions options;
   options.live.switch_margin = -1.0;  // no hysteresis: every prediction is the query's answer
   Compared c;
   run_against_match(options, "match", c);
@@ -173,7 +173,7 @@ TEST(PipelineE2E, PredictionsEqualGraspctlMatchOnThePublishedFrames) {
 // With the default hysteresis the daemon may keep its tag while another is nearer by less than the margin: every
 // prediction is in the answer's zone, within the margin of its distance, and the choice changes no more often.
 TEST(PipelineE2E, WithHysteresisPredictionsStayWithinTheMarginOfGraspctlMatch) {
-  daemon::PipelineOptions options;
+  capture::PipelineOptions options;
   const double margin = options.live.switch_margin;
   ASSERT_GT(margin, 0.0);
   Compared c;

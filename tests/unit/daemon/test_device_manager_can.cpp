@@ -10,12 +10,12 @@
 #include <vector>
 
 #include "core/subject.hpp"
-#include "daemon/device_manager.hpp"
-#include "daemon/pipeline.hpp"
+#include "capture/device_manager.hpp"
+#include "capture/pipeline.hpp"
 #include "drivers/transport/can.hpp"
 #include "drivers/transport/candump.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 namespace {
 
 namespace tp = drivers::transport;
@@ -145,4 +145,4 @@ TEST(DeviceManagerCan, CandumpCaptureThroughTheCanFactoryReachesThePipelineAndOn
 }
 
 }  // namespace
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

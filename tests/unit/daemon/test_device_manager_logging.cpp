@@ -24,11 +24,11 @@
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
-#include "daemon/device_manager.hpp"
-#include "daemon/device_manager_log.hpp"
+#include "capture/device_manager.hpp"
+#include "capture/device_manager_log.hpp"
 #include "drivers/gypsy/codec.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 namespace {
 
 namespace fs = std::filesystem;
@@ -307,4 +307,4 @@ TEST_F(DeviceLogging, AnExoskeletonGoingSilentIsLoggedByItsDriverAloneWhileClien
 }
 
 }  // namespace
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

@@ -14,15 +14,15 @@
 
 #include "core/subject.hpp"
 #include "core/time.hpp"
-#include "daemon/pipeline.hpp"
-#include "daemon/session_host.hpp"
+#include "capture/pipeline.hpp"
+#include "capture/recording_host.hpp"
 #include "matcher/move_tree.hpp"
 #include "matcher/synthetic.hpp"
 #include "recorder/session_manifest.hpp"
 #include "tests/support/fixture_subject.hpp"
 #include "tests/support/pipeline_feed.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 namespace {
 
 namespace fs = std::filesystem;
@@ -168,4 +168,4 @@ TEST_F(PipelineObjectMargin, SessionStartsMarginGoesToTheMatcherAndTheManifest) 
 }
 
 }  // namespace
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

@@ -12,12 +12,12 @@
 #include <vector>
 
 #include "core/subject.hpp"
-#include "daemon/pipeline.hpp"
+#include "capture/pipeline.hpp"
 #include "matcher/move_tree.hpp"
 #include "matcher/synthetic.hpp"
 #include "tests/support/fixture_subject.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 namespace {
 
 namespace fs = std::filesystem;
@@ -72,4 +72,4 @@ TEST(PipelineTreeVerify, ACorruptBulkSectionIsRefusedAndTheLoadedTreeStays) {
 }
 
 }  // namespace
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

@@ -14,12 +14,12 @@
 #include <string>
 
 #include "core/time.hpp"
-#include "daemon/pipeline.hpp"
-#include "daemon/session_host.hpp"
+#include "capture/pipeline.hpp"
+#include "capture/recording_host.hpp"
 #include "recorder/session_manifest.hpp"
 #include "tests/support/fixture_subject.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 namespace {
 
 namespace fs = std::filesystem;
@@ -228,4 +228,4 @@ TEST_F(SessionHostTest, ATakeRunningWhenGraspdStopsSaysGraspdStopped) {
 }
 
 }  // namespace
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

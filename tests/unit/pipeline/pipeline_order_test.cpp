@@ -10,13 +10,13 @@
 
 #include "core/subject.hpp"
 #include "core/time.hpp"
-#include "daemon/pipeline.hpp"
+#include "capture/pipeline.hpp"
 #include "matcher/move_tree.hpp"
 #include "matcher/synthetic.hpp"
 #include "tests/support/fixture_subject.hpp"
 #include "tests/support/pipeline_feed.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 namespace {
 
 namespace fs = std::filesystem;
@@ -62,4 +62,4 @@ TEST(PipelineOrder, AFramesPredictionIsPublishedBeforeTheFrame) {
 }
 
 }  // namespace
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

@@ -9,12 +9,12 @@
 
 #include "core/subject.hpp"
 #include "daemon/control.hpp"
-#include "daemon/device_manager.hpp"
-#include "daemon/pipeline.hpp"
+#include "capture/device_manager.hpp"
+#include "capture/pipeline.hpp"
 #include "matcher/tag.hpp"
 #include "tests/support/fixture_subject.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 namespace {
 
 namespace fs = std::filesystem;
@@ -153,7 +153,7 @@ TEST(PipelineControl, LoadTreeOfAMissingFileIsAnErrorNamingThePath) {
 }
 
 TEST(ControlRouterTest, AnswersNotAvailableUntilAHandlerIsAttached) {
-  ControlRouter router;
+  daemon::ControlRouter router;
   v1::ClientMessage m;
   m.mutable_set_object();
   v1::Reply before;
@@ -193,4 +193,4 @@ TEST(FusedFrameQuery, VelocityIsTheDifferenceFromThePreviousFrameAndZeroAfterASt
 }
 
 }  // namespace
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

@@ -10,7 +10,7 @@
 
 #include "core/time.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 
 // A failure as a device's status message says it: the transport's or the lookup's own words ("PATH: CALL: REASON",
 // "udev symlink P is absent"), without the drivers' "KIND " / "KIND NAME: " or the lookup's "device NAME: " before
@@ -40,4 +40,4 @@ class OpenFailureLog {
   core::Nanos logged_ns_ = 0;     // the last line returned
 };
 
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

@@ -1,12 +1,12 @@
 // The pipeline: fusion, arm components and the live matcher on the glove's thread; publishing to the server;
 // control requests (SetObject, LoadTree) and the pipeline's status.
-#include "daemon/pipeline.hpp"
+#include "capture/pipeline.hpp"
 
 #include <spdlog/spdlog.h>
 
-#include "daemon/request_files.hpp"
+#include "capture/request_files.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 
 namespace v1 = graspd::v1;
 using core::Nanos;
@@ -68,22 +68,28 @@ matcher::MatchQuery fused_frame_query(const v1::FusedFrame* previous, const v1::
 
 core::Result<std::unique_ptr<Pipeline>> Pipeline::create(EventSink& sink, const core::Subject& subject,
                                                          PipelineOptions options) {
-  auto fuser = fusion::Fuser::create(subject, options.fuser);
-  if (!fuser) return core::make_error("pipeline: subject " + subject.id + ": " + fuser.error().message);
-  return std::unique_ptr<Pipeline>(new Pipeline(sink, std::move(*fuser), options));
+  auto live = fusion::Fuser::create(subject, options.fusion.live());
+  if (!live) return core::make_error("pipeline: subject " + subject.id + ": " + live.error().message);
+  auto recorded = fusion::Fuser::create(subject, options.fusion.recorded());
+  if (!recorded) return core::make_error("pipeline: subject " + subject.id + ": " + recorded.error().message);
+  return std::unique_ptr<Pipeline>(new Pipeline(sink, std::move(*live), std::move(*recorded), options));
 }
 
-Pipeline::Pipeline(EventSink& sink, fusion::Fuser fuser, PipelineOptions options)
-    : sink_(sink), options_(options), fuser_(std::move(fuser)) {}
+Pipeline::Pipeline(EventSink& sink, fusion::Fuser live, fusion::Fuser recorded, PipelineOptions options)
+    : sink_(sink), options_(options), fuser_(std::move(live)), recorded_(std::move(recorded)) {}
 
 void Pipeline::on_exo(const core::ExoSample& sample) {
   std::lock_guard lock(mutex_);
   ++stats_.exo_samples;
   fuser_.add_exo(sample);
-  if (options_.fuser.max_delay_ns > 0) {  // frames waiting for the arm may be ready now
+  if (options_.fusion.fuser.max_delay_ns > 0) {  // frames waiting for the arm may be ready now
     ready_.clear();
     fuser_.poll(core::monotonic_now_ns(), ready_);
     for (const fusion::FusedFrame& f : ready_) publish_frame(f);
+  }
+  if (frame_observer_) {
+    recorded_.add_exo(sample);
+    observe_recorded(core::monotonic_now_ns());
   }
 }
 
@@ -94,6 +100,16 @@ void Pipeline::on_glove(const core::GloveSample& sample) {
   ready_.clear();
   fuser_.poll(core::monotonic_now_ns(), ready_);
   for (const fusion::FusedFrame& f : ready_) publish_frame(f);
+  if (frame_observer_) {
+    recorded_.add_glove(sample);
+    observe_recorded(core::monotonic_now_ns());
+  }
+}
+
+void Pipeline::observe_recorded(Nanos now_ns) {
+  recorded_ready_.clear();
+  recorded_.poll(now_ns, recorded_ready_);
+  for (const fusion::FusedFrame& f : recorded_ready_) frame_observer_(f);
 }
 
 void Pipeline::set_frame_observer(FrameObserver observer) {
@@ -103,7 +119,6 @@ void Pipeline::set_frame_observer(FrameObserver observer) {
 
 void Pipeline::publish_frame(const fusion::FusedFrame& f) {
   ++stats_.frames;
-  if (frame_observer_) frame_observer_(f);
   v1::FusedFrame m;
   m.set_t_ns(f.t_ns);
   m.set_stale(f.stale);
@@ -249,4 +264,4 @@ std::string Pipeline::tree_version() const {
   return tree_ ? tree_->version_hex() : "";
 }
 
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

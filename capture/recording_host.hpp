@@ -1,5 +1,5 @@
-// RecordingHost (session_host.*): graspd's side of the guided recording session. It owns one recorder::SessionRecorder, feeds it
-// the devices' raw chunks, the pipeline's fused frames and the device state changes, answers the session control
+// RecordingHost: the capture pipeline's side of the guided recording session. It owns one recorder::SessionRecorder,
+// feeds it the devices' raw chunks, the pipeline's recorded frames and the device state changes, answers the session control
 // requests (Reply.session filled; errors with codes), publishes SessionEvents to STREAM_SESSION_EVENTS and fills
 // ServerStatus.session. Every other control request goes on to the pipeline.
 #pragma once
@@ -13,15 +13,15 @@
 #include <vector>
 
 #include "core/subject.hpp"
-#include "daemon/config.hpp"
-#include "daemon/device_manager.hpp"
-#include "daemon/interfaces.hpp"
-#include "daemon/pipeline.hpp"
+#include "capture/device_config.hpp"
+#include "capture/device_manager.hpp"
+#include "capture/interfaces.hpp"
+#include "capture/pipeline.hpp"
 #include "recorder/file_sink.hpp"
 #include "recorder/session.hpp"
 #include "recorder/session_manifest.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 
 struct RecordingHostOptions {
   std::string clips_dir = "/var/lib/graspd/clips";  // [recorder] clips_dir: sessions go to <clips_dir>/<id>/
@@ -30,6 +30,7 @@ struct RecordingHostOptions {
   std::vector<DeviceConfig> devices;                // described in every clip header
   core::Nanos tick_ns = 20 * core::kNsPerMs;        // SessionRecorder::tick period
   recorder::FileSystem* fs = nullptr;               // where clips and manifests go (null = the real files)
+  std::string stop_reason = "graspd stopped";       // why a session running when the host goes is suspended
 };
 
 // A session in clips_dir that graspd did not finish: left "active" by a crash (kill -9, power) or "suspended"
@@ -78,6 +79,12 @@ class RecordingHost final : public ControlHandler {
   void on_frame(const fusion::FusedFrame& frame);
   void on_device_status(const graspd::v1::DeviceStatus& status);
 
+  // Starts the session `plan` (capture/session_plan.hpp) in dir, or resumes the one in dir; the object becomes the
+  // pipeline's. What the SessionStart / SessionResume requests do once they have a plan or a directory, and what
+  // graspctl's `session start|resume` runs.
+  core::Status start(const recorder::SessionPlan& plan, const std::string& dir);
+  core::Status resume(const std::string& dir);
+
   // ControlHandler (the server's thread): the session requests here, the rest to the pipeline.
   void handle(const graspd::v1::ClientMessage& request, graspd::v1::Reply& reply) override;
   void fill_status(graspd::v1::ServerStatus& status) override;
@@ -109,4 +116,4 @@ graspd::v1::ClipDeviceInfo clip_device_info(const DeviceConfig& device);
 // A device manager chunk as the recorder's RawChunk.
 graspd::v1::RawChunk raw_chunk_record(const RawChunk& chunk);
 
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

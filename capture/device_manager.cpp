@@ -1,7 +1,7 @@
 // The device manager: one reader thread per device with reconnects, the DeviceStatus events that tell clients
 // what happened, and the log of devices that cannot be opened (device_manager_log.hpp). Lookup: device_manager_lookup.cpp.
-#include "daemon/device_manager.hpp"
-#include "daemon/thread_name.hpp"
+#include "capture/device_manager.hpp"
+#include "capture/thread_name.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -20,7 +20,7 @@
 #include "drivers/transport/tap.hpp"
 #include "drivers/transport/usb.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 
 namespace fs = std::filesystem;
 namespace cg = drivers::cyberglove;
@@ -330,4 +330,4 @@ void DeviceManager::run(Runner& r) {
   device->close();
 }
 
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

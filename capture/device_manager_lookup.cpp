@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "daemon/device_manager.hpp"
+#include "capture/device_manager.hpp"
 #include "drivers/transport/usb.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 
 namespace fs = std::filesystem;
 namespace tp = drivers::transport;
@@ -58,4 +58,4 @@ core::Result<std::string> resolve_device_path(const DeviceConfig& d, const Devic
   return core::make_error("device " + d.name + ": none of path, udev_symlink, usb_vid/usb_pid is set");
 }
 
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

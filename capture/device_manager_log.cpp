@@ -1,10 +1,10 @@
 // The device manager's open-failure log: which failed attempts are worth a line, and what the line says; the texts
 // of failures without a repeated device name or path.
-#include "daemon/device_manager_log.hpp"
+#include "capture/device_manager_log.hpp"
 
 #include <fmt/format.h>
 
-namespace graspd::daemon {
+namespace graspd::capture {
 namespace {
 
 bool is_power_of_two(std::uint64_t n) { return n != 0 && (n & (n - 1)) == 0; }
@@ -54,4 +54,4 @@ std::optional<std::string> OpenFailureLog::recovered(core::Nanos now_ns) {
   return line;
 }
 
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

@@ -1,5 +1,5 @@
 // request_problem: the per-field caps of every request; fit_to_frame_cap: replies and events within the frame cap.
-#include "daemon/request_limits.hpp"
+#include "capture/request_limits.hpp"
 
 #include <fmt/format.h>
 #include <google/protobuf/descriptor.h>
@@ -7,7 +7,7 @@
 
 #include "protocol/framing.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 
 namespace v1 = graspd::v1;
 namespace pb = google::protobuf;
@@ -164,4 +164,4 @@ bool fit_to_frame_cap(v1::ServerMessage& message, std::size_t max_bytes) {
   return frame_size(message) <= max_bytes;
 }
 
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

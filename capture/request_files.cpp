@@ -1,5 +1,5 @@
 // open_request_file / read_request_file: a file named in a request, opened without blocking and checked.
-#include "daemon/request_files.hpp"
+#include "capture/request_files.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -11,9 +11,9 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include "daemon/request_limits.hpp"
+#include "capture/request_limits.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 
 std::uint64_t request_file_cap(RequestFileKind kind) {
   return kind == RequestFileKind::tree ? kMaxTreeFileBytes : kMaxSubjectFileBytes;
@@ -123,4 +123,4 @@ core::Result<core::Subject> load_request_subject(const std::string& field, const
   return subject;
 }
 
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

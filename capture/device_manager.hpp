@@ -17,14 +17,14 @@
 #include "core/result.hpp"
 #include "core/samples.hpp"
 #include "core/time.hpp"
-#include "daemon/config.hpp"
-#include "daemon/device_manager_log.hpp"
+#include "capture/device_config.hpp"
+#include "capture/device_manager_log.hpp"
 #include "drivers/device.hpp"
 #include "drivers/transport/capture.hpp"
 #include "drivers/transport/transport.hpp"
 #include "graspd/v1/graspd.pb.h"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 
 // One chunk of a device's wire traffic, either way, as the transport moved it (the start-up exchange included).
 // The views are valid only during the callback.
@@ -111,4 +111,4 @@ class DeviceManager {
   mutable std::mutex mutex_;
 };
 
-}  // namespace graspd::daemon
+}  // namespace graspd::capture

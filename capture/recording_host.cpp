@@ -1,5 +1,5 @@
-// RecordingHost: the session control requests, the recorder's feeds and its events, on graspd's pipeline.
-#include "daemon/session_host.hpp"
+// RecordingHost: the session control requests, the recorder's feeds and its events, on the capture pipeline.
+#include "capture/recording_host.hpp"
 
 #include <sys/statvfs.h>
 
@@ -14,12 +14,13 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include "daemon/request_files.hpp"
-#include "daemon/thread_name.hpp"
+#include "capture/request_files.hpp"
+#include "capture/session_plan.hpp"
+#include "capture/thread_name.hpp"
 #include "matcher/zones.hpp"
 #include "recorder/session_manifest.hpp"
 
-namespace graspd::daemon {
+namespace graspd::capture {
 
 namespace fs = std::filesystem;
 namespace v1 = graspd::v1;
@@ -47,31 +48,11 @@ bool is_session_request(v1::ClientMessage::BodyCase c) {
   }
 }
 
-std::string utc_stamp() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
-  return buf;
-}
-
-bool plain_name(const std::string& s) {
-  return !s.empty() && s != "." && s != ".." && s.find('/') == std::string::npos && s.find('\0') == std::string::npos;
-}
-
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
-}
-
-bool positive_box(const v1::Vec3& c, const v1::Vec3& s) {
-  for (double v : {c.x(), c.y(), c.z(), s.x(), s.y(), s.z()}) {
-    if (!std::isfinite(v)) return false;
-  }
-  return s.x() > 0 && s.y() > 0 && s.z() > 0;
 }
 
 // "812 KiB free in DIR" (statvfs), or "" when it cannot be asked.
@@ -147,6 +128,7 @@ RecordingHost::RecordingHost(EventSink& sink, Pipeline& pipeline, RecordingHostO
     : sink_(sink), pipeline_(pipeline), options_(std::move(options)) {
   recorder::SessionRecorderOptions ro;
   for (const DeviceConfig& d : options_.devices) ro.devices.push_back(clip_device_info(d));
+  ro.fuse_delay_ns = pipeline_.fusion_policy().recorded_delay_ns;
   recorder::FileSystem& files = options_.fs ? *options_.fs : recorder::PosixFileSystem::instance();
   recorder_ = std::make_unique<recorder::SessionRecorder>(
       files, [this](const v1::SessionEvent& e) { on_session_event(e); }, ro);
@@ -168,7 +150,7 @@ RecordingHost::~RecordingHost() {
   stopping_.store(true);
   if (ticker_.joinable()) ticker_.join();
   if (recorder_->active()) {
-    if (auto st = recorder_->suspend(core::monotonic_now_ns(), "graspd stopped"); !st) {
+    if (auto st = recorder_->suspend(core::monotonic_now_ns(), options_.stop_reason); !st) {
       spdlog::warn("session: suspend: {}", st.error().message);
     }
   }
@@ -285,52 +267,27 @@ void RecordingHost::handle_start(const v1::SessionStart& s, v1::Reply& reply) {
       return;
     }
   }
-  if (s.object().empty()) return set_error(reply, v1::ERROR_INVALID_ARGUMENT, "session_start.object: required");
-  if (!s.has_object_center() || !s.has_object_size()) {
-    return set_error(reply, v1::ERROR_INVALID_ARGUMENT,
-                     std::string("session_start.") + (s.has_object_center() ? "object_size" : "object_center") +
-                         ": required (the object's box in the lab frame, metres)");
-  }
-  if (!positive_box(s.object_center(), s.object_size())) {
-    return set_error(reply, v1::ERROR_INVALID_ARGUMENT, "session_start.object_size: every edge must be finite and > 0 m");
-  }
-  if (auto why = matcher::margin_problem(s.object_margin_m())) {
-    return set_error(reply, v1::ERROR_INVALID_ARGUMENT, "session_start.object_margin_m: " + std::string(*why));
-  }
-  recorder::SessionPlan plan;
-  plan.session_id = s.session_id().empty() ? subject.id + "-" + s.object() + "-" + utc_stamp() : s.session_id();
-  if (!plain_name(plan.session_id)) {
-    return set_error(reply, v1::ERROR_INVALID_ARGUMENT,
-                     "session_start.session_id: '" + plan.session_id + "' must be a plain name (no '/')");
-  }
-  plan.subject = subject;
-  if (!options_.subject_path.empty()) plan.subject_toml = read_text(options_.subject_path);
-  plan.object = {s.object(), {s.object_center().x(), s.object_center().y(), s.object_center().z()},
-                 {s.object_size().x(), s.object_size().y(), s.object_size().z()}, s.object_margin_m()};
-  if (s.angles_deg_size() > 0) plan.angles_deg.assign(s.angles_deg().begin(), s.angles_deg().end());
-  if (s.attempts() > 0) plan.attempts = s.attempts();
-  plan.shuffle = s.shuffle();
-  plan.seed = s.seed();
-  plan.auto_trigger = s.auto_trigger();
-  if (s.onset_speed_mps() > 0) plan.trigger.onset_speed_mps = s.onset_speed_mps();
-  if (s.offset_speed_mps() > 0) plan.trigger.offset_speed_mps = s.offset_speed_mps();
-  if (auto st = recorder::validate_plan(plan); !st) {
-    return set_error(reply, v1::ERROR_INVALID_ARGUMENT, "session_start: " + st.error().message);
-  }
-  const std::string dir = (fs::path(options_.clips_dir) / plan.session_id).string();
+  auto plan = session_plan(s, subject, options_.subject_path.empty() ? "" : read_text(options_.subject_path));
+  if (!plan) return set_error(reply, v1::ERROR_INVALID_ARGUMENT, plan.error().message);
+  const std::string dir = (fs::path(options_.clips_dir) / plan->session_id).string();
   std::error_code ec;
   fs::create_directories(options_.clips_dir, ec);
   if (ec) {
     return set_error(reply, v1::ERROR_FAILED_PRECONDITION,
                      "session_start: recorder.clips_dir " + options_.clips_dir + ": " + ec.message());
   }
-  if (auto st = recorder_->start(plan, dir, core::monotonic_now_ns()); !st) {
+  if (auto st = start(*plan, dir); !st) {
     return set_error(reply, v1::ERROR_FAILED_PRECONDITION, "session_start: " + dir + ": " + st.error().message);
   }
-  has_session_.store(true);
-  pipeline_.set_object(s.object(), {plan.object.center_m, plan.object.size_m, plan.object.margin_m});
-  spdlog::info("session {} started in {}", plan.session_id, dir);
   reply.set_ok(true);
+}
+
+core::Status RecordingHost::start(const recorder::SessionPlan& plan, const std::string& dir) {
+  if (auto st = recorder_->start(plan, dir, core::monotonic_now_ns()); !st) return st;
+  has_session_.store(true);
+  pipeline_.set_object(plan.object.name, {plan.object.center_m, plan.object.size_m, plan.object.margin_m});
+  spdlog::info("session {} started in {}", plan.session_id, dir);
+  return core::ok_status();
 }
 
 std::string RecordingHost::newest_resumable() const {
@@ -356,9 +313,14 @@ void RecordingHost::handle_resume(const v1::SessionResume& r, v1::Reply& reply) 
     }
     dir = (fs::path(options_.clips_dir) / r.session_id()).string();
   }
-  if (auto st = recorder_->resume(dir, core::monotonic_now_ns()); !st) {
+  if (auto st = resume(dir); !st) {
     return set_error(reply, v1::ERROR_FAILED_PRECONDITION, "session_resume: " + dir + ": " + st.error().message);
   }
+  reply.set_ok(true);
+}
+
+core::Status RecordingHost::resume(const std::string& dir) {
+  if (auto st = recorder_->resume(dir, core::monotonic_now_ns()); !st) return st;
   has_session_.store(true);
   const v1::SessionStatus now = recorder_->status();
   spdlog::info("session {} resumed in {}{}", now.session_id(), dir,
@@ -368,7 +330,7 @@ void RecordingHost::handle_resume(const v1::SessionResume& r, v1::Reply& reply) 
     const auto& z = m.plan->object_size_m;
     pipeline_.set_object(m.object_name, {{c[0], c[1], c[2]}, {z[0], z[1], z[2]}, m.object_margin_m});
   }
-  reply.set_ok(true);
+  return core::ok_status();
 }
 
 void RecordingHost::fill_status(v1::ServerStatus& status) {
@@ -377,4 +339,4 @@ void RecordingHost::fill_status(v1::ServerStatus& status) {
   fill_waiting(*status.mutable_session());
 }
 
-}  // namespace graspd::daemon
+}  // namespace graspd::capture
