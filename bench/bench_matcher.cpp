@@ -36,13 +36,16 @@ const ObjectBox kBox{{0.4, 0.0, 0.9}, {0.08, 0.08, 0.2}};
 // Queries that follow the data: the arm components of a random tag with 10% noise. "tracking" puts the wrist
 // where that tag's hand state belongs (far while open, near while closing, inside when closed), as a live arm
 // does; "mixed" puts it far, near or inside at random regardless of the arm (a third fall back).
-std::vector<MatchQuery> make_queries(const std::vector<Tag>& tags, std::size_t n, std::uint64_t seed, bool tracking) {
+// "in_order" walks the tags as they were made (clip after clip, frame after frame), as a live arm moves.
+std::vector<MatchQuery> make_queries(const std::vector<Tag>& tags, std::size_t n, std::uint64_t seed, bool tracking,
+                                     bool in_order = false) {
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<std::size_t> pick(0, tags.size() - 1);
   std::vector<MatchQuery> q;
   const double ks[] = {3.0, 1.3, 0.5};
+  const std::size_t start = pick(rng);
   for (std::size_t i = 0; i < n; ++i) {
-    const Tag& t = tags[pick(rng)];
+    const Tag& t = in_order ? tags[(start + i) % tags.size()] : tags[pick(rng)];
     double k = ks[i % 3];
     if (tracking) k = t.cf > 0.5 ? 3.0 : (t.cf >= 0.2 ? 1.3 : (t.cf <= 0.1 ? 0.5 : 1.3));
     q.push_back({perturbed_arm(rng, t, 0.1), {0.4 + k * 0.04, 0.0, 0.9 + k * 0.1}, kBox});
@@ -129,9 +132,14 @@ void BM_QueryBruteForce(benchmark::State& state) {
 }
 
 // The blend method as graspd runs it: a LiveMatcher on a tree loaded from its file (handshapes read with pread),
-// fed the tracking queries as consecutive frames 10 ms apart; each update timed on its own.
+// fed queries as consecutive frames 10 ms apart; each update timed on its own. range(1) = 0: the tracking queries
+// (each near a random tag: a worst case, every frame a jump); 1: queries that walk the tags in order, as a live arm
+// does (the followed clip and the handshape cache then work as in graspd). range(2) = 1: the paper's rule instead,
+// through the same LiveMatcher (its hysteresis, blending and handshape reads), for comparison.
 void BM_QueryBlend(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
+  const bool in_order = state.range(1) != 0;
+  const bool paper = state.range(2) != 0;  // the paper's rule through the same LiveMatcher, for comparison
   static std::map<std::size_t, std::shared_ptr<const MoveTree>> trees;
   static std::map<std::size_t, std::vector<MatchQuery>> queries;
   if (!trees.count(n)) {
@@ -139,6 +147,7 @@ void BM_QueryBlend(benchmark::State& state) {
     sp.object = kBox;
     std::vector<Tag> tags = synthetic_tags(n, 42 + n, sp);
     queries[n] = make_queries(tags, 4000, 7, true);
+    queries[n + 1] = make_queries(tags, 4000, 7, true, true);
     TreeParams tp;
     tp.method = MatchMethod::blend;
     auto built = MoveTree::build(std::move(tags), tp);
@@ -150,8 +159,10 @@ void BM_QueryBlend(benchmark::State& state) {
     if (!loaded) std::abort();
     trees[n] = std::make_shared<const MoveTree>(std::move(loaded.value()));
   }
-  LiveMatcher live(trees[n]);
-  const std::vector<MatchQuery>& qs = queries[n];
+  LiveParams lp;
+  if (paper) lp.method = MatchMethod::paper;
+  LiveMatcher live(trees[n], lp);
+  const std::vector<MatchQuery>& qs = queries[n + (in_order ? 1 : 0)];
   std::vector<double> us, cpu;
   std::int64_t t_ns = 0;
   for (auto _ : state) {
@@ -215,7 +226,7 @@ BENCHMARK(BM_Build)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Iteration
 // Second argument: 0 = tracking queries, 1 = mixed zones.
 BENCHMARK(BM_QueryKdTree)->ArgsProduct({{1000, 10000, 100000, 1000000}, {0, 1}})->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_QueryBruteForce)->ArgsProduct({{1000, 10000, 100000, 1000000}, {0, 1}})->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_QueryBlend)->Arg(10000)->Arg(100000)->Arg(1000000)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_QueryBlend)->ArgsProduct({{10000, 100000, 1000000}, {0, 1}, {0, 1}})->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Load)->Args({100000, 0})->Args({1000000, 0})->Args({1000000, 1})->Iterations(5)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -107,14 +107,34 @@ std::vector<Tag> fold_tags(std::span<const EvalClip> clips, const Fold& fold, st
   return tags;
 }
 
+std::array<core::Vec3, 5> palm_fingertips(const std::array<core::Vec3, kKeypoints>& k) {
+  const core::Vec3 origin = (k[5] + k[6] + k[7]) * (1.0 / 3.0);
+  const core::Vec3 x = core::unit_or_zero(k[6] - k[5]);
+  const core::Vec3 z = core::unit_or_zero(core::cross(x, k[7] - k[5]));
+  const core::Vec3 y = core::cross(z, x);
+  std::array<core::Vec3, 5> out;
+  for (int i = 0; i < 5; ++i) {
+    const core::Vec3 d = k[i] - origin;
+    out[i] = {core::dot(d, x), core::dot(d, y), core::dot(d, z)};
+  }
+  return out;
+}
+
 FrameError frame_error(std::span<const double> predicted_rad, const EvalFrame& recorded, const EvalSubject& subject,
-                       const core::WristFrame& wrist, double predicted_cf) {
+                       const core::WristFrame& wrist, double predicted_cf,
+                       const std::optional<std::array<core::Vec3, 5>>& predicted_palm_tips) {
   FrameError e;
   const std::size_t n = std::min(predicted_rad.size(), recorded.angles_rad.size());
   for (std::size_t j = 0; j < n; ++j) e.joint_angle_deg += std::abs(predicted_rad[j] - recorded.angles_rad[j]);
   e.joint_angle_deg = n ? core::rad_to_deg(e.joint_angle_deg / static_cast<double>(n)) : 0.0;
   if (!subject.model) {
     e.cf_error = std::abs(predicted_cf - recorded.cf);
+    if (predicted_palm_tips && recorded.has_keypoints) {
+      const std::array<core::Vec3, 5> rec = palm_fingertips(recorded.keypoints_m);
+      double tip = 0.0;
+      for (int i = 0; i < 5; ++i) tip += core::distance((*predicted_palm_tips)[i], rec[i]);
+      e.fingertip_mm = 1000.0 * tip / 5.0;
+    }
     return e;
   }
   const core::Handshape shape = core::expand_to_22(predicted_rad);
@@ -193,6 +213,25 @@ struct FoldModels {
   std::vector<double> mean_hand;
   double mean_cf = 0.0;
   std::vector<Tag> tags;  // the training tags (the oracle searches their hands)
+  // palm_fingertips of the training tags whose frame has keypoints, by (clip, frame); their mean
+  std::map<std::pair<std::string, std::int64_t>, std::array<core::Vec3, 5>> palm_tips;
+  std::optional<std::array<core::Vec3, 5>> mean_palm_tips;
+
+  const std::array<core::Vec3, 5>* tips_of(std::string_view clip, std::int64_t frame) const {
+    const auto it = palm_tips.find({std::string(clip), frame});
+    return it == palm_tips.end() ? nullptr : &it->second;
+  }
+  // The weighted palm fingertips of the tags a method served (none when a tag has no keypoints).
+  std::optional<std::array<core::Vec3, 5>> served_tips(const MoveTree& tree, const Prediction& p) const {
+    if (palm_tips.empty() || p.served_tags.empty()) return std::nullopt;
+    std::array<core::Vec3, 5> sum{};
+    for (const auto& [index, w] : p.served_tags) {
+      const auto* t = tips_of(tree.clip(index), tree.frame(index));
+      if (!t) return std::nullopt;
+      for (int i = 0; i < 5; ++i) sum[i] += (*t)[i] * w;
+    }
+    return sum;
+  }
 };
 
 // Jerk of the last four values of a scored run: |x3 − 3·x2 + 3·x1 − x0| / dt³, mean over joints, dt the mean step.
@@ -318,14 +357,15 @@ void run_clip(const EvalClip& clip, const EvalSubject& subject, const FoldModels
     const bool first = !last_ns;
     last_ns = f.t_ns;
     const std::optional<double> rec_jerk = recorded_jerk.push(f.angles_rad, f.t_ns);
-    auto score = [&](Method m, std::span<const double> hand, double cf, Step s) {
+    auto score = [&](Method m, std::span<const double> hand, double cf, Step s,
+                     const std::optional<std::array<core::Vec3, 5>>& tips) {
       const int k = static_cast<int>(m);
-      s.error = frame_error(hand, f, subject, wrist.frame, cf);
+      s.error = frame_error(hand, f, subject, wrist.frame, cf, tips);
       s.jerk = jerk[k].push(hand, f.t_ns);
       s.recorded_jerk = rec_jerk;
       add(totals, m, cell, s, dt_s);
     };
-    auto live = [&](Method m, const Prediction& p, bool no_tag) {
+    auto live = [&](Method m, const Prediction& p, bool no_tag, const MoveTree& from) {
       std::string& last = last_clip[static_cast<int>(m)];
       Step s;
       s.changed = p.switched;
@@ -333,22 +373,25 @@ void run_clip(const EvalClip& clip, const EvalSubject& subject, const FoldModels
       s.fallback = p.fallback;
       s.no_tag_within_tau = no_tag;
       last = p.clip;
-      score(m, p.blended.angles_rad, p.cf, s);
+      score(m, p.blended.angles_rad, p.cf, s, models.served_tips(from, p));
     };
-    live(Method::move_tree, a, cell.path == Path::no_tag_within_tau);
-    live(Method::nearest, b, b.fallback);
-    live(Method::blend, c, false);
+    live(Method::move_tree, a, cell.path == Path::no_tag_within_tau, *models.tree);
+    live(Method::nearest, b, b.fallback, *models.nearest);
+    live(Method::blend, c, false, *models.blend);
     const double d = box_distance(f.arm.wrist_m, grown_box(clip.object));
-    score(Method::distance, models.distance.at(d), models.distance.cf_at(d), Step{});
-    score(Method::mean, models.mean_hand, models.mean_cf, Step{});
+    score(Method::distance, models.distance.at(d), models.distance.cf_at(d), Step{}, std::nullopt);
+    score(Method::mean, models.mean_hand, models.mean_cf, Step{}, models.mean_palm_tips);
     const Tag* best = oracle_tag(models.tags, f.angles_rad);
-    score(Method::oracle, best->hand.angles_rad, best->cf, Step{});
+    const auto* best_tips = models.tips_of(best->clip, best->frame);
+    score(Method::oracle, best->hand.angles_rad, best->cf, Step{},
+          best_tips ? std::optional<std::array<core::Vec3, 5>>(*best_tips) : std::nullopt);
     previous = &f;
   }
 }
 
+// palm_tips: also the training frames' palm_fingertips (for subjects without a hand model).
 core::Result<FoldModels> fold_models(std::span<const EvalClip> clips, const Fold& fold, const EvalOptions& o,
-                                     std::size_t* tags_out) {
+                                     std::size_t* tags_out, bool palm_tips) {
   std::vector<double> distance;
   std::vector<Tag> tags = fold_tags(clips, fold, o.interval, &distance);
   const EvalClip& first = clips[fold.held_out.front()];
@@ -370,7 +413,7 @@ core::Result<FoldModels> fold_models(std::span<const EvalClip> clips, const Fold
   auto blend = MoveTree::build(tags, params);
   if (!blend) return core::make_error(name + ": " + blend.error().message);
   FoldModels m{std::make_shared<const MoveTree>(std::move(*tree)), std::make_shared<const MoveTree>(std::move(*nearest)),
-               std::make_shared<const MoveTree>(std::move(*blend)), std::move(*dh), {}, 0.0, {}};
+               std::make_shared<const MoveTree>(std::move(*blend)), std::move(*dh), {}, 0.0, {}, {}, std::nullopt};
   m.mean_hand.assign(tags.front().hand.angles_rad.size(), 0.0);
   for (const Tag& t : tags) {
     for (std::size_t j = 0; j < m.mean_hand.size(); ++j) m.mean_hand[j] += t.hand.angles_rad[j];
@@ -378,6 +421,28 @@ core::Result<FoldModels> fold_models(std::span<const EvalClip> clips, const Fold
   }
   for (double& v : m.mean_hand) v /= static_cast<double>(tags.size());
   m.mean_cf /= static_cast<double>(tags.size());
+  for (std::size_t c : palm_tips ? fold.training : std::vector<std::size_t>{}) {
+    const EvalClip& clip = clips[c];
+    for (std::size_t i = 0; i < clip.frames.size(); ++i) {
+      const EvalFrame& f = clip.frames[i];
+      if (f.stale || !f.has_keypoints) continue;
+      m.palm_tips[{clip.id, static_cast<std::int64_t>(i)}] = palm_fingertips(f.keypoints_m);
+    }
+  }
+  if (!m.palm_tips.empty()) {
+    std::array<core::Vec3, 5> mean{};
+    std::size_t used = 0;
+    for (const Tag& t : tags) {
+      if (const auto* tips = m.tips_of(t.clip, t.frame)) {
+        for (int i = 0; i < 5; ++i) mean[i] += (*tips)[i];
+        ++used;
+      }
+    }
+    if (used) {
+      for (auto& v : mean) v = v * (1.0 / static_cast<double>(used));
+      m.mean_palm_tips = mean;
+    }
+  }
   m.tags = std::move(tags);
   return m;
 }
@@ -408,11 +473,12 @@ core::Result<EvalReport> evaluate(std::span<const EvalClip> clips, const EvalSub
                                   const EvalOptions& options, const ProgressFn& progress) {
   if (auto st = check_inputs(clips, subjects, options.holdout); !st) return st.error();
   const std::vector<Fold> folds = make_folds(clips, options.holdout);
+  const bool need_tips = std::any_of(subjects.begin(), subjects.end(), [](const auto& s) { return !s.second.model; });
   Totals totals;
   double tags_sum = 0.0;
   for (std::size_t k = 0; k < folds.size(); ++k) {
     std::size_t tags = 0;
-    auto models = fold_models(clips, folds[k], options, &tags);
+    auto models = fold_models(clips, folds[k], options, &tags, need_tips);
     if (!models) return models.error();
     tags_sum += static_cast<double>(tags);
     for (std::size_t c : folds[k].held_out) run_clip(clips[c], subjects.find(clips[c].subject)->second, *models, options, totals);

@@ -31,7 +31,12 @@ struct EvalFrame {
   std::array<core::Vec3, kKeypoints> keypoints_m{};  // recorded 5 fingertips then 3 palm points, lab frame
   std::vector<double> angles_rad;                    // the glove's joint angles, sensor order
   double cf = 0.0;
+  bool has_keypoints = true;                         // an imported frame may come without
 };
+
+// The 5 fingertips in the frame of the 3 palm keypoints (origin their centroid, x from the first to the second,
+// z normal to their plane): a hand's shape with its position and orientation taken out. Metres.
+std::array<core::Vec3, 5> palm_fingertips(const std::array<core::Vec3, kKeypoints>& k);
 
 struct EvalClip {
   std::string id;       // the clip (trial) id, unique in the data set: the tags' clip
@@ -152,9 +157,12 @@ struct FrameError {
   double cf_error = 0.0;
 };
 // `wrist` is the recorded frame's fitted wrist (fit_recorded_wrist): the predicted angles are placed there through
-// the subject's hand model. `predicted_cf` is used when the subject has no model.
+// the subject's hand model. When the subject has no model, `predicted_cf` is the cf error's prediction and, when
+// given, `predicted_palm_tips` (palm_fingertips of the tags the method served, weighted) against the recorded
+// frame's palm_fingertips makes the fingertip error.
 FrameError frame_error(std::span<const double> predicted_rad, const EvalFrame& recorded, const EvalSubject& subject,
-                       const core::WristFrame& wrist, double predicted_cf = 0.0);
+                       const core::WristFrame& wrist, double predicted_cf = 0.0,
+                       const std::optional<std::array<core::Vec3, 5>>& predicted_palm_tips = std::nullopt);
 
 // Errors: fewer than two clips, or than two subjects for holdout=subject; a clip whose subject is not in
 // `subjects`; a tree that does not build (naming the fold).

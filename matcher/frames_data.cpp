@@ -62,6 +62,7 @@ core::Result<FramesEvalData> eval_data_from_frames(std::span<const FrameSequence
       e.arm = positions_of(f);
       e.arm.wrist_m = f.effector_m;
       if (!f.positions) e.components = f.components;
+      e.has_keypoints = f.keypoints_m.has_value();
       if (f.keypoints_m) e.keypoints_m = *f.keypoints_m;
       e.angles_rad = f.hand_rad;
       e.cf = f.cf;

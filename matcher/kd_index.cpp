@@ -265,4 +265,11 @@ void KdIndex::search(const double* q, CandidateSet& out) const {
   impl_->tree->findNeighbors(out, q, nanoflann::SearchParams(32, 0.0f, false));
 }
 
+void KdIndex::search(const double* q, CandidateSet& out, float eps) const {
+
+  if (!impl_ || begin_ == end_) return;
+  out.set_base(begin_);
+  impl_->tree->findNeighbors(out, q, nanoflann::SearchParams(32, eps, false));
+}
+
 }  // namespace graspd::matcher::detail

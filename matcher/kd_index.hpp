@@ -78,6 +78,9 @@ class KdIndex {
 
   // Adds to `out` (which the caller reset) the candidates for query q.
   void search(const double* q, CandidateSet& out) const;
+  // The same with nanoflann's approximation: a branch is skipped unless it may hold a point nearer than the current
+  // bound / (1 + eps) (eps 0: exact).
+  void search(const double* q, CandidateSet& out, float eps) const;
 
  private:
   struct Impl;

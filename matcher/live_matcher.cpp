@@ -70,6 +70,20 @@ void LiveMatcher::blend_toward(const Handshape& target, core::Nanos time_ns, boo
   if (!last_time_ || time_ns > *last_time_) last_time_ = time_ns;
 }
 
+const std::vector<double>* LiveMatcher::cached_hand(std::uint32_t index, std::string* error) {
+  for (auto it = hand_cache_.rbegin(); it != hand_cache_.rend(); ++it) {
+    if (it->first == index) return &it->second;
+  }
+  auto hand = tree_->hand(index);
+  if (!hand) {
+    *error = hand.error().message;
+    return nullptr;
+  }
+  if (hand_cache_.size() >= kHandCache) hand_cache_.erase(hand_cache_.begin());
+  hand_cache_.emplace_back(index, std::move(hand->angles_rad));
+  return &hand_cache_.back().second;
+}
+
 Prediction LiveMatcher::update_blend(const LiveInput& in, const ArmFeature& f, Prediction p) {
   const BlendParams& b = tree_->params().blend;
   p.method = MatchMethod::blend;
@@ -81,7 +95,7 @@ Prediction LiveMatcher::update_blend(const LiveInput& in, const ArmFeature& f, P
     last_effector_ = in.effector_m;
     last_effector_ns_ = in.time_ns;
   }
-  tree_->nearest_k(f, b.arm_candidates, neighbours_);
+  tree_->nearest_k(f, b.arm_candidates, neighbours_, static_cast<float>(b.search_eps));
   if (neighbours_.empty()) return p;
   scored_.clear();
   const double qd = std::min(q.distance_m, b.distance_cap_m);
@@ -119,19 +133,20 @@ Prediction LiveMatcher::update_blend(const LiveInput& in, const ArmFeature& f, P
   std::vector<double> sum;
   double weights = 0.0, cf = 0.0;
   for (const Scored& sc : scored_) {
-    auto hand = tree_->hand(sc.index);
+    const std::vector<double>* hand = cached_hand(sc.index, &p.error);
     if (!hand) {
       p.valid = false;
-      p.error = hand.error().message;
       return p;
     }
     const double w = 1.0 / (sc.score + b.softening);
-    if (sum.empty()) sum.assign(hand->angles_rad.size(), 0.0);
-    for (std::size_t j = 0; j < sum.size(); ++j) sum[j] += w * hand->angles_rad[j];
+    p.served_tags.emplace_back(sc.index, w);
+    if (sum.empty()) sum.assign(hand->size(), 0.0);
+    for (std::size_t j = 0; j < sum.size(); ++j) sum[j] += w * (*hand)[j];
     cf += w * tree_->cf(sc.index);
     weights += w;
   }
   for (double& v : sum) v /= weights;
+  for (auto& [index, w] : p.served_tags) w /= weights;
   p.valid = true;
   p.tag = *current_;
   p.clip = std::string(tree_->clip(*current_));
@@ -183,6 +198,7 @@ Prediction LiveMatcher::update(const LiveInput& in) {
   }
   p.handshape = hand_;
   p.cf = tree_->cf(c);
+  p.served_tags = {{c, 1.0}};
   p.distance = distance;
   p.fallback = best.fallback;
   blend_toward(p.handshape, in.time_ns, first);

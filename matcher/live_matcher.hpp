@@ -6,6 +6,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/time.hpp"
 #include "matcher/blend.hpp"
@@ -39,6 +41,8 @@ struct Prediction {
   double cf = 0.0;           // cf of `handshape` as the tags recorded it (blend: their weighted mean)
   MatchMethod method = MatchMethod::paper;  // the method that answered
   std::uint32_t blended_tags = 1;           // tags in `handshape`
+  // The tags in `handshape` and their weights (summing to 1): the chosen tag alone for the paper's rule.
+  std::vector<std::pair<std::uint32_t, double>> served_tags;
   Zone zone = Zone::far;
   double distance = 0.0;     // arm distance of the chosen tag to this frame
   bool fallback = false;
@@ -79,6 +83,10 @@ class LiveMatcher {
     double arm, score;
   };
   std::vector<Scored> scored_;
+  // blend: the handshapes of recently served tags (C2 changes a tag or two a frame, so most reads hit), oldest first
+  std::vector<std::pair<std::uint32_t, std::vector<double>>> hand_cache_;
+  static constexpr std::size_t kHandCache = 64;
+  const std::vector<double>* cached_hand(std::uint32_t index, std::string* error);
 };
 
 }  // namespace graspd::matcher

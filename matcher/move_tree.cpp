@@ -86,13 +86,13 @@ TagContext MoveTree::context(std::uint32_t i) const {
   return {c[0], c[1], c[2]};
 }
 
-void MoveTree::nearest_k(const ArmFeature& f, std::size_t k, std::vector<Neighbour>& out) const {
+void MoveTree::nearest_k(const ArmFeature& f, std::size_t k, std::vector<Neighbour>& out, float eps) const {
   out.clear();
   const Impl& m = *impl_;
   if (m.n == 0 || k == 0 || !m.all) return;
   thread_local detail::CandidateSet cs;
   cs.reset_k(k);
-  m.all->search(f.data(), cs);
+  m.all->search(f.data(), cs, eps);
   for (const detail::Candidate& c : cs.items()) out.push_back({c.index, std::sqrt(c.distance_sq)});
   std::sort(out.begin(), out.end(),
             [this](const Neighbour& a, const Neighbour& b) { return better(a.distance, a.index, b.distance, b.index); });
@@ -132,6 +132,7 @@ core::Status check_blend(const BlendParams& b) {
   if (!(b.follow_margin >= 0.0) || !std::isfinite(b.follow_margin)) {
     return core::make_error("blend: follow_margin must be a finite number >= 0");
   }
+  if (!(b.search_eps >= 0.0) || !(b.search_eps <= 100.0)) return core::make_error("blend: search_eps must be 0..100");
   return core::ok_status();
 }
 

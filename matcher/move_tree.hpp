@@ -22,8 +22,8 @@ namespace graspd::matcher {
 // What graspd serves from a tree (matcher/PARAMETERS.md measures both):
 // - paper: the query of docs/tags-and-queries.md exactly (the zone's cf band over the arm-nearest tags, one tag's
 //   hand).
-// - blend: C1 = the `arm_candidates` tags nearest on the arm feature; each is scored by its arm distance and by how
-//   far its context (TagContext: distance to the object, approach speed, object size) is from the query's, each
+// - blend: C1 = the `arm_candidates` (32) tags nearest on the arm feature; each is scored by its arm distance and by
+//   how far its context (TagContext: distance to the object, approach speed, object size) is from the query's, each
 //   difference divided by its scale; C2 = the `neighbours` best; the served hand is their mean weighted by
 //   1 / (score + softening). The cf the bands ask for is thus learned from the tags recorded at the same distance,
 //   approach and object size, and several tags are blended instead of one. Needs tags with context.
@@ -32,7 +32,7 @@ std::string_view match_method_name(MatchMethod m);  // paper | blend
 std::optional<MatchMethod> match_method_from_name(std::string_view name);
 
 struct BlendParams {
-  std::uint32_t arm_candidates = 64;  // C1
+  std::uint32_t arm_candidates = 32;  // C1
   std::uint32_t neighbours = 8;       // C2, blended
   double distance_scale_m = 0.05;     // a distance difference of this counts as 1 of arm distance
   double approach_scale_mps = 0.25;   // an approach speed difference of this counts as 1
@@ -40,10 +40,11 @@ struct BlendParams {
   double distance_cap_m = 0.6;        // distances beyond this compare as this (far is far)
   double softening = 0.05;            // weight = 1 / (score + softening)
   double follow_margin = 1.0;         // the followed clip is kept while it scores within this of the best
+  double search_eps = 1.0;            // C1's KD search may return tags up to (1 + eps) x the true 32nd distance
   friend bool operator==(const BlendParams&, const BlendParams&) = default;
 };
 // Errors name the parameter: counts 1..4096 (neighbours <= arm_candidates), scales, cap and softening > 0, follow
-// margin >= 0.
+// margin and search eps >= 0.
 core::Status check_blend(const BlendParams& b);
 
 struct TreeParams {
@@ -147,11 +148,12 @@ class MoveTree {
   bool has_context() const;
   TagContext context(std::uint32_t i) const;
   // The k tags nearest f on the arm feature, nearest first (ties: the tie rule); fewer when the tree is smaller.
+  // eps > 0 allows nanoflann's approximation (each found tag is at most (1 + eps) times farther than the true k-th).
   struct Neighbour {
     std::uint32_t index = 0;
     double distance = 0.0;
   };
-  void nearest_k(const ArmFeature& f, std::size_t k, std::vector<Neighbour>& out) const;
+  void nearest_k(const ArmFeature& f, std::size_t k, std::vector<Neighbour>& out, float eps = 0.0f) const;
   // The tag after i in its clip (frame order), if any; none in a version 1 tree.
   std::optional<std::uint32_t> next_in_clip(std::uint32_t i) const;
 

@@ -130,7 +130,7 @@ std::vector<std::byte> serialize_tree(const TreeContent& c) {
     const BlendParams& b = c.params.blend;
     const detail::MethodRecord r{static_cast<std::uint32_t>(c.params.method), b.arm_candidates, b.neighbours, 0,
                                  b.distance_scale_m, b.approach_scale_mps, b.size_scale_m, b.distance_cap_m,
-                                 b.softening, b.follow_margin};
+                                 b.softening, b.follow_margin, b.search_eps};
     section(w, table, SectionId::method, std::span<const detail::MethodRecord>(&r, 1));
   }
   section(w, table, SectionId::clip_order, std::span<const std::uint32_t>(c.clip_order));
@@ -370,7 +370,7 @@ core::Status parse_tree(MoveTree::Impl& m, Verify verify) {
     }
     m.params.method = static_cast<MatchMethod>(r.method);
     m.params.blend = {r.arm_candidates, r.neighbours, r.distance_scale_m, r.approach_scale_mps, r.size_scale_m,
-                      r.distance_cap_m, r.softening, r.follow_margin};
+                      r.distance_cap_m, r.softening, r.follow_margin, r.search_eps};
     if (auto st = check_blend(m.params.blend); !st) return file_error(m, sec(SectionId::method).offset, st.error().message);
     m.clip_order = view<std::uint32_t>(m, sec(SectionId::clip_order));
   }

@@ -63,8 +63,9 @@ struct MethodRecord {
   double distance_cap_m;
   double softening;
   double follow_margin;
+  double search_eps;
 };
-static_assert(sizeof(MethodRecord) == 64);
+static_assert(sizeof(MethodRecord) == 72);
 
 struct SectionEntry {
   std::uint32_t id;

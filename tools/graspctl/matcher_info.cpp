@@ -33,8 +33,8 @@ void print_info(const std::string& path, const MoveTree& t, double load_ms) {
               t.format_version(), std::string(match_method_name(p.method)).c_str(),
               t.has_context() ? ", tags with context" : ", tags without context (blend unavailable)");
   std::printf("blend: arm candidates %u, neighbours %u, scales distance %g m approach %g m/s size %g m, distance cap "
-              "%g m, softening %g, follow margin %g\n", b.arm_candidates, b.neighbours, b.distance_scale_m,
-              b.approach_scale_mps, b.size_scale_m, b.distance_cap_m, b.softening, b.follow_margin);
+              "%g m, softening %g, follow margin %g, search eps %g\n", b.arm_candidates, b.neighbours, b.distance_scale_m,
+              b.approach_scale_mps, b.size_scale_m, b.distance_cap_m, b.softening, b.follow_margin, b.search_eps);
   std::printf("zones: inside = box x%g, near = box x%g about its centre, else far\n", p.zones.inside_scale,
               p.zones.near_scale);
   std::printf("bands:\n");
@@ -73,6 +73,8 @@ void add_blend_options(CLI::App& cmd, BlendParams& b) {
   cmd.add_option("--distance-cap", b.distance_cap_m, "blend: distances beyond this (m) compare as this")
       ->capture_default_str();
   cmd.add_option("--softening", b.softening, "blend: a tag's weight is 1 / (score + this)")->capture_default_str();
+  cmd.add_option("--search-eps", b.search_eps, "blend: C1's KD search may return tags up to (1 + this) times the "
+                 "true farthest candidate's distance (0: exact; faster when larger)")->capture_default_str();
   cmd.add_option("--follow-margin", b.follow_margin, "blend: the chosen clip is followed forward while its tag scores "
                  "within this of the best")->capture_default_str();
 }

@@ -72,7 +72,10 @@ TEST_F(RealTake, BlendBeatsEveryBaselineByFifteenPercentWithoutFlickerOrJerk) {
   EXPECT_LE(by["blend"]["clip_flicker_per_s"].get<double>(), 3.0) << r.out;
   EXPECT_LE(by["blend"]["jerk_ratio"].get<double>(), 2.0) << r.out;
   EXPECT_GE(blend, by["oracle"]["joint_angle_deg"].get<double>());
-  EXPECT_TRUE(by["blend"]["fingertip_mm"].is_null()) << "imported hands have no glove model to place fingertips with";
+  // Fingertips in the palm frame (imported hands have no glove model): the blend's served tags against the recorded.
+  EXPECT_LT(by["blend"]["fingertip_mm"].get<double>(), by["nearest-neighbour"]["fingertip_mm"].get<double>());
+  EXPECT_LT(by["blend"]["fingertip_mm"].get<double>(), by["mean-hand"]["fingertip_mm"].get<double>());
+  EXPECT_TRUE(by["distance-only"]["fingertip_mm"].is_null());
 }
 
 }  // namespace

@@ -64,5 +64,19 @@ TEST(FramesData, EvaluationClipsHaveNoHandModelAndRefuseShortSequences) {
   EXPECT_NE(bad.error().message.find("sequence short"), std::string::npos) << bad.error().message;
 }
 
+TEST(PalmFingertips, AreTheSameWhereverAndHoweverTheHandIsHeld) {
+  std::array<core::Vec3, kKeypoints> k{{{0.10, 0.02, 0.03}, {0.12, 0.00, 0.05}, {0.13, -0.01, 0.04}, {0.12, -0.03, 0.03},
+                                        {0.10, -0.05, 0.02}, {0.0, 0.03, 0.0}, {0.0, -0.03, 0.0}, {0.04, 0.0, 0.01}}};
+  const auto local = palm_fingertips(k);
+  // Turn the hand 90 degrees about z and move it: the palm-frame fingertips do not change.
+  std::array<core::Vec3, kKeypoints> moved;
+  for (int i = 0; i < kKeypoints; ++i) moved[i] = core::Vec3{-k[i].y, k[i].x, k[i].z} + core::Vec3{0.5, 0.2, 1.0};
+  const auto again = palm_fingertips(moved);
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(core::distance(local[i], again[i]), 0.0, 1e-12) << i;
+  // A finger that moves 1 cm moves 1 cm in the palm frame too.
+  moved[1] = moved[1] + core::Vec3{0.0, 0.0, 0.01};
+  EXPECT_NEAR(core::distance(palm_fingertips(moved)[1], local[1]), 0.01, 1e-12);
+}
+
 }  // namespace
 }  // namespace graspd::matcher
