@@ -192,7 +192,7 @@ void add_match(CLI::App& app) {
   cmd->add_option("--tree", a->tree, "Tree file (graspctl tree build)")->required();
   cmd->add_option("--threshold", a->threshold, "Arm threshold τ (default: the tree's)")->check(CLI::NonNegativeNumber);
   cmd->add_option("input", a->input, "Query lines file, - for stdin")->capture_default_str();
-  cmd->add_option("--method", a->method, "paper: DESIGN.md's query exactly (the contract); blend: the best-scoring "
+  cmd->add_option("--method", a->method, "paper: the query of docs/tags-and-queries.md exactly (the contract); blend: the best-scoring "
                   "tag of the blend method for each query alone (approach speed 0)")
       ->capture_default_str()->check(CLI::IsMember({"paper", "blend"}));
   cmd->callback([a] { run_match(*a); });
