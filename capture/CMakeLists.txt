@@ -3,6 +3,7 @@
 # recording host.
 graspd_library(capture
   SOURCES capture.cpp device_config.cpp device_manager.cpp device_manager_log.cpp device_manager_lookup.cpp
-          pipeline.cpp recording_host.cpp request_files.cpp request_limits.cpp session_plan.cpp thread_name.cpp
+          pipeline.cpp recording_host.cpp request_files.cpp request_limits.cpp session_plan.cpp sink.cpp
+          thread_name.cpp
   DEPS graspd::core graspd::protocol graspd::transport graspd::cyberglove graspd::gypsy graspd::fusion
        graspd::matcher graspd::recorder spdlog::spdlog fmt::fmt)

@@ -1,7 +1,7 @@
-// Capture: the whole capture pipeline as a front end runs it (graspd's PipelineHost, graspctl's `session` and
-// `fuse` with live devices): the device manager feeding the pipeline (fusion by the one policy, the live matcher
-// when a tree is loaded) and the recording host, which is fed from before the devices open. What the pipeline
-// publishes goes to the front end's EventSink; device status goes there and to the recording host.
+// Capture: the whole capture pipeline as a front end runs it (graspd's PipelineHost, graspctl's `session`): the
+// device manager feeding the pipeline (fusion by the one policy, the live matcher when a tree is loaded) and its
+// sinks (sink.hpp): the front end's EventSink (graspd's socket server, inline; graspctl's prompt) and the
+// recording host (queued), which is fed from before the devices open.
 #pragma once
 
 #include <memory>
@@ -13,6 +13,7 @@
 #include "capture/interfaces.hpp"
 #include "capture/pipeline.hpp"
 #include "capture/recording_host.hpp"
+#include "capture/sink.hpp"
 #include "core/result.hpp"
 #include "core/subject.hpp"
 
@@ -27,6 +28,9 @@ struct CaptureOptions {
   bool record = true;                 // run the recording host (sessions, recorded frames)
   std::string clips_dir;              // the recording host's <clips_dir>/<session id>/ (graspd's sessions)
   std::string stop_reason = "graspd stopped";  // why a running session is suspended when the capture ends
+  std::string front_end_name = "clients";      // the front end's sink in ServerStatus.sinks
+  SinkOptions front_end = {false, 0};          // inline: graspd's server is itself a bounded hand-off
+  SinkOptions recorder = {true, 8192};         // about 20 s of both devices' events
   PipelineOptions pipeline;
   DeviceManagerOptions device_options;
 };
@@ -44,12 +48,20 @@ class Capture {
   Pipeline& pipeline() { return *pipeline_; }
   DeviceManager& devices() { return *devices_; }
   RecordingHost* recording() { return recording_.get(); }  // null when options.record is false
-  // The control requests: the recording host's (then the pipeline's), or the pipeline's alone.
+  SinkSet& sinks() { return sinks_; }
+  // The control requests: the recording host's (then the pipeline's), or the pipeline's alone; status adds the
+  // sinks'.
   ControlHandler& control();
 
  private:
-  Capture(EventSink& sink) : sink_(sink) {}
-  EventSink& sink_;
+  class Control;
+  class FrontEndSink;
+  class RecorderSink;
+  Capture();
+  SinkSet sinks_;  // first: the pipeline, the recording host and the devices publish into it until they are gone
+  std::unique_ptr<FrontEndSink> front_end_;
+  std::unique_ptr<RecorderSink> recorder_sink_;
+  std::unique_ptr<Control> control_;
   std::unique_ptr<Pipeline> pipeline_;
   std::unique_ptr<RecordingHost> recording_;
   std::unique_ptr<DeviceManager> devices_;

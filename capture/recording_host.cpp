@@ -156,7 +156,9 @@ RecordingHost::~RecordingHost() {
   }
 }
 
-void RecordingHost::on_raw(const RawChunk& chunk) { recorder_->on_raw(raw_chunk_record(chunk), core::monotonic_now_ns()); }
+void RecordingHost::on_raw(const RawChunk& chunk) { on_raw_record(raw_chunk_record(chunk)); }
+
+void RecordingHost::on_raw_record(const v1::RawChunk& chunk) { recorder_->on_raw(chunk, core::monotonic_now_ns()); }
 
 void RecordingHost::on_frame(const fusion::FusedFrame& frame) { recorder_->on_frame(frame, core::monotonic_now_ns()); }
 

@@ -76,6 +76,7 @@ class RecordingHost final : public ControlHandler {
 
   // Feeds (any device thread).
   void on_raw(const RawChunk& chunk);
+  void on_raw_record(const graspd::v1::RawChunk& chunk);  // a chunk already made a clip record (raw_chunk_record)
   void on_frame(const fusion::FusedFrame& frame);
   void on_device_status(const graspd::v1::DeviceStatus& status);
 

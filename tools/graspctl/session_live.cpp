@@ -59,6 +59,8 @@ class LiveSession final : public capture::EventSink {
     o.subject = subject;
     o.devices = device_configs(devices);
     o.stop_reason = "graspctl stopped";
+    o.front_end_name = "prompt";
+    o.front_end = {true, 1024};  // the prompt writes to a terminal: never on a device's thread
     auto c = capture::Capture::start(std::move(o), *this);
     if (!c) throw std::runtime_error(c.error().message);
     capture_ = std::move(*c);
