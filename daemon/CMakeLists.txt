@@ -1,6 +1,7 @@
 # daemon: graspd's library (config, server, sd_notify / socket activation) and the `graspd` executable.
-file(GLOB GRASPD_DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER GRASPD_DAEMON_SOURCES EXCLUDE REGEX "/main\\.cpp$")
+set(GRASPD_DAEMON_SOURCES
+  batch_send.cpp client.cpp client_session.cpp config.cpp config_files.cpp delivery_queue.cpp interfaces.cpp
+  listeners.cpp pipeline_host.cpp server.cpp systemd_glue.cpp)
 # The server's needs plus the capture pipeline it runs (capture/).
 set(GRASPD_DAEMON_DEPS graspd::core graspd::protocol graspd::asio spdlog::spdlog fmt::fmt graspd::capture)
 graspd_library(daemon SOURCES ${GRASPD_DAEMON_SOURCES} DEPS ${GRASPD_DAEMON_DEPS}

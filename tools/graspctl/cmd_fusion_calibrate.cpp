@@ -44,7 +44,7 @@ constexpr double kMinFistDifference = 10.0;
   throw CLI::RuntimeError(1);
 }
 
-// A subject with the documented defaults (DESIGN.md's example) for what the poses do not measure.
+// A subject with the documented defaults (docs/subject-file.md's example) for what the poses do not measure.
 core::Subject default_subject(const CalibrateArgs& a) {
   core::Subject s;
   s.id = a.id;
@@ -181,7 +181,7 @@ void check_poses(const core::Subject& s, bool from_template, const CalibrateArgs
 void apply(core::Subject& s, bool from_template, const PoseMean& null_pose, const PoseMean& flat,
            const PoseMean& fist) {
   s.exo.offset = null_pose.exo;
-  s.exo.gain_deg.resize(s.exo.offset.size(), 0.088);  // 12-bit over 360°, gypsy-protocol.md's nominal
+  s.exo.gain_deg.resize(s.exo.offset.size(), 0.088);  // 12-bit over 360°, the nominal gain
   std::vector<double> offset = flat.glove;
   if (from_template) {
     for (std::size_t i = 0; i < offset.size(); ++i) offset[i] -= s.glove.flat_raw[i] - s.glove.offset[i];

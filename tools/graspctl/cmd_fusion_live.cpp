@@ -77,7 +77,8 @@ gy::CanOpener replay_opener(const std::string& path) {
 }
 
 gy::CanOpener socketcan_opener(const ExoInput& exo) {
-  // Only the frame set's ids (gypsy-protocol.md "CAN"): the sync at base, the groups of its channels after it.
+  // Only the frame set's ids (docs/device-gypsy.md "CAN frame set"): the sync at base, the groups of its channels
+  // after it.
   std::vector<tp::CanFilter> filters;
   const auto groups = static_cast<std::uint32_t>((std::max(exo.can.channels, 1) + 3) / 4);
   for (std::uint32_t id = exo.can.base_id; id <= exo.can.base_id + groups; ++id) filters.push_back({id, 0x7FF, false});

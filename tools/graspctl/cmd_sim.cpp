@@ -250,7 +250,7 @@ std::vector<fusion::FusedFrame> fuse_all(const core::Subject& subject, const sim
   return frames;
 }
 
-// One tag line every `interval` frames (DESIGN.md "Tag interchange").
+// One tag line every `interval` frames (docs/tags-and-queries.md "Tag line").
 void write_tags(std::ostream& out, const std::string& clip, const std::vector<fusion::FusedFrame>& frames,
                 int interval) {
   for (std::size_t i = 0; i < frames.size(); i += static_cast<std::size_t>(interval)) {

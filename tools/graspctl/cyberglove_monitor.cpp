@@ -24,7 +24,7 @@ struct MonitorArgs {
   bool hires = false;
 };
 
-// Wire order names (cyberglove-protocol.md "Sensor order"), 22-sensor glove.
+// Wire order names (docs/device-cyberglove.md "Sensor order"), 22-sensor glove.
 constexpr const char* kNames22[] = {"thumb rot", "thumb MCP", "thumb IP", "thumb abd", "index MCP", "index PIP",
                                     "index DIP", "middle MCP", "middle PIP", "middle DIP", "mid-idx abd",
                                     "ring MCP", "ring PIP", "ring DIP", "ring-mid abd", "pinkie MCP",
