@@ -30,7 +30,7 @@ struct CaptureOptions {
   std::string stop_reason = "graspd stopped";  // why a running session is suspended when the capture ends
   std::string front_end_name = "clients";      // the front end's sink in ServerStatus.sinks
   SinkOptions front_end = {false, 0};          // inline: graspd's server is itself a bounded hand-off
-  SinkOptions recorder = {true, 8192};         // about 20 s of both devices' events
+  SinkOptions recorder = {true, 8192, 10 * core::kNsPerMs};  // about 20 s of both devices' events, every 10 ms
   PipelineOptions pipeline;
   DeviceManagerOptions device_options;
 };

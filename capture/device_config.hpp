@@ -20,6 +20,7 @@ struct DeviceConfig {
   std::string usb_serial;
   std::uint32_t baud = 115200;
   double rate_hz = 100.0;            // cyberglove: the sample rate the driver sets (T command), 1..120
+  int exo_rate_hz = 120;             // gypsy: its nominal frame rate (device time = frame counter / rate)
   std::string transport = "serial";  // serial | can (the gypsy only); "can" when can_interface is set
   std::string can_interface;         // transport = can: the SocketCAN interface ("can0"); or empty
   struct CanFilter {                 // CAN_RAW_FILTER: a frame passes when (id & mask) == (filter id & mask)

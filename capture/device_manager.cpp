@@ -270,6 +270,7 @@ std::unique_ptr<drivers::Device> DeviceManager::make_device(Runner& r, std::stri
                                              port_name);
   }
   gy::DriverConfig dc;
+  dc.nominal_rate_hz = d.exo_rate_hz;
   dc.backoff_initial_ns = 100 * core::kNsPerMs;
   dc.backoff_max_ns = 400 * core::kNsPerMs;
   if (d.transport == "can") {

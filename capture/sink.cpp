@@ -39,6 +39,7 @@ struct SinkSet::Lane {
   std::deque<Event> queue;
   bool busy = false;              // the thread is inside a callback
   bool stopping = false;
+  bool draining = false;          // drain() waits: a batching thread takes the queue at once
   std::uint64_t delivered = 0, dropped = 0;  // under mu for queued lanes; the publishing threads' for inline ones
   std::thread thread;
 
@@ -61,6 +62,7 @@ struct SinkSet::Lane {
         ++dropped;
       }
       queue.emplace_back(std::in_place_type<E>, event);
+      if (options.batch_ns > 0 && queue.size() < options.capacity / 2) return;  // the thread comes by itself
     }
     ready.notify_one();
   }
@@ -69,17 +71,25 @@ struct SinkSet::Lane {
     name_this_thread("sink " + std::string(sink.name()));
     std::unique_lock lock(mu);
     while (true) {
-      ready.wait(lock, [this] { return stopping || !queue.empty(); });
+      if (options.batch_ns > 0) {
+        ready.wait_for(lock, std::chrono::nanoseconds(options.batch_ns),
+                       [this] { return stopping || draining || queue.size() >= options.capacity / 2; });
+      } else {
+        ready.wait(lock, [this] { return stopping || draining || !queue.empty(); });
+      }
+      while (!stopping && !queue.empty()) {
+        Event e = std::move(queue.front());
+        queue.pop_front();
+        busy = true;
+        lock.unlock();
+        std::visit([this](const auto& ev) { deliver(sink, ev); }, e);
+        lock.lock();
+        busy = false;
+        ++delivered;
+      }
       if (stopping) break;
-      Event e = std::move(queue.front());
-      queue.pop_front();
-      busy = true;
-      lock.unlock();
-      std::visit([this](const auto& ev) { deliver(sink, ev); }, e);
-      lock.lock();
-      busy = false;
-      ++delivered;
-      if (queue.empty()) idle.notify_all();
+      draining = false;
+      idle.notify_all();
     }
     dropped += queue.size();
     queue.clear();
@@ -117,6 +127,8 @@ void SinkSet::drain() {
   for (const auto& lane : lanes_) {
     if (!lane->options.queued) continue;
     std::unique_lock lock(lane->mu);
+    lane->draining = true;
+    lane->ready.notify_one();
     lane->idle.wait(lock, [&] { return lane->stopping || (lane->queue.empty() && !lane->busy); });
   }
 }

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "capture/interfaces.hpp"
+#include "core/time.hpp"
 #include "fusion/fuser.hpp"
 #include "graspd/v1/clip.pb.h"
 #include "graspd/v1/graspd.pb.h"
@@ -55,6 +56,10 @@ class Sink {
 struct SinkOptions {
   bool queued = true;          // false: inline (see the contract above)
   std::size_t capacity = 1024; // queued: events held at most before the oldest is dropped
+  // queued: 0 = the sink's thread is woken for every event; > 0 = it takes what is queued every batch_ns (and at
+  // once when the queue is half full), so publishing costs a device's thread no wake-up of another thread. For a
+  // sink that may lag a little (the recorder: its clips are fsynced every 100 ms).
+  core::Nanos batch_ns = 0;
 };
 
 // The pipeline's fan-out to its sinks. Attach every sink before the first publish; the set is an EventSink, so

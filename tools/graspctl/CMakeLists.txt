@@ -8,7 +8,7 @@ set(GRASPCTL_SOURCES
   recorder_replay_player.cpp recorder_replay_print.cpp recorder_replay_serve.cpp session_live.cpp session_prompt.cpp
   session_remote.cpp session_status.cpp)
 set(GRASPCTL_DEPS graspd::core graspd::transport graspd::cyberglove graspd::gypsy graspd::sim graspd::fusion
-  graspd::matcher graspd::importers graspd::recorder graspd::protocol graspd::daemon CLI11::CLI11
+  graspd::matcher graspd::importers graspd::recorder graspd::protocol graspd::capture graspd::daemon CLI11::CLI11
   nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt)
 graspd_executable(graspctl SOURCES ${GRASPCTL_SOURCES} DEPS ${GRASPCTL_DEPS})
 install(TARGETS graspctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -81,7 +81,7 @@ std::pair<std::size_t, double> widest(const std::vector<double>& lo, const std::
 }
 
 // Collects `seconds` of samples and averages each sensor / channel.
-PoseMean collect(LiveDevices& devices, double seconds) {
+PoseMean collect(DeviceSamples& devices, double seconds) {
   PoseMean m;
   std::vector<core::GloveSample> gs;
   std::vector<core::ExoSample> es;
@@ -127,7 +127,7 @@ void check_still(const PoseMean& m, const CalibrateArgs& a, const std::string& n
   }
 }
 
-PoseMean pose(LiveDevices& devices, const CalibrateArgs& a, const std::string& name, const char* instruction) {
+PoseMean pose(DeviceSamples& devices, const CalibrateArgs& a, const std::string& name, const char* instruction) {
   std::cerr << "calibrate: " << name << ": " << instruction;
   if (a.yes) {
     std::cerr << std::endl;
@@ -211,7 +211,7 @@ void run_calibrate(const CalibrateArgs& a) {
     if (!t) fail("--from: " + t.error().message);
     s = *t;
   }
-  LiveDevices devices(a.glove_port, a.exo_port);
+  DeviceSamples devices(a.glove_port, a.exo_port);
   const PoseMean null_pose =
       pose(devices, a, "null pose", "stand straight, arm hanging straight down, palm to the thigh.");
   const PoseMean flat = pose(devices, a, "flat hand", "hold the hand flat, fingers straight and together.");

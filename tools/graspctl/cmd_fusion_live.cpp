@@ -1,6 +1,6 @@
-// graspctl fuse --glove-port P --exo-port Q | --exo-can IFACE | --exo-can-replay CANDUMP: both live drivers (one
-// thread each) feeding one Fuser; frames are printed as they become ready. Stops on Ctrl-C / SIGTERM or after
-// --seconds.
+// graspctl fuse --glove-port P --exo-port Q | --exo-can IFACE | --exo-can-replay CANDUMP: both devices run by
+// the capture library's device manager feeding one Fuser; frames are printed as they become ready. Stops on
+// Ctrl-C / SIGTERM or after --seconds.
 #include "tools/graspctl/cmd_fusion_live.hpp"
 
 #include <algorithm>
@@ -10,8 +10,7 @@
 #include <mutex>
 #include <thread>
 
-#include "drivers/cyberglove/driver.hpp"
-#include "drivers/gypsy/driver.hpp"
+#include "capture/device_manager.hpp"
 #include "drivers/transport/can.hpp"
 #include "drivers/transport/candump.hpp"
 #include "tools/graspctl/cyberglove_live.hpp"
@@ -19,51 +18,18 @@
 namespace graspd::tools {
 namespace {
 
-namespace cg = drivers::cyberglove;
-namespace gy = drivers::gypsy;
 namespace tp = drivers::transport;
+namespace v1 = graspd::v1;
 using core::Nanos;
 
-// Ctrl-C / SIGTERM, and stop(): the flag both reader threads watch.
+// Ctrl-C / SIGTERM, and stop().
 std::atomic<bool>& g_stop = cyberglove_cli::stop_requested();
 
-struct Inbox {
-  mutable std::mutex mu;
-  std::vector<core::GloveSample> glove;
-  std::vector<core::ExoSample> exo;
-  std::string error;  // a driver that gave up
-};
-
-void glove_thread(const std::string& port, Inbox& inbox) {
-  cg::Driver driver(cyberglove_cli::serial_opener(port), cg::DriverConfig{});
-  if (auto st = driver.start(); !st) {
-    std::lock_guard lock(inbox.mu);
-    inbox.error = "--glove-port " + port + ": " + st.error().message;
-    g_stop.store(true);
-    return;
-  }
-  while (!g_stop.load()) {
-    auto s = driver.next_sample(20 * core::kNsPerMs);
-    if (!s) {
-      std::lock_guard lock(inbox.mu);
-      inbox.error = "--glove-port " + port + ": " + s.error().message;
-      g_stop.store(true);
-      break;
-    }
-    if (s->has_value()) {
-      std::lock_guard lock(inbox.mu);
-      const cg::GloveSample& g = **s;
-      inbox.glove.push_back(g.core());
-    }
-  }
-  driver.stop();
-}
-
 // A candump log played at its own pace from the first open on (host times: now + the log's offsets); reopening
-// after its end fails (the driver retries with backoff) instead of starting it over.
-gy::CanOpener replay_opener(const std::string& path) {
+// after its end fails (the device manager retries) instead of starting it over.
+capture::CanTransportFactory replay_factory(const std::string& path) {
   auto opened = std::make_shared<bool>(false);
-  return [path, opened]() -> core::Result<std::unique_ptr<tp::CanTransport>> {
+  return [path, opened](const capture::DeviceConfig&) -> core::Result<std::unique_ptr<tp::CanTransport>> {
     if (*opened) return core::make_error(path + ": end of log");
     auto log = tp::load_candump(path);
     if (!log) return log.error();
@@ -76,43 +42,39 @@ gy::CanOpener replay_opener(const std::string& path) {
   };
 }
 
-gy::CanOpener socketcan_opener(const ExoInput& exo) {
-  // Only the frame set's ids (docs/device-gypsy.md "CAN frame set"): the sync at base, the groups of its channels
-  // after it.
-  std::vector<tp::CanFilter> filters;
-  const auto groups = static_cast<std::uint32_t>((std::max(exo.can.channels, 1) + 3) / 4);
-  for (std::uint32_t id = exo.can.base_id; id <= exo.can.base_id + groups; ++id) filters.push_back({id, 0x7FF, false});
-  return [iface = exo.can_interface, filters]() -> core::Result<std::unique_ptr<tp::CanTransport>> {
-    auto t = tp::SocketCanTransport::open(iface, filters);
-    if (!t) return t.error();
-    return std::unique_ptr<tp::CanTransport>(std::move(t.value()));
-  };
-}
-
-std::unique_ptr<gy::Driver> exo_driver(const ExoInput& exo) {
-  gy::DriverConfig cfg;
-  cfg.nominal_rate_hz = exo.rate_hz;
-  cfg.can = exo.can;
-  if (!exo.can_interface.empty()) return gy::Driver::can(exo.can_interface, socketcan_opener(exo), cfg);
-  if (!exo.can_replay.empty()) return gy::Driver::can(exo.can_replay, replay_opener(exo.can_replay), cfg);
-  return gy::Driver::serial(exo.serial_port, cyberglove_cli::serial_opener(exo.serial_port), cfg);
-}
-
-void exo_thread(const ExoInput& exo, Inbox& inbox) {
-  auto driver = exo_driver(exo);
-  auto sink = [&inbox](const core::ExoSample& s) {
-    std::lock_guard lock(inbox.mu);
-    inbox.exo.push_back(s);
-  };
-  while (!g_stop.load()) driver->poll_once(sink);
-  driver->close();
+// The two devices as the capture library's device manager runs them.
+std::vector<capture::DeviceConfig> device_configs(const std::string& glove_port, const ExoInput& exo) {
+  std::vector<capture::DeviceConfig> configs(2);
+  configs[0].name = "glove";
+  configs[0].kind = "cyberglove";
+  configs[0].path = glove_port;
+  capture::DeviceConfig& e = configs[1];
+  e.name = "exo";
+  e.kind = "gypsy";
+  e.exo_rate_hz = exo.rate_hz;
+  if (exo.serial_port.empty()) {
+    e.transport = "can";
+    e.can_interface = exo.can_interface.empty() ? exo.can_replay : exo.can_interface;
+    e.can_base_id = exo.can.base_id;
+    e.can_channels = static_cast<std::uint32_t>(std::max(exo.can.channels, 1));
+    // Only the frame set's ids (docs/device-gypsy.md "CAN frame set"): the sync at base, the groups of its
+    // channels after it.
+    const auto groups = (e.can_channels + 3) / 4;
+    for (std::uint32_t id = e.can_base_id; id <= e.can_base_id + groups; ++id) e.can_filters.push_back({id, 0x7FF, false});
+  } else {
+    e.path = exo.serial_port;
+  }
+  return configs;
 }
 
 }  // namespace
 
-struct LiveDevices::State {
-  Inbox inbox;
-  std::thread glove, exo;
+struct DeviceSamples::State {
+  mutable std::mutex mu;
+  std::vector<core::GloveSample> glove;
+  std::vector<core::ExoSample> exo;
+  std::string error;  // a device whose first open failed
+  std::unique_ptr<capture::DeviceManager> manager;
 };
 
 std::string ExoInput::name() const {
@@ -133,41 +95,62 @@ core::Status check_exo_input(const ExoInput& exo) {
   return core::ok_status();
 }
 
-LiveDevices::LiveDevices(std::string glove_port, std::string exo_port)
-    : LiveDevices(std::move(glove_port), ExoInput{std::move(exo_port), {}, {}, {}, 120}) {}
+DeviceSamples::DeviceSamples(std::string glove_port, std::string exo_port)
+    : DeviceSamples(std::move(glove_port), ExoInput{std::move(exo_port), {}, {}, {}, 120}) {}
 
-LiveDevices::LiveDevices(std::string glove_port, ExoInput exo) : state_(std::make_unique<State>()) {
+DeviceSamples::DeviceSamples(std::string glove_port, ExoInput exo) : state_(std::make_unique<State>()) {
   g_stop.store(false);
   cyberglove_cli::install_stop_signals();
-  state_->glove = std::thread(glove_thread, std::move(glove_port), std::ref(state_->inbox));
-  state_->exo = std::thread(exo_thread, std::move(exo), std::ref(state_->inbox));
+  State* st = state_.get();
+  capture::DeviceCallbacks cb;
+  cb.on_glove = [st](const core::GloveSample& s) {
+    std::lock_guard lock(st->mu);
+    st->glove.push_back(s);
+  };
+  cb.on_exo = [st](const core::ExoSample& s) {
+    std::lock_guard lock(st->mu);
+    st->exo.push_back(s);
+  };
+  // A port that never opens ends the run, naming it; a device lost later is reopened by the device manager.
+  cb.on_status = [st, glove_port, exo](const v1::DeviceStatus& s) {
+    if (s.state() != v1::DEVICE_STATE_OFFLINE || s.message().empty()) return;
+    std::lock_guard lock(st->mu);
+    if (st->error.empty()) st->error = (s.kind() == "cyberglove" ? "--glove-port " + glove_port : exo.name()) + ": " + s.message();
+    g_stop.store(true);
+  };
+  capture::DeviceManagerOptions o;
+  if (!exo.can_replay.empty()) o.can_factory = replay_factory(exo.can_replay);
+  st->manager = std::make_unique<capture::DeviceManager>(device_configs(glove_port, exo), std::move(cb), std::move(o));
+  if (auto started = st->manager->start(); !started) {
+    st->error = started.error().message;
+    g_stop.store(true);
+  }
 }
 
-LiveDevices::~LiveDevices() { stop(); }
+DeviceSamples::~DeviceSamples() { stop(); }
 
-void LiveDevices::take(std::vector<core::GloveSample>& glove, std::vector<core::ExoSample>& exo) {
-  std::lock_guard lock(state_->inbox.mu);
-  glove.insert(glove.end(), state_->inbox.glove.begin(), state_->inbox.glove.end());
-  exo.insert(exo.end(), state_->inbox.exo.begin(), state_->inbox.exo.end());
-  state_->inbox.glove.clear();
-  state_->inbox.exo.clear();
+void DeviceSamples::take(std::vector<core::GloveSample>& glove, std::vector<core::ExoSample>& exo) {
+  std::lock_guard lock(state_->mu);
+  glove.insert(glove.end(), state_->glove.begin(), state_->glove.end());
+  exo.insert(exo.end(), state_->exo.begin(), state_->exo.end());
+  state_->glove.clear();
+  state_->exo.clear();
 }
 
-bool LiveDevices::stopping() const { return g_stop.load(); }
+bool DeviceSamples::stopping() const { return g_stop.load(); }
 
-void LiveDevices::stop() {
+void DeviceSamples::stop() {
   g_stop.store(true);
-  if (state_->glove.joinable()) state_->glove.join();
-  if (state_->exo.joinable()) state_->exo.join();
+  if (state_->manager) state_->manager->stop();
 }
 
-std::string LiveDevices::error() const {
-  std::lock_guard lock(state_->inbox.mu);
-  return state_->inbox.error;
+std::string DeviceSamples::error() const {
+  std::lock_guard lock(state_->mu);
+  return state_->error;
 }
 
 int run_fuse_live(fusion::Fuser& fuser, const LiveFuseArgs& args, const FramePrinter& print) {
-  LiveDevices devices(args.glove_port, args.exo);
+  DeviceSamples devices(args.glove_port, args.exo);
   const Nanos end = args.seconds > 0 ? core::monotonic_now_ns() + static_cast<Nanos>(args.seconds * 1e9) : INT64_MAX;
   std::vector<core::GloveSample> gs;
   std::vector<core::ExoSample> es;

@@ -1,4 +1,4 @@
-// graspctl fuse, live: the glove and exoskeleton drivers on their serial ports feeding one Fuser.
+// graspctl fuse, live: the glove and the exoskeleton through the capture library's device manager, one Fuser.
 #pragma once
 
 #include <functional>
@@ -37,19 +37,21 @@ struct LiveFuseArgs {
 
 using FramePrinter = std::function<void(const fusion::FusedFrame&)>;
 
-// Both live drivers, one thread each, collecting samples until stop(). Ctrl-C / SIGTERM set stopping().
-class LiveDevices {
+// The samples of both devices as the capture library's device manager delivers them (capture::DeviceManager: one
+// thread each, reopened when lost), collected until stop(). Ctrl-C / SIGTERM set stopping(); so does a port that
+// never opens (error() names it).
+class DeviceSamples {
  public:
-  LiveDevices(std::string glove_port, std::string exo_port);  // serial exoskeleton
-  LiveDevices(std::string glove_port, ExoInput exo);
-  ~LiveDevices();
-  LiveDevices(const LiveDevices&) = delete;
-  LiveDevices& operator=(const LiveDevices&) = delete;
+  DeviceSamples(std::string glove_port, std::string exo_port);  // serial exoskeleton
+  DeviceSamples(std::string glove_port, ExoInput exo);
+  ~DeviceSamples();
+  DeviceSamples(const DeviceSamples&) = delete;
+  DeviceSamples& operator=(const DeviceSamples&) = delete;
   // Moves the samples collected so far into the vectors (appending), each in arrival order.
   void take(std::vector<core::GloveSample>& glove, std::vector<core::ExoSample>& exo);
   bool stopping() const;
   void stop();                // joins both threads
-  std::string error() const;  // a driver that gave up, naming its port; empty when none
+  std::string error() const;  // a port that never opened, named; empty when none
 
  private:
   struct State;
@@ -59,7 +61,7 @@ class LiveDevices {
 // Opens the CAN input once to report a missing interface (or an unreadable log) at start-up, naming it.
 core::Status check_exo_input(const ExoInput& exo);
 
-// Runs until stopped; returns the exit code (1 when a driver gave up, with its message on stderr).
+// Runs until stopped; returns the exit code (1 when a port never opened, with its message on stderr).
 int run_fuse_live(fusion::Fuser& fuser, const LiveFuseArgs& args, const FramePrinter& print);
 
 // `graspctl calibrate` (cmd_fusion_calibrate.cpp).

@@ -152,6 +152,19 @@ TEST(Sinks, EachSinkGetsOnlyTheStreamsItTakes) {
   EXPECT_TRUE(predictions.seen().empty());
 }
 
+TEST(Sinks, ABatchingSinkTakesItsEventsWithoutBeingWokenForEach) {
+  RecordingSink batched("batched");
+  SinkSet sinks;
+  sinks.attach(batched, {true, 64, 5 * core::kNsPerMs});
+  for (std::uint64_t n = 0; n < 10; ++n) sinks.publish(status(n));
+  const std::vector<std::uint64_t> seen = batched.wait_for(10);
+  ASSERT_EQ(seen.size(), 10u) << "taken within its batch period";
+  for (std::uint64_t n = 0; n < 10; ++n) EXPECT_EQ(seen[n], n);
+  for (std::uint64_t n = 10; n < 13; ++n) sinks.publish(status(n));
+  sinks.drain();  // wakes it at once
+  EXPECT_EQ(batched.seen().size(), 13u);
+}
+
 TEST(Sinks, WhatAStoppedSinkWasStillToGetIsCountedAsDropped) {
   RecordingSink slow("slow");
   SinkSet sinks;
