@@ -324,6 +324,14 @@ TEST(DaemonSession, TrialsRecordBothDevicesAndAGloveUnpluggedMidTrialMakesItInco
   EXPECT_EQ(status.status().session().session_id(), "e2e");
   EXPECT_EQ(status.status().session().clips_done(), 2u);  // complete trials (the incomplete one is kept, not done)
   EXPECT_EQ(status.status().object_name(), "box");  // SessionStart's object is the matcher's
+  // The pipeline's sinks: the socket server inline, the recorder queued; nothing dropped on this quiet host.
+  ASSERT_EQ(status.status().sinks_size(), 2) << status.status().DebugString();
+  EXPECT_EQ(status.status().sinks(0).name(), "clients");
+  EXPECT_FALSE(status.status().sinks(0).queued());
+  EXPECT_EQ(status.status().sinks(1).name(), "recorder");
+  EXPECT_TRUE(status.status().sinks(1).queued());
+  EXPECT_GT(status.status().sinks(1).delivered(), 100u);
+  EXPECT_EQ(status.status().sinks(1).dropped(), 0u);
 
   // graspctl status shows the session and each device's latency.
   const std::string shown = read_command(binary("tools/graspctl/graspctl") + " status --socket " +
