@@ -8,7 +8,7 @@ packages=(
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libnanoflann-dev
   clang-14 libclang-rt-14-dev
-  systemd udev iproute2 procps assimp-testmodels
+  systemd udev iproute2 procps assimp-testmodels libxdf-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -57,19 +57,37 @@ void add_recover(CLI::App& clip) {
 
 void add_export(CLI::App& clip) {
   auto args = std::make_shared<ExportArgs>();
-  auto* cmd = clip.add_subcommand("export", "Export a clip's fused frames: --csv (one row a frame) or --bvh "
-                                            "(an arm-and-hand skeleton for Blender / MotionBuilder). A damaged clip is "
-                                            "exported without the frames of its bad chunks, said on stderr, exit 1");
+  auto* cmd = clip.add_subcommand("export", "Export a clip's fused frames: --csv (one row a frame), --bvh "
+                                            "(an arm-and-hand skeleton for Blender / MotionBuilder) or --xdf (an XDF "
+                                            "file of the frames, device and marker streams, docs/xdf-export.md). A "
+                                            "damaged clip is exported without the frames of its bad chunks, said on "
+                                            "stderr, exit 1");
   cmd->add_option("file", args->file, "Clip file")->required();
-  cmd->add_option("-o,--output", args->output, "Output file, - for stdout")->capture_default_str();
+  cmd->add_option("-o,--output", args->output, "Output file, - for stdout (--xdf: a file)")->capture_default_str();
   auto* csv = cmd->add_flag("--csv", args->csv, "CSV of the fused frames");
   auto* bvh = cmd->add_flag("--bvh", args->bvh, "BVH motion of the arm and hand");
-  csv->excludes(bvh);
-  bvh->excludes(csv);
+  auto* xdf = cmd->add_flag("--xdf", args->xdf, "XDF 1.0 for pyxdf, MNE, EEGLAB and LabRecorder's tools");
+  csv->excludes(bvh)->excludes(xdf);
+  bvh->excludes(csv)->excludes(xdf);
+  xdf->excludes(csv)->excludes(bvh);
   cmd->callback([args] {
-    if (!args->csv && !args->bvh) throw CLI::ValidationError("export", "say --csv or --bvh");
+    if (!args->csv && !args->bvh && !args->xdf) throw CLI::ValidationError("export", "say --csv, --bvh or --xdf");
+    if (args->xdf && args->output == "-") throw CLI::ValidationError("export", "--xdf needs -o FILE.xdf");
     run(clip_export(*args));
   });
+}
+
+void add_session_export_command(CLI::App& session) {
+  auto dir = std::make_shared<std::string>();
+  auto output = std::make_shared<std::string>();
+  auto xdf = std::make_shared<bool>(false);
+  auto* cmd = session.add_subcommand("export", "Export a session's recorded clips (those session.json lists) as one "
+                                               "file: --xdf (docs/xdf-export.md). A damaged clip is exported "
+                                               "without its bad chunks, said on stderr, exit 1");
+  cmd->add_option("DIR", *dir, "Session directory")->required();
+  cmd->add_option("-o,--output", *output, "Output file")->required();
+  cmd->add_flag("--xdf", *xdf, "XDF 1.0: the clips' frames, device samples and markers in six streams")->required();
+  cmd->callback([dir, output] { run(session_export(*dir, *output)); });
 }
 
 void add_plot(CLI::App& clip) {
@@ -84,6 +102,8 @@ void add_plot(CLI::App& clip) {
 }
 
 }  // namespace
+
+void add_session_export(CLI::App& session) { add_session_export_command(session); }
 
 void add_recorder_commands(CLI::App& app) {
   add_session_commands(app);

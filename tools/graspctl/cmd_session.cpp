@@ -143,6 +143,7 @@ void add_session_commands(CLI::App& app) {
              RemoteCommand::redo);
   add_remote(*session, "abort", "Abort graspd's session (a running trial is kept, incomplete)", RemoteCommand::abort);
   add_note(*session);
+  add_session_export(*session);
   auto* trial = session->add_subcommand("trial", "Start or stop graspd's current trial");
   trial->require_subcommand(1);
   add_remote(*trial, "start", "Start recording graspd's current trial", RemoteCommand::start_trial);

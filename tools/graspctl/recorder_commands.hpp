@@ -15,6 +15,7 @@ class App;
 namespace graspd::tools {
 void add_session_commands(CLI::App& app);  // graspctl session ... (cmd_session.cpp)
 void add_clip_replay(CLI::App& clip);      // graspctl clip replay (recorder_replay.cpp)
+void add_session_export(CLI::App& session);  // graspctl session export (cmd_recorder.cpp)
 }  // namespace graspd::tools
 
 namespace graspd::tools::recorder_cli {
@@ -41,6 +42,7 @@ struct ExportArgs {
   std::string output = "-";
   bool csv = false;
   bool bvh = false;
+  bool xdf = false;
 };
 struct PlotArgs {
   std::string file;
@@ -61,6 +63,10 @@ struct ClipFrames {
 std::optional<ClipFrames> load_clip_frames(const std::string& file, const char* command);  // recorder_load.cpp
 
 int clip_export(const ExportArgs& args);    // recorder_export.cpp
+// The clips, in the given order, as one XDF file at `output` (recorder_export.cpp; session export uses it too).
+int export_xdf(const std::vector<std::string>& files, const std::string& output, const char* command);
+// graspctl session export --xdf DIR -o FILE: the clips session.json lists, recorded ones only, as one XDF file.
+int session_export(const std::string& dir, const std::string& output);
 int clip_plot(const PlotArgs& args);        // recorder_plot.cpp
 
 }  // namespace graspd::tools::recorder_cli

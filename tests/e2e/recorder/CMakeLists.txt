@@ -31,3 +31,9 @@ add_test(NAME recorder.clip_spec
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/clip_spec/clip_spec_test.py --graspctl $<TARGET_FILE:graspctl>
           --pb2-dir ${CLIP_PB2_DIR} --sessions ${PROJECT_SOURCE_DIR}/data/sessions.tar.gz)
 set_tests_properties(recorder.clip_spec PROPERTIES TIMEOUT 120)
+# graspctl clip export --xdf read back by Debian's libxdf (libxdf-dev), a reader written outside this project.
+find_package(libxdf REQUIRED)
+graspd_test(recorder_xdf_tests
+  SOURCES xdf_export_test.cpp
+          ${RECORDER_CLI}/recorder_clip.cpp ${RECORDER_CLI}/recorder_export.cpp ${RECORDER_CLI}/recorder_plot.cpp ${RECORDER_CLI}/recorder_load.cpp
+  DEPS graspd::recorder XDF::xdf_shared TIMEOUT 60)
