@@ -166,7 +166,7 @@ void Pipeline::predict(const fusion::FusedFrame& f, const v1::FusedFrame& publis
   m.set_fallback(p.fallback);
   to_proto(p.handshape, m.mutable_chosen());
   to_proto(p.blended, m.mutable_blended());
-  m.set_cf(tree_->cf(p.tag));
+  m.set_cf(p.cf);
   m.set_tree_version(p.tree_version);
   m.set_arrival_ns(f.arrival_ns);
   m.set_latency_ns(core::monotonic_now_ns() - f.arrival_ns);

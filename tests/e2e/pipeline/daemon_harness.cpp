@@ -169,6 +169,18 @@ std::string simulated_tree() {
   return path;
 }
 
+std::string simulated_blend_tree() {
+  static std::once_flag once;
+  static std::string path;
+  std::call_once(once, [] {
+    const fs::path d = fresh_dir("blend-tree");
+    run(graspctl() + " sim dataset --subjects 2 --attempts 2 --seed 7 --out " + (d / "data").string() + " >/dev/null");
+    run(graspctl() + " tree build " + (d / "data").string() + " -o " + (d / "tree.gmt").string() + " 2>/dev/null");
+    path = (d / "tree.gmt").string();
+  });
+  return path;
+}
+
 daemon::Client subscribe(const std::string& address, const std::vector<v1::Stream>& streams) {
   auto c = daemon::Client::connect(address);
   if (!c) throw std::runtime_error(c.error().message);

@@ -90,6 +90,9 @@ std::string graspctl();
 std::string run(const std::string& command);
 // Builds a tree from `graspctl sim dataset` tags (deterministic), once per test binary.
 std::string simulated_tree();
+// The same sessions' clips through `graspctl tree build DIR`: a tree whose tags have contexts, so graspd serves the
+// blend method from it.
+std::string simulated_blend_tree();
 
 // Subscribes and returns the client. Events are read by the caller.
 daemon::Client subscribe(const std::string& address, const std::vector<graspd::v1::Stream>& streams);

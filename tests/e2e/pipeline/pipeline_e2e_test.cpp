@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "daemon_harness.hpp"
+#include "matcher/live_matcher.hpp"
 #include "matcher/tag_io.hpp"
 
 namespace graspd::e2e {
@@ -168,6 +169,53 @@ TEST(PipelineE2E, PredictionsEqualGraspctlMatchOnThePublishedFrames) {
               "subscriber: p50 %.3f ms, p99 %.3f ms (%zu predictions, 1 subscriber)\n",
               percentile(lat, 0.5) / 1e6, percentile(lat, 0.99) / 1e6, percentile(end_to_end, 0.5) / 1e6,
               percentile(end_to_end, 0.99) / 1e6, lat.size());
+}
+
+// A tree whose tags have contexts (built from clips) is served by the blend method: every prediction equals what
+// matcher::LiveMatcher makes of the same fused frames in the same order (the chosen tag, the served hand, its cf).
+TEST(PipelineE2E, ABlendTreeIsServedAsTheLiveMatcherBlendsThePublishedFrames) {
+  const std::string tree_path = simulated_blend_tree();
+  ASSERT_FALSE(tree_path.empty());
+  auto loaded = matcher::MoveTree::load(tree_path, matcher::Verify::full);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  ASSERT_EQ(loaded->params().method, matcher::MatchMethod::blend);
+  auto tree = std::make_shared<const matcher::MoveTree>(std::move(*loaded));
+  const auto dir = fresh_dir("blend");
+  const core::Subject subject = fixture_subject("S01.toml");
+  capture::PipelineOptions options;
+  Daemon d(dir, subject, options);
+  RunningRig rig(subject, 11);
+  d.plug(rig);
+  const matcher::ObjectBox box = object_of(rig);
+  daemon::Client sub = subscribe(d.address(), {v1::STREAM_PREDICTIONS, v1::STREAM_FUSED_FRAMES});
+  set_object_and_tree(d.address(), box, tree_path);
+  Collected got;
+  collect(sub, got, 20 * core::kNsPerSec, [](const Collected& c) { return c.predictions.size() >= 200; });
+  ASSERT_GE(got.predictions.size(), 200u);
+  std::map<Nanos, std::size_t> frame_at;
+  for (std::size_t i = 0; i < got.frames.size(); ++i) frame_at[got.frames[i].t_ns()] = i;
+  matcher::LiveMatcher live(tree, options.live);
+  std::size_t compared = 0, blended = 0;
+  for (const v1::Prediction& p : got.predictions) {
+    auto it = frame_at.find(p.t_ns());
+    if (it == frame_at.end()) break;  // its frame is published after it, and the reading stopped in between
+    const v1::FusedFrame* previous = it->second > 0 ? &got.frames[it->second - 1] : nullptr;
+    const matcher::MatchQuery q = capture::fused_frame_query(previous, got.frames[it->second], box);
+    const matcher::Prediction want = live.update({q.arm, q.effector_m, q.object, p.t_ns()});
+    ASSERT_TRUE(want.valid) << want.error;
+    EXPECT_EQ(want.method, matcher::MatchMethod::blend);
+    EXPECT_EQ(p.tag().clip(), want.clip) << "prediction " << p.sequence();
+    EXPECT_EQ(p.tag().frame(), want.frame) << "prediction " << p.sequence();
+    EXPECT_NEAR(p.cf(), want.cf, 1e-12) << "prediction " << p.sequence();
+    ASSERT_EQ(static_cast<std::size_t>(p.chosen().angles_rad_size()), want.handshape.angles_rad.size());
+    for (int j = 0; j < p.chosen().angles_rad_size(); ++j) {
+      EXPECT_NEAR(p.chosen().angles_rad(j), want.handshape.angles_rad[static_cast<std::size_t>(j)], 1e-12);
+    }
+    blended += want.blended_tags > 1 ? 1 : 0;
+    ++compared;
+  }
+  EXPECT_GE(compared + 3, got.predictions.size()) << "every prediction but the last few is compared";
+  EXPECT_GT(blended, compared / 2) << "the served hands are blends of several tags";
 }
 
 // With the default hysteresis the daemon may keep its tag while another is nearer by less than the margin: every
