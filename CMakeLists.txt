@@ -22,7 +22,7 @@ include(cmake/GraspdDependencies.cmake)
 
 # Dependency DAG (the data flow's direction; docs/architecture.md):
 #   core <- protocol, drivers, fusion, matcher; importers <- matcher; recorder <- drivers, fusion, protocol;
-#   capture <- all of those; daemon <- capture; tools <- everything
+#   capture <- all of those; mqtt <- capture; daemon <- capture, mqtt; tools <- everything
 add_subdirectory(core)
 add_subdirectory(protocol)
 add_subdirectory(drivers)
@@ -31,6 +31,7 @@ add_subdirectory(matcher)
 add_subdirectory(importers)
 add_subdirectory(recorder)
 add_subdirectory(capture)
+add_subdirectory(mqtt)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(udev)
@@ -38,7 +39,7 @@ add_subdirectory(systemd)
 graspd_check_compiled("sources" PATTERNS *.cpp *.proto
   DIRS ${PROJECT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/protocol ${PROJECT_SOURCE_DIR}/drivers
        ${PROJECT_SOURCE_DIR}/fusion ${PROJECT_SOURCE_DIR}/matcher ${PROJECT_SOURCE_DIR}/importers
-       ${PROJECT_SOURCE_DIR}/recorder ${PROJECT_SOURCE_DIR}/capture ${PROJECT_SOURCE_DIR}/daemon
+       ${PROJECT_SOURCE_DIR}/recorder ${PROJECT_SOURCE_DIR}/capture ${PROJECT_SOURCE_DIR}/mqtt ${PROJECT_SOURCE_DIR}/daemon
        ${PROJECT_SOURCE_DIR}/tools)
 
 if(GRASPD_TESTS OR GRASPD_FUZZ)

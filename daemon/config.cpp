@@ -273,6 +273,58 @@ DeviceConfig read_device(Section s) {
   return d;
 }
 
+
+// [mqtt] (docs/mqtt.md). The rig names its topics, so it takes only characters that are plain in a topic level.
+void read_mqtt(Section s, Config& c) {
+  auto& m = c.mqtt;
+  if (auto v = s.boolean("enabled")) m.enabled = *v;
+  if (auto v = s.str("host")) {
+    if (v->empty()) fail(s.origin(), s.key("host"), "must not be empty");
+    m.host = *v;
+  }
+  if (auto v = s.integer("port", 1, 65535)) m.port = static_cast<std::uint16_t>(*v);
+  if (auto v = s.str("rig")) {
+    if (v->empty() || v->size() > 64 ||
+        v->find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") != std::string::npos) {
+      fail(s.origin(), s.key("rig"), fmt::format("'{}' is not 1..64 of letters, digits, '_', '-', '.' (it is a topic level: graspd/<rig>/...)", *v));
+    }
+    m.rig = *v;
+  }
+  if (auto v = s.str("client_id")) {
+    if (v->empty() || v->size() > 256) fail(s.origin(), s.key("client_id"), "must be 1..256 bytes (leave it out for graspd-<rig>)");
+    m.client_id = *v;
+  }
+  if (auto v = s.integer("keepalive_s", 5, 3600)) m.keepalive_s = static_cast<std::uint32_t>(*v);
+  if (auto v = s.integer("queue_size", 16, 1 << 20)) m.queue_size = static_cast<std::uint32_t>(*v);
+  if (auto v = s.str("username")) {
+    if (v->empty()) fail(s.origin(), s.key("username"), "must not be empty (leave it out to connect anonymously)");
+    m.username = *v;
+  }
+  if (auto v = s.str("password_file")) {
+    if (m.username.empty()) fail(s.origin(), s.key("password_file"), "needs mqtt.username");
+    std::ifstream in(*v);
+    if (!in) fail(s.origin(), s.key("password_file"), fmt::format("cannot read {}", *v));
+    std::getline(in, m.password);
+    if (m.password.empty()) fail(s.origin(), s.key("password_file"), fmt::format("{} has an empty first line", *v));
+    m.password_file = *v;
+  }
+  const auto readable = [&](const char* key, std::string& into) {
+    if (auto v = s.str(key)) {
+      if (!std::ifstream(*v)) fail(s.origin(), s.key(key), fmt::format("cannot read {}", *v));
+      into = *v;
+    }
+  };
+  readable("tls_ca", m.tls_ca);
+  readable("tls_cert", m.tls_cert);
+  readable("tls_key", m.tls_key);
+  if (m.tls_cert.empty() != m.tls_key.empty()) {
+    fail(s.origin(), s.key(m.tls_cert.empty() ? "tls_cert" : "tls_key"), "set tls_cert and tls_key together");
+  }
+  if (!m.tls_cert.empty() && m.tls_ca.empty()) fail(s.origin(), s.key("tls_ca"), "is required with tls_cert and tls_key");
+  if (m.enabled && m.rig.empty()) fail(s.origin(), s.key("rig"), "is required with mqtt.enabled = true (it names the topics graspd/<rig>/...)");
+  s.refuse_unknown();
+}
+
 }  // namespace
 
 namespace {
@@ -305,6 +357,12 @@ std::vector<std::string> config_warnings(const Config& c) {
     out.push_back(fmt::format("listen.unix.group: there is no group '{}' on this host; the socket {} keeps the "
                               "process's group",
                               u.group, u.path));
+  }
+  const auto& m = c.mqtt;
+  if (m.enabled && !m.password_file.empty() && m.tls_ca.empty() && !is_loopback_address(m.host)) {
+    out.push_back(fmt::format("mqtt.password_file: the password goes to {}:{} in clear text; set mqtt.tls_ca (and a "
+                              "TLS listener on the broker) to encrypt it",
+                              m.host, m.port));
   }
   return out;
 }
@@ -343,6 +401,7 @@ Config parse_config(const std::string& text, const std::string& origin) {
   if (const auto* t = top.table("recorder")) {
     read_recorder(Section(*t, "recorder", origin), c, files && files->contains("clips_dir"));
   }
+  if (const auto* t = top.table("mqtt")) read_mqtt(Section(*t, "mqtt", origin), c);
   if (const auto* n = top.node("device")) {
     if (!n->is_array_of_tables()) fail(origin, "device", "must be an array of tables ([[device]])", &n->source());
     std::set<std::string> names;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "capture/device_config.hpp"
+#include "mqtt/config.hpp"
 
 namespace graspd::daemon {
 
@@ -58,6 +59,7 @@ struct Config {
   std::string clips_dir = "/var/lib/graspd/clips";  // [recorder] clips_dir (files.clips_dir is the old name)
   std::string subject_path;             // subject file; empty = none
   std::vector<DeviceConfig> devices;
+  mqtt::MqttConfig mqtt;                // [mqtt]: publishing to a broker (docs/mqtt.md); off by default
 };
 
 // Parses TOML text. Throws ConfigError naming the key (and the source's line) on any problem. `origin` names the

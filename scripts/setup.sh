@@ -8,6 +8,7 @@ packages=(
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libnanoflann-dev
   clang-14 libclang-rt-14-dev
+  libmosquitto-dev mosquitto mosquitto-clients
   systemd udev iproute2 procps assimp-testmodels libxdf-dev
 )
 missing=()

@@ -1,3 +1,3 @@
 # Unit tests mirror the source tree: one folder per library, each with its own CMakeLists.txt.
-graspd_subdirectories(capture core cyberglove daemon daemon_session drivers fusion gypsy importers install matcher pipeline
-                      protocol recorder sim transport)
+graspd_subdirectories(capture core cyberglove daemon daemon_session drivers fusion gypsy importers install matcher mqtt
+                      pipeline protocol recorder sim transport)
