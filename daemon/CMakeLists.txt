@@ -2,8 +2,8 @@
 set(GRASPD_DAEMON_SOURCES
   batch_send.cpp client.cpp client_session.cpp config.cpp config_files.cpp delivery_queue.cpp interfaces.cpp
   listeners.cpp pipeline_host.cpp server.cpp systemd_glue.cpp)
-# The server's needs plus the capture pipeline it runs (capture/).
-set(GRASPD_DAEMON_DEPS graspd::core graspd::protocol graspd::asio spdlog::spdlog fmt::fmt graspd::capture)
+# The server's needs plus the capture pipeline it runs (capture/) and its MQTT publisher (mqtt/).
+set(GRASPD_DAEMON_DEPS graspd::core graspd::protocol graspd::asio spdlog::spdlog fmt::fmt graspd::capture graspd::mqtt)
 graspd_library(daemon SOURCES ${GRASPD_DAEMON_SOURCES} DEPS ${GRASPD_DAEMON_DEPS}
   PRIVATE_DEPS tomlplusplus::tomlplusplus PkgConfig::LIBURING)
 

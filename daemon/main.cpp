@@ -16,6 +16,8 @@
 #include "daemon/pipeline_host.hpp"
 #include "daemon/server.hpp"
 #include "daemon/systemd_glue.hpp"
+#include "mqtt/fan_out.hpp"
+#include "mqtt/publisher.hpp"
 
 namespace {
 
@@ -34,6 +36,15 @@ void print_config(const daemon::Config& c) {
             << (c.tcp_listener.enabled ? c.tcp_listener.address + ":" + std::to_string(c.tcp_listener.port) : "(disabled)")
             << "\nqueue = " << daemon::to_string(c.queue.policy) << " size " << c.queue.size << " max "
             << c.queue.max_size << "\nrecorder.clips_dir = " << c.clips_dir << "\n";
+  const auto& m = c.mqtt;
+  if (!m.enabled) {
+    std::cout << "mqtt = (disabled)\n";
+  } else {
+    std::cout << "mqtt = " << m.host << ":" << m.port << " rig " << m.rig << " as "
+              << (m.client_id.empty() ? "graspd-" + m.rig : m.client_id) << ", keepalive " << m.keepalive_s
+              << " s, queue " << m.queue_size << ", " << (m.username.empty() ? "anonymous" : "user " + m.username)
+              << (m.tls_ca.empty() ? ", no TLS" : ", TLS (CA " + m.tls_ca + ")") << "\n";
+  }
   for (const auto& d : c.devices) {
     std::cout << "device " << d.name << " (" << d.kind << ") = " << d.selector() << "\n";  // "can can0" over CAN
   }
@@ -55,6 +66,23 @@ int serve(const daemon::Config& config, const PipelineFlags& flags) {
     spdlog::critical("{}", s.error().message);
     return 1;
   }
+  // With [mqtt] on, the pipeline publishes to the server and then to the broker's publisher.
+  std::unique_ptr<mqtt::Publisher> publisher;
+  std::unique_ptr<mqtt::FanOut> fan_out;
+  capture::EventSink* sink = &server;
+  if (config.mqtt.enabled) {
+    mqtt::PublisherInfo info;
+    info.server_name = config.server_name;
+    for (const auto& d : config.devices) info.device_names.push_back(d.name);
+    auto p = mqtt::Publisher::start(config.mqtt, std::move(info));
+    if (!p) {
+      spdlog::critical("{}", p.error().message);
+      return 1;
+    }
+    publisher = std::move(*p);
+    fan_out = std::make_unique<mqtt::FanOut>(std::vector<capture::EventSink*>{&server, publisher.get()});
+    sink = fan_out.get();
+  }
   // The device pipeline runs when the configuration names a subject; without one graspd serves the protocol only.
   std::unique_ptr<daemon::PipelineHost> pipeline;
   std::string mode = "no device pipeline (files.subject is not set)";
@@ -64,7 +92,7 @@ int serve(const daemon::Config& config, const PipelineFlags& flags) {
     po.live.blend_time_ns = static_cast<core::Nanos>(flags.blend_ms * 1e6);
     po.live.threshold = flags.threshold;
     po.fusion.fuser.max_delay_ns = static_cast<core::Nanos>(flags.fuse_delay_ms * 1e6);
-    auto host = daemon::PipelineHost::start(config, server, control, po);
+    auto host = daemon::PipelineHost::start(config, *sink, control, po);
     if (!host) {
       spdlog::critical("{}", host.error().message);
       return 1;
@@ -87,7 +115,8 @@ int serve(const daemon::Config& config, const PipelineFlags& flags) {
   }
   spdlog::info("graspd {} serving on {}; {}", core::kVersion, where, mode);
   server.run();
-  pipeline.reset();  // devices stop before the server goes
+  pipeline.reset();   // devices stop before the server goes
+  publisher.reset();  // online = false, then disconnect
   return 0;
 }
 

@@ -5,7 +5,7 @@
 
 namespace graspd::daemon {
 
-core::Result<std::unique_ptr<PipelineHost>> PipelineHost::start(const Config& config, Server& server,
+core::Result<std::unique_ptr<PipelineHost>> PipelineHost::start(const Config& config, capture::EventSink& sink,
                                                                  ControlRouter& router, capture::PipelineOptions options,
                                                                  capture::DeviceManagerOptions device_options) {
   if (config.subject_path.empty()) {
@@ -22,7 +22,7 @@ core::Result<std::unique_ptr<PipelineHost>> PipelineHost::start(const Config& co
   co.clips_dir = config.clips_dir;
   co.pipeline = std::move(options);
   co.device_options = std::move(device_options);
-  auto capture = capture::Capture::start(std::move(co), server);
+  auto capture = capture::Capture::start(std::move(co), sink);
   if (!capture) return capture.error();
   std::unique_ptr<PipelineHost> host(new PipelineHost(router));
   host->capture_ = std::move(*capture);

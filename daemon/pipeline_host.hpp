@@ -1,6 +1,7 @@
 // PipelineHost: graspd's capture pipeline (capture/capture.hpp) as main() runs it — the subject, the tree, the
-// devices and the clips directory from graspd.toml, publishing to the server, and its control requests (the
-// recording session's, then the pipeline's) on the server's ControlRouter.
+// devices and the clips directory from graspd.toml, publishing to the server (and to the MQTT publisher when
+// [mqtt] is on: the sink main() passes), and its control requests (the recording session's, then the
+// pipeline's) on the server's ControlRouter.
 #pragma once
 
 #include <memory>
@@ -17,7 +18,8 @@ class PipelineHost {
  public:
   // Needs files.subject (the Fuser calibrates with it). files.tree, when set, is loaded now; a tree that does not
   // load is an error (at start-up). Devices are opened on their own threads: absent ones are retried.
-  static core::Result<std::unique_ptr<PipelineHost>> start(const Config& config, Server& server, ControlRouter& router,
+  static core::Result<std::unique_ptr<PipelineHost>> start(const Config& config, capture::EventSink& sink,
+                                                           ControlRouter& router,
                                                            capture::PipelineOptions options = {},
                                                            capture::DeviceManagerOptions device_options = {});
   ~PipelineHost();  // stops the devices and detaches from the router
