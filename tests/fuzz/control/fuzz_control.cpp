@@ -1,4 +1,4 @@
-// libFuzzer target for graspd's request handling: the checks every request passes (daemon/request_limits.hpp),
+// libFuzzer target for graspd's request handling: the checks every request passes (capture/request_limits.hpp),
 // then, for a request they accept, graspd's control handler as the server runs it (the recording session in front
 // of the pipeline, no devices), then the reply and the status as the server would send them.
 // The input is read structurally: its first bytes choose the request and fill its fields (FuzzedDataProvider); a
@@ -22,13 +22,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include "capture/pipeline.hpp"
+#include "capture/recording_host.hpp"
+#include "capture/request_limits.hpp"
 #include "core/subject.hpp"
-#include "daemon/pipeline.hpp"
-#include "daemon/request_limits.hpp"
-#include "daemon/session_host.hpp"
 
 namespace v1 = graspd::v1;
-namespace gd = graspd::daemon;
+namespace gd = graspd::capture;
 
 namespace {
 
