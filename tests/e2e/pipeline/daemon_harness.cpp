@@ -156,28 +156,26 @@ std::string run(const std::string& command) {
   return out;
 }
 
+namespace {
+
+// `graspctl sim dataset` (2 subjects, 2 attempts, seed 7) and a tree from it: from its tag lines, or from its clips.
+std::string sim_tree(const std::string& name, bool from_clips) {
+  const fs::path d = fresh_dir(name);
+  run(graspctl() + " sim dataset --subjects 2 --attempts 2 --seed 7 --out " + (d / "data").string() + " >/dev/null");
+  const std::string source = from_clips ? (d / "data").string() : "--tags " + (d / "data/tags.jsonl").string();
+  run(graspctl() + " tree build " + source + " -o " + (d / "tree.gmt").string() + " >/dev/null 2>&1");
+  return (d / "tree.gmt").string();
+}
+
+}  // namespace
+
 std::string simulated_tree() {
-  static std::once_flag once;
-  static std::string path;
-  std::call_once(once, [] {
-    const fs::path d = fresh_dir("tree");
-    run(graspctl() + " sim dataset --subjects 2 --attempts 2 --seed 7 --out " + (d / "data").string() + " >/dev/null");
-    run(graspctl() + " tree build --tags " + (d / "data/tags.jsonl").string() + " -o " + (d / "tree.gmt").string() +
-        " >/dev/null");
-    path = (d / "tree.gmt").string();
-  });
+  static const std::string path = sim_tree("tree", false);
   return path;
 }
 
 std::string simulated_blend_tree() {
-  static std::once_flag once;
-  static std::string path;
-  std::call_once(once, [] {
-    const fs::path d = fresh_dir("blend-tree");
-    run(graspctl() + " sim dataset --subjects 2 --attempts 2 --seed 7 --out " + (d / "data").string() + " >/dev/null");
-    run(graspctl() + " tree build " + (d / "data").string() + " -o " + (d / "tree.gmt").string() + " 2>/dev/null");
-    path = (d / "tree.gmt").string();
-  });
+  static const std::string path = sim_tree("blend-tree", true);
   return path;
 }
 
