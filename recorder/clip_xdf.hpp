@@ -21,6 +21,9 @@ enum XdfStreamId : std::uint32_t {
   kXdfExoAngles = 4,   // "graspd exoskeleton angles": the 7 arm axes (rad) from the header's calibration
   kXdfExoRaw = 5,      // "graspd exoskeleton raw": the decoded frames' 12-bit counts, at their host arrival
   kXdfMarkers = 6,     // "graspd markers": one string a trial event, "<kind> <trial_id>[: <text>]"
+  // With a move tree (graspctl ... --xdf --tree, which runs the matcher): the predictions at the frames' t_ns.
+  kXdfPredictions = 7,   // "graspd predictions": zone (0 far, 1 near, 2 inside), cf, distance, fallback
+  kXdfPredictedTags = 8,  // "graspd predicted tags": the chosen "<clip> <frame>"
 };
 
 struct ClipXdf {

@@ -51,8 +51,10 @@ std::string stream_header_xml(const Stream& s) {
   x += "<nominal_srate>" + num(s.nominal_srate) + "</nominal_srate>";
   x += "<channel_format>" + format_name(s.format) + "</channel_format>";
   x += "<source_id>" + xml_escape(s.source_id) + "</source_id>";
-  x += "<version>1.1</version><created_at>0</created_at>";
-  x += "<uid>" + xml_escape(fmt::format("graspd-{}-{}", s.source_id, s.id)) + "</uid>";
+  // created_at: LSL puts the outlet's creation time here; a stream exported from a recording starts at its first
+  // sample.
+  x += "<version>1.1</version><created_at>" + num(s.samples() ? s.times_s.front() : 0.0) + "</created_at>";
+  x += "<uid>" + xml_escape(fmt::format("{}-{}", s.source_id, s.id)) + "</uid>";
   x += "<desc><channels>";
   for (const Channel& c : s.channels) {
     x += "<channel><label>" + xml_escape(c.label) + "</label>";

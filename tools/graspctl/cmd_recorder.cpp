@@ -67,6 +67,9 @@ void add_export(CLI::App& clip) {
   auto* csv = cmd->add_flag("--csv", args->csv, "CSV of the fused frames");
   auto* bvh = cmd->add_flag("--bvh", args->bvh, "BVH motion of the arm and hand");
   auto* xdf = cmd->add_flag("--xdf", args->xdf, "XDF 1.0 for pyxdf, MNE, EEGLAB and LabRecorder's tools");
+  auto* tree = cmd->add_option("--tree", args->tree, "With --xdf: add the live matcher's predictions from this move "
+                                                     "tree (graspctl tree build)");
+  tree->needs(xdf);
   csv->excludes(bvh)->excludes(xdf);
   bvh->excludes(csv)->excludes(xdf);
   xdf->excludes(csv)->excludes(bvh);
@@ -81,13 +84,15 @@ void add_session_export_command(CLI::App& session) {
   auto dir = std::make_shared<std::string>();
   auto output = std::make_shared<std::string>();
   auto xdf = std::make_shared<bool>(false);
+  auto tree = std::make_shared<std::string>();
   auto* cmd = session.add_subcommand("export", "Export a session's recorded clips (those session.json lists) as one "
                                                "file: --xdf (docs/xdf-export.md). A damaged clip is exported "
                                                "without its bad chunks, said on stderr, exit 1");
   cmd->add_option("DIR", *dir, "Session directory")->required();
   cmd->add_option("-o,--output", *output, "Output file")->required();
   cmd->add_flag("--xdf", *xdf, "XDF 1.0: the clips' frames, device samples and markers in six streams")->required();
-  cmd->callback([dir, output] { run(session_export(*dir, *output)); });
+  cmd->add_option("--tree", *tree, "Add the live matcher's predictions from this move tree (graspctl tree build)");
+  cmd->callback([dir, output, tree] { run(session_export(*dir, *output, *tree)); });
 }
 
 void add_plot(CLI::App& clip) {

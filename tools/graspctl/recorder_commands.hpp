@@ -43,6 +43,7 @@ struct ExportArgs {
   bool csv = false;
   bool bvh = false;
   bool xdf = false;
+  std::string tree{};  // --xdf --tree: add the live matcher's predictions from this move tree
 };
 struct PlotArgs {
   std::string file;
@@ -63,10 +64,12 @@ struct ClipFrames {
 std::optional<ClipFrames> load_clip_frames(const std::string& file, const char* command);  // recorder_load.cpp
 
 int clip_export(const ExportArgs& args);    // recorder_export.cpp
-// The clips, in the given order, as one XDF file at `output` (recorder_export.cpp; session export uses it too).
-int export_xdf(const std::vector<std::string>& files, const std::string& output, const char* command);
+// The clips, in the given order, as one XDF file at `output`, with the predictions of the move tree `tree` when it
+// is not empty (recorder_export.cpp; session export uses it too).
+int export_xdf(const std::vector<std::string>& files, const std::string& output, const char* command,
+               const std::string& tree = {});
 // graspctl session export --xdf DIR -o FILE: the clips session.json lists, recorded ones only, as one XDF file.
-int session_export(const std::string& dir, const std::string& output);
+int session_export(const std::string& dir, const std::string& output, const std::string& tree = {});
 int clip_plot(const PlotArgs& args);        // recorder_plot.cpp
 
 }  // namespace graspd::tools::recorder_cli

@@ -8,7 +8,7 @@ set(RECORDER_CLI ${PROJECT_SOURCE_DIR}/tools/graspctl)
 graspd_test(recorder_e2e_tests
   SOURCES kill_recover_test.cpp clip_cli_test.cpp ${PROJECT_SOURCE_DIR}/tests/unit/recorder/clip_fixtures.cpp
           ${RECORDER_CLI}/recorder_clip.cpp ${RECORDER_CLI}/recorder_export.cpp ${RECORDER_CLI}/recorder_plot.cpp ${RECORDER_CLI}/recorder_load.cpp
-  DEPS graspd::recorder TIMEOUT 120)
+  DEPS graspd::recorder graspd::matcher TIMEOUT 120)
 target_compile_definitions(recorder_e2e_tests PRIVATE
   RECORDER_CRASH_WRITER="$<TARGET_FILE:recorder_crash_writer>")
 add_dependencies(recorder_e2e_tests recorder_crash_writer)
@@ -36,4 +36,4 @@ find_package(libxdf REQUIRED)
 graspd_test(recorder_xdf_tests
   SOURCES xdf_export_test.cpp
           ${RECORDER_CLI}/recorder_clip.cpp ${RECORDER_CLI}/recorder_export.cpp ${RECORDER_CLI}/recorder_plot.cpp ${RECORDER_CLI}/recorder_load.cpp
-  DEPS graspd::recorder XDF::xdf_shared TIMEOUT 60)
+  DEPS graspd::recorder graspd::matcher XDF::xdf_shared TIMEOUT 60)

@@ -1,8 +1,8 @@
 // `graspctl clip export --xdf` (its implementation, linked in) on bundled clips (data/sessions.tar.gz), every file
 // read back with Debian's libxdf, a reader written outside this project: the six streams, their channel counts
 // and labels, sample counts in the samples and the footers, time stamps within 1 µs of the clip's own times, the
-// fused values, the markers; a damaged clip; and the encoder's own rules (variable-length integers, Boundary
-// chunks, refused streams).
+// fused values, the markers; the predictions of a move tree; a whole session; a damaged clip; and the encoder's own
+// rules (variable-length integers, Boundary chunks, refused streams).
 #include <gtest/gtest.h>
 
 #include <xdf.h>
@@ -12,11 +12,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 #include <vector>
 
 #include <unistd.h>
 
+#include "matcher/move_tree.hpp"
+#include "matcher/tag_io.hpp"
 #include "recorder/clip_reader.hpp"
 #include "recorder/clip_xdf.hpp"
 #include "recorder/file_sink.hpp"
@@ -40,7 +43,7 @@ class XdfExport : public ::testing::Test {
     fs::create_directories(dir_);
     std::string cmd = "tar -xzf " + std::string(GRASPD_SOURCE_DIR) + "/data/sessions.tar.gz -C " + dir_;
     for (const std::string& c : kClips) cmd += " sessions/" + c + ".clip";
-    cmd += " sessions/P02";
+    cmd += " sessions/P02 sessions/tags.jsonl";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
@@ -50,7 +53,7 @@ class XdfExport : public ::testing::Test {
 std::string XdfExport::dir_;
 
 e2e::Run export_xdf(const std::string& clip, const std::string& out) {
-  return e2e::run([&] { return e2e::cli::clip_export(e2e::cli::ExportArgs{clip, out, false, false, true}); });
+  return e2e::run([&] { return e2e::cli::clip_export(e2e::cli::ExportArgs{clip, out, false, false, true, {}}); });
 }
 
 const Xdf::Stream* find_stream(const Xdf& x, const std::string& name) {
@@ -251,6 +254,60 @@ TEST_F(XdfExport, NotAClipIsAnErrorNamingTheFileAndNoFileIsWritten) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find(junk + ": not a readable clip"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// With a move tree (built here from the bundled tags): two more streams, one prediction a non-stale frame at its
+// time, zones and cf in range, the chosen tag a "<clip> <frame>" of the tree.
+TEST_F(XdfExport, WithATreeThePredictionsAreTwoMoreStreamsAtTheFramesTimes) {
+  auto tags = matcher::read_tags_file(dir_ + "/sessions/tags.jsonl");
+  ASSERT_TRUE(tags) << tags.error().message;
+  auto tree = matcher::MoveTree::build(std::move(*tags));
+  ASSERT_TRUE(tree) << tree.error().message;
+  const std::string tree_path = dir_ + "/bundled.tree";
+  ASSERT_TRUE(tree->save(tree_path));
+  const std::string out = dir_ + "/predicted.xdf";
+  const e2e::Run r =
+      e2e::run([&] { return e2e::cli::clip_export(e2e::cli::ExportArgs{clip(kClips[1]), out, false, false, true, tree_path}); });
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const ClipTruth truth = read_clip(clip(kClips[1]));
+  std::vector<std::int64_t> live_ns;
+  for (const auto& f : truth.frames) {
+    if (!f.stale()) live_ns.push_back(f.t_ns());
+  }
+  ASSERT_FALSE(live_ns.empty());
+  Xdf x;
+  ASSERT_EQ(x.load_xdf(out), 0);
+  ASSERT_EQ(x.streams.size(), 8u);
+  const Xdf::Stream* p = find_stream(x, "graspd predictions");
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(labels_of(*p), (std::vector<std::string>{"zone", "cf", "distance", "fallback"}));
+  expect_times(p->time_stamps, live_ns, "predictions");
+  EXPECT_EQ(p->info.sample_count, static_cast<int>(live_ns.size()));
+  std::set<float> zones(p->time_series[0].begin(), p->time_series[0].end());
+  for (float z : zones) EXPECT_TRUE(z == 0.0f || z == 1.0f || z == 2.0f) << z;
+  EXPECT_GE(zones.size(), 2u);  // a reach crosses zones
+  for (float cf : p->time_series[1]) ASSERT_TRUE(cf >= -1e-6f && cf <= 1.0f + 1e-6f) << cf;  // blended: rounding
+  for (float d : p->time_series[2]) ASSERT_GE(d, 0.0f);
+  const Xdf::Stream* chosen = find_stream(x, "graspd predicted tags");
+  ASSERT_NE(chosen, nullptr);
+  const int index = static_cast<int>(chosen - x.streams.data());
+  std::size_t n = 0;
+  for (const auto& e : x.eventMap) {
+    if (e.second != index) continue;
+    ASSERT_LT(n, live_ns.size());
+    EXPECT_NEAR(e.first.second, static_cast<double>(live_ns[n]) / 1e9, kOneMicrosecond);
+    const std::size_t space = e.first.first.rfind(' ');
+    ASSERT_NE(space, std::string::npos) << e.first.first;
+    EXPECT_EQ(e.first.first.rfind("P0", 0), 0u) << e.first.first;
+    EXPECT_NO_THROW((void)std::stol(e.first.first.substr(space + 1))) << e.first.first;
+    ++n;
+  }
+  EXPECT_EQ(n, live_ns.size());
+
+  const e2e::Run missing =
+      e2e::run([&] { return e2e::cli::clip_export(e2e::cli::ExportArgs{clip(kClips[1]), out, false, false, true, dir_ + "/no.tree"}); });
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.output.find(dir_ + "/no.tree"), std::string::npos) << missing.output;
 }
 
 // A whole session (40 clips) into one file: every recorded clip's frames and events, in time order, each trial's
