@@ -66,6 +66,7 @@ core::Result<std::unique_ptr<Capture>> Capture::start(CaptureOptions options, Ev
   Pipeline* p = c->pipeline_.get();
   SinkSet* sinks = &c->sinks_;
   c->sinks_.attach(*c->front_end_, options.front_end);
+  for (auto& [extra, extra_options] : options.sinks) c->sinks_.attach(*extra, extra_options);
   if (options.record) {
     RecordingHostOptions ro;
     ro.clips_dir = options.clips_dir;

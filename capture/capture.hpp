@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "capture/device_config.hpp"
@@ -31,6 +32,9 @@ struct CaptureOptions {
   std::string front_end_name = "clients";      // the front end's sink in ServerStatus.sinks
   SinkOptions front_end = {false, 0};          // inline: graspd's server is itself a bounded hand-off
   SinkOptions recorder = {true, 8192, 10 * core::kNsPerMs};  // about 20 s of both devices' events, every 10 ms
+  // More sinks (graspd's MQTT publisher), attached after the front end and before the devices start; each must
+  // outlive the capture.
+  std::vector<std::pair<Sink*, SinkOptions>> sinks;
   PipelineOptions pipeline;
   DeviceManagerOptions device_options;
 };

@@ -16,7 +16,6 @@
 #include "daemon/pipeline_host.hpp"
 #include "daemon/server.hpp"
 #include "daemon/systemd_glue.hpp"
-#include "mqtt/fan_out.hpp"
 #include "mqtt/publisher.hpp"
 
 namespace {
@@ -66,10 +65,8 @@ int serve(const daemon::Config& config, const PipelineFlags& flags) {
     spdlog::critical("{}", s.error().message);
     return 1;
   }
-  // With [mqtt] on, the pipeline publishes to the server and then to the broker's publisher.
+  // With [mqtt] on, the publisher connects now (with or without a device pipeline) and is one of its sinks.
   std::unique_ptr<mqtt::Publisher> publisher;
-  std::unique_ptr<mqtt::FanOut> fan_out;
-  capture::EventSink* sink = &server;
   if (config.mqtt.enabled) {
     mqtt::PublisherInfo info;
     info.server_name = config.server_name;
@@ -80,8 +77,6 @@ int serve(const daemon::Config& config, const PipelineFlags& flags) {
       return 1;
     }
     publisher = std::move(*p);
-    fan_out = std::make_unique<mqtt::FanOut>(std::vector<capture::EventSink*>{&server, publisher.get()});
-    sink = fan_out.get();
   }
   // The device pipeline runs when the configuration names a subject; without one graspd serves the protocol only.
   std::unique_ptr<daemon::PipelineHost> pipeline;
@@ -92,12 +87,23 @@ int serve(const daemon::Config& config, const PipelineFlags& flags) {
     po.live.blend_time_ns = static_cast<core::Nanos>(flags.blend_ms * 1e6);
     po.live.threshold = flags.threshold;
     po.fusion.fuser.max_delay_ns = static_cast<core::Nanos>(flags.fuse_delay_ms * 1e6);
-    auto host = daemon::PipelineHost::start(config, *sink, control, po);
+    std::vector<std::pair<capture::Sink*, capture::SinkOptions>> sinks;
+    if (publisher) sinks.emplace_back(publisher.get(), publisher->sink_options());
+    auto host = daemon::PipelineHost::start(config, server, control, po, {}, std::move(sinks));
     if (!host) {
       spdlog::critical("{}", host.error().message);
       return 1;
     }
     pipeline = std::move(*host);
+    if (publisher) {
+      capture::SinkSet* set = &pipeline->sinks();
+      publisher->set_queue_status([set]() -> std::optional<graspd::v1::SinkStatus> {
+        for (auto& s : set->status()) {
+          if (s.name() == "mqtt") return s;
+        }
+        return std::nullopt;
+      });
+    }
     mode = "device pipeline running on " + std::to_string(config.devices.size()) + " device(s)";
   }
   asio::signal_set signals(server.io(), SIGINT, SIGTERM);
@@ -115,8 +121,9 @@ int serve(const daemon::Config& config, const PipelineFlags& flags) {
   }
   spdlog::info("graspd {} serving on {}; {}", core::kVersion, where, mode);
   server.run();
-  pipeline.reset();   // devices stop before the server goes
-  publisher.reset();  // online = false, then disconnect
+  if (publisher) publisher->release();  // its sink drains without waiting for a broker that is away
+  pipeline.reset();                      // devices stop before the server goes
+  publisher.reset();                     // online = false, then disconnect
   return 0;
 }
 

@@ -5,9 +5,10 @@
 
 namespace graspd::daemon {
 
-core::Result<std::unique_ptr<PipelineHost>> PipelineHost::start(const Config& config, capture::EventSink& sink,
+core::Result<std::unique_ptr<PipelineHost>> PipelineHost::start(const Config& config, Server& server,
                                                                  ControlRouter& router, capture::PipelineOptions options,
-                                                                 capture::DeviceManagerOptions device_options) {
+                                                                 capture::DeviceManagerOptions device_options,
+                                                                 std::vector<std::pair<capture::Sink*, capture::SinkOptions>> sinks) {
   if (config.subject_path.empty()) {
     return core::make_error("files.subject: required to run the device pipeline (fusion needs the calibration)");
   }
@@ -22,7 +23,8 @@ core::Result<std::unique_ptr<PipelineHost>> PipelineHost::start(const Config& co
   co.clips_dir = config.clips_dir;
   co.pipeline = std::move(options);
   co.device_options = std::move(device_options);
-  auto capture = capture::Capture::start(std::move(co), sink);
+  co.sinks = std::move(sinks);
+  auto capture = capture::Capture::start(std::move(co), server);
   if (!capture) return capture.error();
   std::unique_ptr<PipelineHost> host(new PipelineHost(router));
   host->capture_ = std::move(*capture);

@@ -1,4 +1,4 @@
-// The MQTT publisher (see publisher.hpp): the queue's thread, libmosquitto's callbacks, the outage log.
+// The MQTT publisher (see publisher.hpp): the sink's callbacks, libmosquitto's, the outage log.
 #include "mqtt/publisher.hpp"
 
 #include <mosquitto.h>
@@ -36,8 +36,7 @@ Publisher::Publisher(const MqttConfig& config, PublisherInfo info)
       fused_topic_(topic(config, "fused")),
       status_topic_(topic(config, "status")),
       session_topic_(topic(config, "session")),
-      online_topic_(topic(config, "online")),
-      queue_(config.queue_size) {
+      online_topic_(topic(config, "online")) {
   for (const auto& name : info_.device_names) {
     v1::DeviceStatus d;
     d.set_device(name);
@@ -47,6 +46,10 @@ Publisher::Publisher(const MqttConfig& config, PublisherInfo info)
 
 std::string Publisher::where() const { return fmt::format("{}:{}", config_.host, config_.port); }
 
+unsigned Publisher::streams() const {
+  return capture::kPredictions | capture::kLiveFrames | capture::kDeviceStatus | capture::kSessionEvents;
+}
+
 // One connection attempt; on success libmosquitto's network thread takes over (its reconnects included).
 core::Status Publisher::begin_connect() {
   const int rc = mosquitto_connect_async(mosq_, config_.host.c_str(), config_.port, static_cast<int>(config_.keepalive_s));
@@ -55,7 +58,6 @@ core::Status Publisher::begin_connect() {
     if (!outage_) {
       outage_ = true;
       outage_since_ns_ = core::monotonic_now_ns();
-      dropped_at_outage_ = queue_.dropped();
       spdlog::warn("mqtt: cannot reach the broker {}: {}; retrying every {} s, publishing to graspd/{}/ once it is up",
                    where(), rc == MOSQ_ERR_ERRNO ? std::strerror(errno) : mosquitto_strerror(rc), kReconnectDelayMaxS,
                    config_.rig);
@@ -65,8 +67,23 @@ core::Status Publisher::begin_connect() {
   if (int lrc = mosquitto_loop_start(mosq_); lrc != MOSQ_ERR_SUCCESS) {
     return core::make_error(fmt::format("mqtt: cannot start libmosquitto's network thread: {}", mosquitto_strerror(lrc)));
   }
-  network_started_ = true;
+  network_started_.store(true);
   return core::Ok{};
+}
+
+void Publisher::retry_connect() {
+  unsigned delay_s = kReconnectDelayS;
+  while (!network_started_.load()) {
+    std::unique_lock lock(mutex_);
+    changed_.wait_for(lock, std::chrono::seconds(delay_s), [&] { return released_.load(); });
+    lock.unlock();
+    if (released_.load()) return;
+    delay_s = kReconnectDelayMaxS;
+    if (auto st = begin_connect(); !st) {
+      spdlog::error("{}", st.error().message);
+      return;
+    }
+  }
 }
 
 core::Result<std::unique_ptr<Publisher>> Publisher::start(const MqttConfig& config, PublisherInfo info) {
@@ -101,18 +118,22 @@ core::Result<std::unique_ptr<Publisher>> Publisher::start(const MqttConfig& conf
                                           mosquitto_strerror(rc)));
     }
   }
-  // A broker that is not up yet is not an error: the publisher's thread tries again until one connect starts,
-  // then libmosquitto's network thread runs and reconnects by itself.
+  // A broker that is not up yet is not an error: a thread of ours tries again until one connect starts, then
+  // libmosquitto's network thread runs and reconnects by itself.
   if (auto st = p->begin_connect(); !st) return st.error();
-  p->thread_ = std::thread([raw = p.get()] { raw->run(); });
+  if (!p->network_started_.load()) p->retry_thread_ = std::thread([raw = p.get()] { raw->retry_connect(); });
   return p;
 }
 
-Publisher::~Publisher() {
-  stop_.store(true);
-  queue_.close();
+void Publisher::release() {
+  released_.store(true);
+  std::lock_guard lock(mutex_);
   changed_.notify_all();
-  if (thread_.joinable()) thread_.join();
+}
+
+Publisher::~Publisher() {
+  release();
+  if (retry_thread_.joinable()) retry_thread_.join();
   if (!mosq_) return;
   const bool was_connected = connected_.load();
   if (was_connected) {
@@ -125,35 +146,43 @@ Publisher::~Publisher() {
     }
     mosquitto_disconnect(mosq_);
   }
-  if (network_started_) mosquitto_loop_stop(mosq_, !was_connected);  // forced: no disconnect ends its retries
+  if (network_started_.load()) mosquitto_loop_stop(mosq_, !was_connected);  // forced: no disconnect ends its retries
   mosquitto_destroy(mosq_);
+}
+
+void Publisher::set_queue_status(std::function<std::optional<v1::SinkStatus>()> status) {
+  std::lock_guard lock(mutex_);
+  queue_status_ = std::move(status);
 }
 
 void Publisher::on_connect(mosquitto* m, void* self, int rc) {
   auto* p = static_cast<Publisher*>(self);
-  std::lock_guard lock(p->mutex_);
-  if (rc != 0) {
-    if (!p->outage_) {
-      p->outage_ = true;
-      p->outage_since_ns_ = core::monotonic_now_ns();
-      spdlog::warn("mqtt: the broker {} refused graspd/{}: {}; retrying every {} s", p->where(), p->config_.rig,
-                   mosquitto_connack_string(rc), kReconnectDelayMaxS);
+  {
+    std::lock_guard lock(p->mutex_);
+    if (rc != 0) {
+      if (!p->outage_) {
+        p->outage_ = true;
+        p->outage_since_ns_ = core::monotonic_now_ns();
+        spdlog::warn("mqtt: the broker {} refused graspd/{}: {}; retrying every {} s", p->where(), p->config_.rig,
+                     mosquitto_connack_string(rc), kReconnectDelayMaxS);
+      }
+      return;
     }
-    return;
+    mosquitto_publish(m, nullptr, p->online_topic_.c_str(), static_cast<int>(std::strlen(kOnline)), kOnline, 1, true);
+    p->connected_.store(true);
+    const auto n = ++p->connects_;
+    if (p->outage_) {
+      const double s = static_cast<double>(core::monotonic_now_ns() - p->outage_since_ns_) * 1e-9;
+      const std::uint64_t dropped = p->queue_status_ ? p->queue_status_().value_or(v1::SinkStatus{}).dropped() : 0;
+      spdlog::info("mqtt: connected to the broker {} after {:.1f} s away; {} event(s) dropped meanwhile", p->where(), s,
+                   dropped - p->dropped_at_outage_);
+      p->outage_ = false;
+    } else if (n == 1) {
+      spdlog::info("mqtt: connected to the broker {}, publishing to graspd/{}/", p->where(), p->config_.rig);
+    }
+    p->changed_.notify_all();
   }
-  mosquitto_publish(m, nullptr, p->online_topic_.c_str(), static_cast<int>(std::strlen(kOnline)), kOnline, 1, true);
-  p->connected_.store(true);
-  p->status_dirty_.store(true);
-  const auto n = ++p->connects_;
-  if (p->outage_) {
-    const double s = static_cast<double>(core::monotonic_now_ns() - p->outage_since_ns_) * 1e-9;
-    spdlog::info("mqtt: connected to the broker {} after {:.1f} s away; {} event(s) dropped meanwhile", p->where(), s,
-                 p->queue_.dropped() - p->dropped_at_outage_);
-    p->outage_ = false;
-  } else if (n == 1) {
-    spdlog::info("mqtt: connected to the broker {}, publishing to graspd/{}/", p->where(), p->config_.rig);
-  }
-  p->changed_.notify_all();
+  p->send_status();  // a restarted broker without persistence has lost the retained one
 }
 
 void Publisher::on_disconnect(mosquitto*, void* self, int rc) {
@@ -163,9 +192,9 @@ void Publisher::on_disconnect(mosquitto*, void* self, int rc) {
   if (rc != 0 && !p->outage_) {  // rc 0: our own disconnect
     p->outage_ = true;
     p->outage_since_ns_ = core::monotonic_now_ns();
-    p->dropped_at_outage_ = p->queue_.dropped();
+    p->dropped_at_outage_ = p->queue_status_ ? p->queue_status_().value_or(v1::SinkStatus{}).dropped() : 0;
     spdlog::warn("mqtt: lost the broker {} ({}); retrying every {} s, holding the newest {} events meanwhile", p->where(),
-                 mosquitto_strerror(rc), kReconnectDelayMaxS, p->queue_.capacity());
+                 mosquitto_strerror(rc), kReconnectDelayMaxS, p->config_.queue_size);
   }
   p->changed_.notify_all();
 }
@@ -179,17 +208,35 @@ void Publisher::on_publish(mosquitto*, void* self, int mid) {
   }
 }
 
-void Publisher::publish(const v1::Prediction& prediction) {
-  queue_.push(Event{&prediction_topic_, 0, prediction.SerializeAsString()});
+bool Publisher::wait_connected() {
+  if (connected_.load()) return true;
+  std::unique_lock lock(mutex_);
+  changed_.wait(lock, [&] { return connected_.load() || released_.load(); });
+  return connected_.load();
 }
 
-void Publisher::publish(const v1::FusedFrame& frame) { queue_.push(Event{&fused_topic_, 0, frame.SerializeAsString()}); }
-
-void Publisher::publish(const v1::SessionEvent& event) {
-  queue_.push(Event{&session_topic_, 1, event.SerializeAsString()});
+void Publisher::send(const std::string& topic_name, int qos, const std::string& payload) {
+  taken_.fetch_add(1);
+  if (!wait_connected()) {
+    unsent_.fetch_add(1);
+    return;
+  }
+  const int rc = mosquitto_publish(mosq_, nullptr, topic_name.c_str(), static_cast<int>(payload.size()), payload.data(), qos, false);
+  if (rc == MOSQ_ERR_SUCCESS) {
+    published_.fetch_add(1);
+  } else {
+    unsent_.fetch_add(1);  // the connection was lost again meanwhile
+  }
 }
 
-void Publisher::publish(const v1::DeviceStatus& status) {
+void Publisher::on_prediction(const v1::Prediction& prediction) { send(prediction_topic_, 0, prediction.SerializeAsString()); }
+
+void Publisher::on_live_frame(const v1::FusedFrame& frame) { send(fused_topic_, 0, frame.SerializeAsString()); }
+
+void Publisher::on_session_event(const v1::SessionEvent& event) { send(session_topic_, 1, event.SerializeAsString()); }
+
+// Never waits for the broker: the table keeps each device's latest, published again at the next connect.
+void Publisher::on_device_status(const v1::DeviceStatus& status) {
   {
     std::lock_guard lock(mutex_);
     bool found = false;
@@ -202,29 +249,27 @@ void Publisher::publish(const v1::DeviceStatus& status) {
     }
     if (!found) devices_.push_back(status);  // a device the configuration did not name follows the others
   }
-  status_dirty_.store(true);
-  changed_.notify_all();
+  if (connected_.load()) send_status();
 }
 
 v1::MqttCounters Publisher::counters() const {
   v1::MqttCounters c;
-  c.set_queued(queue_.pushed());
+  c.set_queued(taken_.load());
   c.set_published(published_.load());
-  c.set_dropped(queue_.dropped());
   c.set_unsent(unsent_.load());
   c.set_connects(connects_.load());
-  c.set_waiting(static_cast<std::uint32_t>(queue_.size()));
-  return c;
-}
-
-void Publisher::send(const Event& e) {
-  const int rc = mosquitto_publish(mosq_, nullptr, e.topic->c_str(), static_cast<int>(e.payload.size()), e.payload.data(),
-                                   e.qos, false);
-  if (rc == MOSQ_ERR_SUCCESS) {
-    published_.fetch_add(1);
-  } else {
-    unsent_.fetch_add(1);
+  std::function<std::optional<v1::SinkStatus>()> status;
+  {
+    std::lock_guard lock(mutex_);
+    status = queue_status_;
   }
+  if (status) {
+    if (auto q = status()) {
+      c.set_dropped(q->dropped());
+      c.set_waiting(q->waiting());
+    }
+  }
+  return c;
 }
 
 void Publisher::send_status() {
@@ -241,31 +286,7 @@ void Publisher::send_status() {
   }
   *s.mutable_mqtt() = counters();
   const auto payload = s.SerializeAsString();
-  const int rc = mosquitto_publish(mosq_, nullptr, status_topic_.c_str(), static_cast<int>(payload.size()), payload.data(), 1, true);
-  if (rc != MOSQ_ERR_SUCCESS) status_dirty_.store(true);  // again at the next connect
-}
-
-void Publisher::run() {
-  unsigned delay_s = kReconnectDelayS;
-  while (!stop_.load()) {
-    if (!network_started_) {
-      std::unique_lock lock(mutex_);
-      changed_.wait_for(lock, std::chrono::seconds(delay_s), [&] { return stop_.load(); });
-      lock.unlock();
-      delay_s = kReconnectDelayMaxS;
-      if (stop_.load()) break;
-      if (auto st = begin_connect(); !st) spdlog::error("{}", st.error().message);
-      continue;
-    }
-    if (!connected_.load()) {
-      // The queue keeps the newest events (dropping the oldest) until the broker is back.
-      std::unique_lock lock(mutex_);
-      changed_.wait_for(lock, std::chrono::milliseconds(100), [&] { return stop_.load() || connected_.load(); });
-      continue;
-    }
-    if (status_dirty_.exchange(false)) send_status();
-    if (auto e = queue_.pop(std::chrono::milliseconds(50))) send(*e);
-  }
+  mosquitto_publish(mosq_, nullptr, status_topic_.c_str(), static_cast<int>(payload.size()), payload.data(), 1, true);
 }
 
 }  // namespace graspd::mqtt

@@ -133,6 +133,21 @@ TEST(MqttE2E, PublishesTheRigRetainsStatusSurvivesTheBrokerAndLeavesItsLastWill)
   sub.mutable_subscribe()->set_policy(v1::QUEUE_DROP_OLDEST);
   sub.mutable_subscribe()->set_queue_size(8192);
   ASSERT_TRUE(socket_client.request(sub).ok());
+  {  // the publisher is a queued sink of the capture pipeline, beside the clients and the recorder
+    auto c = daemon::Client::connect(address);
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    v1::ClientMessage get;
+    get.mutable_get_status();
+    auto r = c->request(get);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    const v1::SinkStatus* mqtt_sink = nullptr;
+    for (const auto& s : r->reply().status().sinks()) {
+      if (s.name() == "mqtt") mqtt_sink = &s;
+    }
+    ASSERT_NE(mqtt_sink, nullptr) << r->reply().status().DebugString();
+    EXPECT_TRUE(mqtt_sink->queued());
+    EXPECT_EQ(mqtt_sink->capacity(), 1024u);
+  }
 
   // online goes true at connect; predictions and fused frames follow, in order.
   ASSERT_TRUE(early.wait_for(15s, [](const auto& r) {
@@ -271,6 +286,40 @@ TEST(MqttE2E, WaitsForABrokerThatIsNotUpYetAndSaysGoodbyeOnSigterm) {
   EXPECT_EQ(occurrences(text, "mqtt: cannot reach the broker 127.0.0.1:" + std::to_string(broker.port())), 1u) << text;
   EXPECT_EQ(occurrences(text, "mqtt: connected to the broker"), 1u) << text;
   broker.stop();
+}
+
+// With the broker away the publisher's sink waits for it, holding the newest events; a SIGTERM still stops graspd
+// at once (the sink is released, drains and the capture ends), and the socket clients were served meanwhile.
+TEST(MqttE2E, StopsPromptlyWhileTheBrokerIsAway) {
+  const fs::path dir = fresh_dir("mqtt-away");
+  const core::Subject subject = fixture_subject("S01.toml");
+  RunningRig rig(subject, 23);
+  const fs::path sock = dir / "g.sock";
+  std::ofstream(dir / "graspd.toml") << "[listen.unix]\npath = \"" << sock.string() << "\"\ngroup = \"\"\n"
+                                     << "[listen.tcp]\nenabled = false\n"
+                                     << "[files]\nsubject = \"" << graspd::testing::fixture_subject_path("S01.toml") << "\"\n"
+                                     << "[recorder]\nclips_dir = \"" << (dir / "clips").string() << "\"\n"
+                                     << mqtt_section(free_port(), "away")
+                                     << "[[device]]\nname = \"glove\"\nkind = \"cyberglove\"\npath = \"" << rig.glove_path() << "\"\n"
+                                     << "[[device]]\nname = \"exo\"\nkind = \"gypsy\"\npath = \"" << rig.exo_path() << "\"\n";
+  const fs::path log = dir / "graspd.log";
+  Process graspd({kGraspd, "--config", (dir / "graspd.toml").string()}, log);
+  const std::string address = "unix:" + sock.string();
+  daemon::Client c = connect_when_up(address, graspd, log);
+  set_object_and_tree(address, simulated_tree());
+  v1::ClientMessage sub;
+  sub.mutable_subscribe()->add_streams(v1::STREAM_PREDICTIONS);
+  ASSERT_TRUE(c.request(sub).ok());
+  std::vector<std::uint64_t> seq;
+  read_socket_predictions(c, core::monotonic_now_ns() + 2 * core::kNsPerSec, seq);
+  EXPECT_GE(seq.size(), 100u);
+  const auto t0 = std::chrono::steady_clock::now();
+  graspd.signal(SIGTERM);
+  EXPECT_EQ(graspd.wait(5s), 0) << read_file(log);
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("mqtt: graspd stopped %.2f s after SIGTERM with the broker away\n", stop_s);
+  EXPECT_LT(stop_s, 3.0);
+  EXPECT_EQ(occurrences(read_file(log), "mqtt: cannot reach the broker"), 1u) << read_file(log);
 }
 
 }  // namespace
