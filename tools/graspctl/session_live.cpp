@@ -49,10 +49,11 @@ std::vector<capture::DeviceConfig> device_configs(const Devices& d) {
   return configs;
 }
 
-// Devices → fusion → recorder, and the operator's commands → recorder, until quit / abort / end of input.
-class LiveSession final : public capture::EventSink {
+// The operator's prompt on the capture pipeline: its events shown, its commands to the recorder, until quit /
+// abort / end of input.
+class PromptSession final : public capture::EventSink {
  public:
-  LiveSession(const Devices& devices, const core::Subject& subject, std::uint32_t attempts)
+  PromptSession(const Devices& devices, const core::Subject& subject, std::uint32_t attempts)
       : devices_(devices), prompt_(stdin_is_tty(), attempts) {
     if (prompt_.tty()) spdlog::set_level(spdlog::level::warn);  // device log lines would tear the prompt
     capture::CaptureOptions o;
@@ -65,7 +66,7 @@ class LiveSession final : public capture::EventSink {
     if (!c) throw std::runtime_error(c.error().message);
     capture_ = std::move(*c);
   }
-  ~LiveSession() override { capture_.reset(); }
+  ~PromptSession() override { capture_.reset(); }
 
   capture::RecordingHost& host() { return *capture_->recording(); }
   recorder::SessionRecorder& recorder() { return host().recorder(); }
@@ -107,7 +108,7 @@ class LiveSession final : public capture::EventSink {
   std::unique_ptr<capture::Capture> capture_;  // last: its threads call the prompt until it is gone
 };
 
-void LiveSession::wait_devices() {
+void PromptSession::wait_devices() {
   const Nanos end = core::monotonic_now_ns() + static_cast<Nanos>(devices_.wait_devices_s * 1e9);
   while (!g_stop && !prompt_.all_devices_connected() && core::monotonic_now_ns() < end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -119,7 +120,7 @@ void LiveSession::wait_devices() {
   }
 }
 
-bool LiveSession::dispatch(const Command& c) {
+bool PromptSession::dispatch(const Command& c) {
   const Nanos now = core::monotonic_now_ns();
   recorder::SessionRecorder& r = recorder();
   switch (c.kind) {
@@ -152,7 +153,7 @@ bool LiveSession::dispatch(const Command& c) {
   return true;
 }
 
-int LiveSession::run() {
+int PromptSession::run() {
   wait_devices();
   Nanos next_draw = 0;
   bool eof = false;
@@ -197,7 +198,7 @@ int run_start(const StartArgs& a) {
     install_signals();
     auto plan = capture::session_plan(start_request(a), *subject, toml);
     if (!plan) return fail_with("session start: " + plan.error().message, 1);
-    LiveSession live(a.devices, *subject, a.attempts);
+    PromptSession live(a.devices, *subject, a.attempts);
     if (auto st = live.host().start(*plan, a.out); !st) return fail_with(st.error().message, 1);
     return live.run();
   } catch (const std::exception& e) {
@@ -217,7 +218,7 @@ int run_resume(const ResumeArgs& a) {
   if (!subject) return fail_with("session resume: " + subject.error().message, 1);
   try {
     install_signals();
-    LiveSession live(a.devices, *subject, m->plan->attempts);
+    PromptSession live(a.devices, *subject, m->plan->attempts);
     if (auto st = live.host().resume(a.dir); !st) return fail_with(st.error().message, 1);
     return live.run();
   } catch (const std::exception& e) {
