@@ -93,6 +93,7 @@ core::Result<std::unique_ptr<Publisher>> Publisher::start(const MqttConfig& conf
   p->mosq_ = mosquitto_new(id.c_str(), true, p.get());
   if (!p->mosq_) return core::make_error(fmt::format("mqtt.client_id '{}': libmosquitto refused it ({})", id, std::strerror(errno)));
   mosquitto_int_option(p->mosq_, MOSQ_OPT_PROTOCOL_VERSION, MQTT_PROTOCOL_V311);
+  mosquitto_int_option(p->mosq_, MOSQ_OPT_TCP_NODELAY, 1);  // a prediction is one small packet: no Nagle wait
   mosquitto_connect_callback_set(p->mosq_, &Publisher::on_connect);
   mosquitto_disconnect_callback_set(p->mosq_, &Publisher::on_disconnect);
   mosquitto_publish_callback_set(p->mosq_, &Publisher::on_publish);

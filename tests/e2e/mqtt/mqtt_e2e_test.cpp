@@ -6,6 +6,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -170,6 +171,35 @@ TEST(MqttE2E, PublishesTheRigRetainsStatusSurvivesTheBrokerAndLeavesItsLastWill)
     }
   }
 
+  {  // glove sample read -> received, on this host's clock, over the same 2 s: through the broker and through a
+     // fresh subscriber of graspd's socket
+    daemon::Client fresh = connect_when_up(address, graspd, log);
+    ASSERT_TRUE(fresh.request(sub).ok());
+    std::vector<core::Nanos> broker_ns, socket_ns;
+    const core::Nanos from = core::monotonic_now_ns(), until = from + 2 * core::kNsPerSec;
+    while (core::monotonic_now_ns() < until) {
+      auto m = fresh.read(50 * core::kNsPerMs);
+      if (m && m->has_prediction() && m->prediction().arrival_ns() > from) {
+        socket_ns.push_back(core::monotonic_now_ns() - m->prediction().arrival_ns());
+      }
+    }
+    for (const auto& m : early.received()) {
+      v1::Prediction p;
+      if (m.topic == "graspd/r1/prediction" && p.ParseFromString(m.payload) && p.arrival_ns() > from) {
+        broker_ns.push_back(m.at_ns - p.arrival_ns());
+      }
+    }
+    const auto pct = [](std::vector<core::Nanos> v, double q) {
+      std::sort(v.begin(), v.end());
+      return v.empty() ? 0.0 : static_cast<double>(v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))]) * 1e-6;
+    };
+    std::printf("mqtt: glove -> subscriber p50 %.2f ms p99 %.2f ms over %zu predictions (socket: p50 %.2f ms p99 %.2f ms over %zu)\n",
+                pct(broker_ns, 0.5), pct(broker_ns, 0.99), broker_ns.size(), pct(socket_ns, 0.5), pct(socket_ns, 0.99),
+                socket_ns.size());
+    ASSERT_FALSE(broker_ns.empty());
+    EXPECT_LT(pct(broker_ns, 0.5), 100.0);  // a bound against a stuck queue, not a performance target
+  }
+
   // A subscriber that connects late gets the retained status: both devices streaming, nothing dropped.
   const auto retained_status = [&](const char* id) {
     Subscriber late(broker.port(), "graspd/r1/status", id);
@@ -239,12 +269,15 @@ TEST(MqttE2E, PublishesTheRigRetainsStatusSurvivesTheBrokerAndLeavesItsLastWill)
       << during;
 
   // SIGKILL: no goodbye, so the broker publishes the last will: online = false, retained.
+  const core::Nanos killed_ns = core::monotonic_now_ns();
   graspd.signal(SIGKILL);
   EXPECT_EQ(graspd.wait(5s), 128 + SIGKILL);
-  EXPECT_TRUE(early.wait_for(5s, [](const auto& r) {
+  ASSERT_TRUE(early.wait_for(5s, [](const auto& r) {
     const Received* o = last(r, "graspd/r1/online");
     return o && o->payload == "false";
   }));
+  std::printf("mqtt: the last will arrived %.1f ms after SIGKILL\n",
+              static_cast<double>(last(early.received(), "graspd/r1/online")->at_ns - killed_ns) * 1e-6);
   Subscriber after(broker.port(), "graspd/r1/online", "test-after");
   ASSERT_TRUE(after.wait_for(5s, [](const auto& r) { return !r.empty(); }));
   EXPECT_EQ(after.received().front().payload, "false");

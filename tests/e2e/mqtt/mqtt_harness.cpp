@@ -113,6 +113,7 @@ Broker::Broker(const fs::path& dir, std::uint16_t port) : dir_(dir), port_(port)
   std::ofstream(dir_ / "mosquitto.conf") << "listener " << port_ << " 127.0.0.1\n"
                                          << "allow_anonymous true\n"
                                          << "persistence false\n"
+                                         << "set_tcp_nodelay true\n"
                                          << "log_dest stdout\n"
                                          << "log_type error\nlog_type warning\nlog_type notice\n";
 }
