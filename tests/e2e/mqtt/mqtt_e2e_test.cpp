@@ -1,7 +1,8 @@
 // graspd publishing to a real Mosquitto broker: graspd runs as its own process on the simulated subject's ptys
 // and publishes to a broker this test starts on a free 127.0.0.1 port; libmosquitto subscribers check the
-// topics of docs/mqtt.md, the retained status and online, the last will when graspd is killed, and that a
-// broker killed mid-run costs the socket clients nothing, is logged once, and is used again when it is back.
+// topics of docs/mqtt.md (a session's events included), the retained status and online, the last will when graspd
+// is killed, and that a broker killed mid-run costs the socket clients nothing, is logged once, and is used again
+// when it is back.
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -198,6 +199,31 @@ TEST(MqttE2E, PublishesTheRigRetainsStatusSurvivesTheBrokerAndLeavesItsLastWill)
                 socket_ns.size());
     ASSERT_FALSE(broker_ns.empty());
     EXPECT_LT(pct(broker_ns, 0.5), 100.0);  // a bound against a stuck queue, not a performance target
+  }
+
+  {  // a session's events on graspd/<rig>/session (QoS 1)
+    auto c = daemon::Client::connect(address);
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    v1::ClientMessage m;
+    auto* st = m.mutable_session_start();
+    st->set_session_id("mqtt-s1");
+    st->set_object("box");
+    st->add_angles_deg(0);
+    st->set_attempts(1);
+    st->mutable_object_center()->set_x(0.40);
+    st->mutable_object_center()->set_y(-0.06);
+    st->mutable_object_center()->set_z(-0.25);
+    st->mutable_object_size()->set_x(0.06);
+    st->mutable_object_size()->set_y(0.06);
+    st->mutable_object_size()->set_z(0.12);
+    auto r = c->request(m);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    ASSERT_TRUE(r->reply().ok()) << r->reply().error().message();
+    ASSERT_TRUE(early.wait_for(5s, [](const auto& got) { return count(got, "graspd/r1/session") > 0; })) << read_file(log);
+    v1::SessionEvent e;
+    ASSERT_TRUE(e.ParseFromString(last(early.received(), "graspd/r1/session")->payload));
+    EXPECT_EQ(e.kind(), v1::SessionEvent::SESSION_STARTED);
+    EXPECT_EQ(e.session_id(), "mqtt-s1");
   }
 
   // A subscriber that connects late gets the retained status: both devices streaming, nothing dropped.
