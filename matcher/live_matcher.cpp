@@ -117,7 +117,9 @@ Prediction LiveMatcher::update_blend(const LiveInput& in, const ArmFeature& f, P
   Scored chosen = scored_[0];
   if (current_) {
     std::optional<Scored> follow;
-    std::optional<std::uint32_t> t = *current_;
+    // A clip plays forward: a tag held for kHoldUpdates updates may only be followed by its successors.
+    std::optional<std::uint32_t> t = held_ < kHoldUpdates ? std::optional<std::uint32_t>(*current_)
+                                                         : tree_->next_in_clip(*current_);
     for (int step = 0; step < 3 && t; ++step, t = tree_->next_in_clip(*t)) {
       const Scored s = score(*t, std::sqrt(feature_distance_sq(f.data(), tree_->feature(*t))));
       if (!follow || s.score < follow->score) follow = s;
@@ -129,6 +131,7 @@ Prediction LiveMatcher::update_blend(const LiveInput& in, const ArmFeature& f, P
   }
   const bool first = !current_;
   p.switched = current_.has_value() && *current_ != chosen.index;
+  held_ = current_ == chosen.index ? held_ + 1 : 0;
   current_ = chosen.index;
   std::vector<double> sum;
   double weights = 0.0, cf = 0.0;

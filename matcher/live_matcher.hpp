@@ -83,6 +83,8 @@ class LiveMatcher {
     double arm, score;
   };
   std::vector<Scored> scored_;
+  std::uint32_t held_ = 0;  // blend: updates the current tag has been kept
+  static constexpr std::uint32_t kHoldUpdates = 20;  // 0.2 s at 100 Hz: about two tag intervals
   // blend: the handshapes of recently served tags (C2 changes a tag or two a frame, so most reads hit), oldest first
   std::vector<std::pair<std::uint32_t, std::vector<double>>> hand_cache_;
   static constexpr std::size_t kHandCache = 64;
