@@ -27,6 +27,40 @@ std::size_t find_control_character(std::string_view text, std::string_view allow
 
 namespace {
 
+// The offset of the first byte that does not start or continue a well-formed UTF-8 sequence (overlong forms,
+// surrogates and code points past U+10FFFF included), or npos.
+std::size_t utf8_error_at(std::string_view text) {
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    std::size_t n = 0;
+    unsigned lo = 0x80, hi = 0xbf;  // the allowed range of the second byte
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if (c >= 0xc2 && c <= 0xdf) {
+      n = 1;
+    } else if (c >= 0xe0 && c <= 0xef) {
+      n = 2;
+      if (c == 0xe0) lo = 0xa0;
+      if (c == 0xed) hi = 0x9f;
+    } else if (c >= 0xf0 && c <= 0xf4) {
+      n = 3;
+      if (c == 0xf0) lo = 0x90;
+      if (c == 0xf4) hi = 0x8f;
+    } else {
+      return i;
+    }
+    if (i + n >= text.size()) return i;  // the sequence is cut off
+    for (std::size_t k = 1; k <= n; ++k) {
+      const auto d = static_cast<unsigned char>(text[i + k]);
+      if (k == 1 ? (d < lo || d > hi) : (d < 0x80 || d > 0xbf)) return i;
+    }
+    i += n + 1;
+  }
+  return std::string_view::npos;
+}
+
 std::optional<std::string> over_cap(std::string_view field, std::string_view value, std::size_t cap) {
   if (value.size() <= cap) return std::nullopt;
   return fmt::format("{}: {} bytes, over the {}-byte cap", field, value.size(), cap);
@@ -34,6 +68,9 @@ std::optional<std::string> over_cap(std::string_view field, std::string_view val
 
 std::optional<std::string> control_problem(std::string_view field, std::string_view value,
                                            std::string_view allowed = {}) {
+  if (const std::size_t bad = utf8_error_at(value); bad != std::string_view::npos) {
+    return fmt::format("{}: not UTF-8 at byte {} (0x{:02x})", field, bad, static_cast<unsigned char>(value[bad]));
+  }
   const std::size_t at = find_control_character(value, allowed);
   if (at == std::string_view::npos) return std::nullopt;
   return fmt::format("{}: a control character (0x{:02x}) at byte {}; {}", field, static_cast<unsigned char>(value[at]),

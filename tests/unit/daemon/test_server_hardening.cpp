@@ -22,6 +22,24 @@ namespace {
 
 namespace v1 = graspd::v1;
 
+// Every checked string must be UTF-8: a byte that is not would reach the session manifest's JSON (nlohmann throws on
+// it) and the logs. Found by fuzz_control: a note with a stray 0xb2 ended graspd with an uncaught type_error.
+TEST(RequestLimits, AStringThatIsNotUtf8IsRefusedNamingTheByte) {
+  v1::ClientMessage m;
+  m.mutable_session_note()->set_text("caf\xc3\xa9 ok");
+  EXPECT_FALSE(request_problem(m));
+  for (const std::string& bad : {std::string("e\\\xe8\xb2`"), std::string("ab\xb2"), std::string("\xc0\xaf"),
+                                std::string("\xed\xa0\x80"), std::string("\xf4\x90\x80\x80"), std::string("x\xe2\x82")}) {
+    m.mutable_session_note()->set_text(bad);
+    auto p = request_problem(m);
+    ASSERT_TRUE(p) << "accepted a string that is not UTF-8";
+    EXPECT_NE(p->find("session_note.text: not UTF-8 at byte"), std::string::npos) << *p;
+  }
+  m.mutable_set_object()->set_name("mu\xffg");
+  ASSERT_TRUE(request_problem(m));
+  EXPECT_EQ(*request_problem(m), "set_object.name: not UTF-8 at byte 2 (0xff)");
+}
+
 TEST(RequestLimits, EachCapAndCharacterRuleNamesItsField) {
   v1::ClientMessage m;
   m.mutable_set_object()->set_name(std::string(1 << 20, 'x'));
