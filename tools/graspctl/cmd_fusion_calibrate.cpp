@@ -246,8 +246,8 @@ void add_calibrate_command(CLI::App& app) {
   cmd->footer("Writes exo.offset (null pose), glove.flat_raw, glove.fist_raw and glove.offset (the flat hand at "
               "--from's angles: offset = flat − (template flat_raw − offset); without --from the flat hand is 0 "
               "rad); gains and segment lengths come from --from, else 0.088 deg and 0.01 rad a count and "
-              "DESIGN.md's example lengths. A pose is refused when a glove sensor moves more than 6 counts or an "
-              "exoskeleton channel more than 24 while it is averaged; the file is written only when it validates "
+              "docs/subject-file.md's example lengths. A pose is refused when a glove sensor moves more than 6 counts "
+              "or an exoskeleton channel more than 24 while it is averaged; the file is written only when it validates "
               "and the fist differs from the flat hand by 10 counts or more (mean).");
   cmd->callback([a] { run_calibrate(*a); });
 }

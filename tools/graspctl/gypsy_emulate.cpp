@@ -125,7 +125,7 @@ void add_emulate_gypsy(CLI::App& emulate) {
   auto a = std::make_shared<EmulateArgs>();
   auto* cmd = emulate.add_subcommand(
       "gypsy",
-      "Emulate the Gypsy exoskeleton (raw frame v1 of gypsy-protocol.md): streams frames continuously at the rate. "
+      "Emulate the Gypsy exoskeleton (raw frame v1 of docs/device-gypsy.md): streams frames continuously at the rate. "
       "--pty: on a new pty whose slave path is the first stdout line; --candump FILE: the same frames as a CAN "
       "candump log (with --pty: both, stamped with host CLOCK_MONOTONIC seconds; alone: written as fast as "
       "possible, stamped from 0 s at the nominal rate)");
