@@ -259,11 +259,7 @@ core::Result<KdIndex> KdIndex::parse(ByteReader& in, const double* features, std
   return k;
 }
 
-void KdIndex::search(const double* q, CandidateSet& out) const {
-  if (!impl_ || begin_ == end_) return;
-  out.set_base(begin_);
-  impl_->tree->findNeighbors(out, q, nanoflann::SearchParams(32, 0.0f, false));
-}
+void KdIndex::search(const double* q, CandidateSet& out) const { search(q, out, 0.0f); }
 
 void KdIndex::search(const double* q, CandidateSet& out, float eps) const {
 
